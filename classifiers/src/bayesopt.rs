@@ -1,0 +1,1 @@
+//! Gaussian-process expected-improvement optimisation of hyper-parameters.

@@ -1,0 +1,1 @@
+//! Grouped, stratified k-fold cross-validation.

@@ -1,0 +1,21 @@
+//! `comanip`: the command-line front of the testbed. A thin binary over the
+//! library crates (`scenarios`, `sim`, `agents`, `recording`, `recognizer`,
+//! `classifiers`): each subcommand lives in `cmd/<name>.rs`, parses its
+//! arguments with clap and calls the libraries; errors are reported once, as
+//! one clear message, with a non-zero exit code.
+
+mod cmd;
+
+use clap::Parser;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let cli = cmd::Cli::parse();
+    match cmd::run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
