@@ -33,5 +33,44 @@ mod train_set;
 pub mod tree;
 
 pub use error::{Error, Result};
-pub use model::{AnyModel, Classifier, ModelKind};
+pub use model::{argmax, AnyModel, Classifier, ModelKind};
 pub use train_set::TrainSet;
+
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// The hyper-parameters of every model family, one field per family; the
+/// [`ModelKind`] handed to [`fit`] picks the one used. Missing fields take
+/// their `Default` (the paper's choices) when deserialised.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ModelParams {
+    /// AdaBoost.M2.
+    pub adaboost: adaboost::AdaBoostParams,
+    /// Random forest.
+    pub forest: forest::ForestParams,
+    /// SVM-ECOC (placeholder until `svm::SvmParams` lands).
+    pub svm: PendingParams,
+    /// MLP (placeholder until `mlp::MlpParams` lands).
+    pub mlp: PendingParams,
+}
+
+/// Stand-in for the parameters of a model family not implemented yet.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct PendingParams {}
+
+/// Validates the parameters of `kind` in `params` and fits that model on
+/// `data` with the caller's RNG.
+pub fn fit(
+    kind: ModelKind,
+    params: &ModelParams,
+    data: &TrainSet,
+    rng: &mut ChaCha8Rng,
+) -> Result<AnyModel> {
+    Ok(match kind {
+        ModelKind::Adaboost => AnyModel::Adaboost(params.adaboost.check()?.fit(data, rng)?),
+        ModelKind::Forest => AnyModel::Forest(params.forest.check()?.fit(data, rng)?),
+        ModelKind::Svm => return Err(Error::Fit("svm not implemented yet".into())),
+        ModelKind::Mlp => return Err(Error::Fit("mlp not implemented yet".into())),
+    })
+}
