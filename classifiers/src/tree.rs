@@ -29,7 +29,11 @@
 //! leaf class distribution), so prediction walks indices without allocating.
 //! A sample goes left when `x[feature] <= threshold`.
 
-use crate::TrainSet;
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::{Classifier, Error, Result, TrainSet};
 
 /// Every feature column of a data set sorted once, reused by many fits.
 ///
@@ -111,5 +115,690 @@ pub(crate) fn split_threshold(lo: f64, hi: f64) -> f64 {
         lo
     } else {
         t
+    }
+}
+
+/// How many features each split considers (drawn afresh at every split).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MaxFeatures {
+    /// Every feature (plain CART).
+    #[default]
+    All,
+    /// `round(√d)`, at least 1 (Breiman's choice for classification forests).
+    Sqrt,
+    /// `round(log2 d)`, at least 1.
+    Log2,
+    /// A fixed count, at most `d`.
+    Count(usize),
+    /// A fraction of `d` in `(0, 1]`, at least 1.
+    Fraction(f64),
+}
+
+impl MaxFeatures {
+    /// Number of features per split for `d` features.
+    #[must_use]
+    pub fn resolve(self, d: usize) -> usize {
+        let m = match self {
+            MaxFeatures::All => d,
+            MaxFeatures::Sqrt => (d as f64).sqrt().round() as usize,
+            MaxFeatures::Log2 => (d as f64).log2().round() as usize,
+            MaxFeatures::Count(c) => c,
+            MaxFeatures::Fraction(f) => (f * d as f64).round() as usize,
+        };
+        m.clamp(1, d.max(1))
+    }
+
+    fn check(self) -> Result<()> {
+        match self {
+            MaxFeatures::Count(0) => Err(Error::InvalidParam {
+                name: "max_features",
+                message: "count must be at least 1".into(),
+            }),
+            MaxFeatures::Fraction(f) if !(f > 0.0 && f <= 1.0) => Err(Error::InvalidParam {
+                name: "max_features",
+                message: format!("fraction must be in (0, 1], got {f}"),
+            }),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// Hyper-parameters of one CART tree (Gini impurity on sample weights).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TreeParams {
+    /// Maximum depth (root = depth 0); `None` grows until leaves are pure or
+    /// too small. A stump is `Some(1)`.
+    pub max_depth: Option<usize>,
+    /// A node with fewer (distinct, weight > 0) samples is not split.
+    pub min_samples_split: usize,
+    /// Each child of a split keeps at least this many samples.
+    pub min_samples_leaf: usize,
+    /// Features considered at each split.
+    pub max_features: MaxFeatures,
+}
+
+impl Default for TreeParams {
+    /// Fully grown CART on all features (scikit-learn's defaults).
+    fn default() -> Self {
+        TreeParams {
+            max_depth: None,
+            min_samples_split: 2,
+            min_samples_leaf: 1,
+            max_features: MaxFeatures::All,
+        }
+    }
+}
+
+impl TreeParams {
+    /// A decision stump (one split) on all features.
+    #[must_use]
+    pub fn stump() -> Self {
+        TreeParams::default().max_depth(Some(1))
+    }
+
+    /// Sets the maximum depth.
+    #[must_use]
+    pub fn max_depth(mut self, d: Option<usize>) -> Self {
+        self.max_depth = d;
+        self
+    }
+
+    /// Sets the minimum samples to split a node.
+    #[must_use]
+    pub fn min_samples_split(mut self, n: usize) -> Self {
+        self.min_samples_split = n;
+        self
+    }
+
+    /// Sets the minimum samples per leaf.
+    #[must_use]
+    pub fn min_samples_leaf(mut self, n: usize) -> Self {
+        self.min_samples_leaf = n;
+        self
+    }
+
+    /// Sets the features per split.
+    #[must_use]
+    pub fn max_features(mut self, m: MaxFeatures) -> Self {
+        self.max_features = m;
+        self
+    }
+
+    /// Validates the parameters.
+    pub fn check(&self) -> Result<TreeValidParams> {
+        if self.min_samples_leaf == 0 {
+            return Err(Error::InvalidParam {
+                name: "min_samples_leaf",
+                message: "must be at least 1".into(),
+            });
+        }
+        if self.min_samples_split < 2 {
+            return Err(Error::InvalidParam {
+                name: "min_samples_split",
+                message: format!("must be at least 2, got {}", self.min_samples_split),
+            });
+        }
+        self.max_features.check()?;
+        Ok(TreeValidParams(self.clone()))
+    }
+}
+
+/// Checked [`TreeParams`], ready to fit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TreeValidParams(TreeParams);
+
+impl TreeValidParams {
+    /// The checked parameters.
+    #[must_use]
+    pub fn params(&self) -> &TreeParams {
+        &self.0
+    }
+
+    /// Fits a tree on `data` with unit sample weights.
+    pub fn fit(&self, data: &TrainSet, rng: &mut ChaCha8Rng) -> Result<DecisionTree> {
+        data.validate()?;
+        let sorted = Presorted::new(data);
+        self.fit_weighted(data, &sorted, &vec![1.0; data.len()], rng)
+    }
+
+    /// Fits a tree on `data` with per-sample `weights` (bootstrap counts,
+    /// boosting distributions...), reusing the columns sorted once in
+    /// `sorted` (built from the same `data`). Samples of weight 0 are left
+    /// out. `rng` draws the feature subsets (untouched with
+    /// [`MaxFeatures::All`]).
+    pub fn fit_weighted(
+        &self,
+        data: &TrainSet,
+        sorted: &Presorted,
+        weights: &[f64],
+        rng: &mut ChaCha8Rng,
+    ) -> Result<DecisionTree> {
+        let n = data.len();
+        if sorted.n_samples() != n || sorted.n_features() != data.n_features {
+            return Err(Error::InvalidData(format!(
+                "presorted columns are {} x {}, data is {} x {}",
+                sorted.n_samples(),
+                sorted.n_features(),
+                n,
+                data.n_features
+            )));
+        }
+        if weights.len() != n {
+            return Err(Error::InvalidData(format!(
+                "{} weights for {n} samples",
+                weights.len()
+            )));
+        }
+        if let Some(i) = weights.iter().position(|w| !(w.is_finite() && *w >= 0.0)) {
+            return Err(Error::InvalidData(format!(
+                "weight of sample {i} is {}, expected finite and >= 0",
+                weights[i]
+            )));
+        }
+        if !weights.iter().any(|&w| w > 0.0) {
+            return Err(Error::InvalidData("all sample weights are zero".into()));
+        }
+        if data.n_classes == 0 || data.n_classes > u32::MAX as usize {
+            return Err(Error::InvalidData(format!(
+                "bad class count {}",
+                data.n_classes
+            )));
+        }
+        Ok(Grower::new(&self.0, data, sorted, weights).grow(rng))
+    }
+}
+
+/// Marks a leaf in [`DecisionTree`]'s `feature` array.
+const LEAF: u32 = u32::MAX;
+
+/// A fitted CART tree as flat arrays.
+///
+/// Node 0 is the root. For an internal node `j`, samples with
+/// `x[feature[j]] <= threshold[j]` go to `left[j]`, the others to
+/// `right[j]`. For a leaf, `feature[j] == u32::MAX` and `left[j]` indexes the
+/// leaf tables.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DecisionTree {
+    n_classes: usize,
+    n_features: usize,
+    feature: Vec<u32>,
+    threshold: Vec<f64>,
+    left: Vec<u32>,
+    right: Vec<u32>,
+    /// Weighted class distribution of each leaf, `n_leaves x n_classes`.
+    leaf_value: Vec<f64>,
+    /// Majority class of each leaf (first on ties).
+    leaf_class: Vec<u32>,
+    depth: usize,
+}
+
+impl DecisionTree {
+    /// Index of the leaf that `x` falls into.
+    #[inline]
+    #[must_use]
+    pub fn leaf_index(&self, x: &[f64]) -> usize {
+        let mut j = 0usize;
+        loop {
+            let f = self.feature[j];
+            if f == LEAF {
+                return self.left[j] as usize;
+            }
+            j = if x[f as usize] <= self.threshold[j] {
+                self.left[j]
+            } else {
+                self.right[j]
+            } as usize;
+        }
+    }
+
+    /// Class distribution of the leaf `x` falls into (sums to 1).
+    #[inline]
+    #[must_use]
+    pub fn leaf_distribution(&self, x: &[f64]) -> &[f64] {
+        let l = self.leaf_index(x);
+        &self.leaf_value[l * self.n_classes..(l + 1) * self.n_classes]
+    }
+
+    /// Majority class of the leaf `x` falls into.
+    #[inline]
+    #[must_use]
+    pub fn leaf_class(&self, x: &[f64]) -> usize {
+        self.leaf_class[self.leaf_index(x)] as usize
+    }
+
+    /// Number of nodes (internal + leaves).
+    #[must_use]
+    pub fn n_nodes(&self) -> usize {
+        self.feature.len()
+    }
+
+    /// Number of leaves.
+    #[must_use]
+    pub fn n_leaves(&self) -> usize {
+        self.leaf_class.len()
+    }
+
+    /// Depth of the deepest leaf (a single-leaf tree has depth 0).
+    #[must_use]
+    pub fn depth(&self) -> usize {
+        self.depth
+    }
+
+    /// The root split `(feature, threshold)`, `None` for a single leaf.
+    #[must_use]
+    pub fn root_split(&self) -> Option<(usize, f64)> {
+        (self.feature[0] != LEAF).then(|| (self.feature[0] as usize, self.threshold[0]))
+    }
+}
+
+impl Classifier for DecisionTree {
+    fn n_classes(&self) -> usize {
+        self.n_classes
+    }
+
+    fn n_features(&self) -> usize {
+        self.n_features
+    }
+
+    fn scores(&self, x: &[f64], out: &mut [f64]) {
+        out.copy_from_slice(self.leaf_distribution(x));
+    }
+}
+
+/// The state of growing one tree.
+struct Grower<'a> {
+    p: &'a TreeParams,
+    y: &'a [usize],
+    weights: &'a [f64],
+    d: usize,
+    /// Samples of weight > 0.
+    m: usize,
+    /// Per feature, the active samples in sorted order, `d x m`; each node
+    /// owns the same range `[start, end)` of every feature's segment.
+    order: Vec<u32>,
+    /// Values matching `order`.
+    vals: Vec<f64>,
+    /// Side of each sample in the split being applied (indexed by sample).
+    goes_left: Vec<bool>,
+    tmp_order: Vec<u32>,
+    tmp_vals: Vec<f64>,
+    features: Vec<usize>,
+    left_w: Vec<f64>,
+    node_w: Vec<f64>,
+    out: DecisionTree,
+}
+
+/// A split found for a node.
+struct Split {
+    feature: usize,
+    /// Last position (within the node's range) that goes left.
+    pos: usize,
+    threshold: f64,
+}
+
+impl<'a> Grower<'a> {
+    fn new(p: &'a TreeParams, data: &'a TrainSet, sorted: &Presorted, weights: &'a [f64]) -> Self {
+        let n = data.len();
+        let d = data.n_features;
+        let m = weights.iter().filter(|&&w| w > 0.0).count();
+        let mut order = Vec::with_capacity(d * m);
+        let mut vals = Vec::with_capacity(d * m);
+        for f in 0..d {
+            for (&i, &v) in sorted.order(f).iter().zip(sorted.values(f)) {
+                if weights[i as usize] > 0.0 {
+                    order.push(i);
+                    vals.push(v);
+                }
+            }
+        }
+        let k = data.n_classes;
+        Grower {
+            p,
+            y: &data.y,
+            weights,
+            d,
+            m,
+            order,
+            vals,
+            goes_left: vec![false; n],
+            tmp_order: vec![0; m],
+            tmp_vals: vec![0.0; m],
+            features: (0..d).collect(),
+            left_w: vec![0.0; k],
+            node_w: vec![0.0; k],
+            out: DecisionTree {
+                n_classes: k,
+                n_features: d,
+                feature: Vec::new(),
+                threshold: Vec::new(),
+                left: Vec::new(),
+                right: Vec::new(),
+                leaf_value: Vec::new(),
+                leaf_class: Vec::new(),
+                depth: 0,
+            },
+        }
+    }
+
+    fn grow(mut self, rng: &mut ChaCha8Rng) -> DecisionTree {
+        let mtry = self.p.max_features.resolve(self.d);
+        self.push_node();
+        // (node, start, end, depth)
+        let mut stack = vec![(0usize, 0usize, self.m, 0usize)];
+        while let Some((node, start, end, depth)) = stack.pop() {
+            self.out.depth = self.out.depth.max(depth);
+            self.node_weights(start, end);
+            let n_node = end - start;
+            let n_nonzero = self.node_w.iter().filter(|&&w| w > 0.0).count();
+            let can_split = n_node >= self.p.min_samples_split
+                && n_node >= 2 * self.p.min_samples_leaf
+                && n_nonzero > 1
+                && self.p.max_depth.is_none_or(|md| depth < md);
+            let split = if can_split {
+                self.best_split(start, end, mtry, rng)
+            } else {
+                None
+            };
+            match split {
+                None => self.make_leaf(node),
+                Some(s) => {
+                    let mid = self.partition(start, end, &s);
+                    let l = self.push_node();
+                    let r = self.push_node();
+                    self.out.feature[node] = s.feature as u32;
+                    self.out.threshold[node] = s.threshold;
+                    self.out.left[node] = l as u32;
+                    self.out.right[node] = r as u32;
+                    stack.push((r, mid, end, depth + 1));
+                    stack.push((l, start, mid, depth + 1));
+                }
+            }
+        }
+        self.out
+    }
+
+    fn push_node(&mut self) -> usize {
+        self.out.feature.push(LEAF);
+        self.out.threshold.push(0.0);
+        self.out.left.push(0);
+        self.out.right.push(0);
+        self.out.feature.len() - 1
+    }
+
+    /// Class weights of the node into `node_w`.
+    fn node_weights(&mut self, start: usize, end: usize) {
+        self.node_w.fill(0.0);
+        for &i in &self.order[start..end] {
+            let i = i as usize;
+            self.node_w[self.y[i]] += self.weights[i];
+        }
+    }
+
+    fn make_leaf(&mut self, node: usize) {
+        let leaf = self.out.leaf_class.len();
+        let total: f64 = self.node_w.iter().sum();
+        let mut best = 0;
+        for (c, &w) in self.node_w.iter().enumerate() {
+            if w > self.node_w[best] {
+                best = c;
+            }
+            self.out.leaf_value.push(w / total);
+        }
+        self.out.leaf_class.push(best as u32);
+        self.out.feature[node] = LEAF;
+        self.out.left[node] = leaf as u32;
+    }
+
+    /// Best Gini split of the node over a random subset of `mtry`
+    /// non-constant features (all of them when `mtry == d`).
+    fn best_split(
+        &mut self,
+        start: usize,
+        end: usize,
+        mtry: usize,
+        rng: &mut ChaCha8Rng,
+    ) -> Option<Split> {
+        let min_leaf = self.p.min_samples_leaf;
+        let total: f64 = self.node_w.iter().sum();
+        let mut best: Option<Split> = None;
+        let mut best_score = f64::NEG_INFINITY;
+        let mut examined = 0;
+        for j in 0..self.d {
+            if examined == mtry {
+                break;
+            }
+            // Partial Fisher-Yates: features[j] is a fresh uniform draw.
+            if mtry < self.d {
+                let r = rng.random_range(j..self.d);
+                self.features.swap(j, r);
+            }
+            let f = self.features[j];
+            let seg = f * self.m;
+            let vals = &self.vals[seg + start..seg + end];
+            if vals[0] == vals[vals.len() - 1] {
+                continue; // constant in this node: does not count
+            }
+            examined += 1;
+            let order = &self.order[seg + start..seg + end];
+            self.left_w.fill(0.0);
+            let mut wl = 0.0;
+            let n_node = end - start;
+            for pos in 0..n_node - 1 {
+                let i = order[pos] as usize;
+                let w = self.weights[i];
+                self.left_w[self.y[i]] += w;
+                wl += w;
+                let nl = pos + 1;
+                if nl < min_leaf {
+                    continue;
+                }
+                if n_node - nl < min_leaf {
+                    break;
+                }
+                if vals[pos] < vals[pos + 1] {
+                    let wr = total - wl;
+                    let (mut sl, mut sr) = (0.0, 0.0);
+                    for (&l, &t) in self.left_w.iter().zip(&self.node_w) {
+                        let r = t - l;
+                        sl += l * l;
+                        sr += r * r;
+                    }
+                    // Σ L²/W_L + Σ R²/W_R: larger means lower weighted Gini.
+                    let score =
+                        if wl > 0.0 { sl / wl } else { 0.0 } + if wr > 0.0 { sr / wr } else { 0.0 };
+                    if score > best_score {
+                        best_score = score;
+                        best = Some(Split {
+                            feature: f,
+                            pos: start + pos,
+                            threshold: split_threshold(vals[pos], vals[pos + 1]),
+                        });
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// Stably partitions every feature's segment of the node; returns the
+    /// start of the right child.
+    fn partition(&mut self, start: usize, end: usize, s: &Split) -> usize {
+        let seg = s.feature * self.m;
+        for pos in start..end {
+            let i = self.order[seg + pos] as usize;
+            self.goes_left[i] = pos <= s.pos;
+        }
+        let mid = s.pos + 1;
+        for f in 0..self.d {
+            let seg = f * self.m;
+            if f == s.feature {
+                continue; // already split at `mid`
+            }
+            let mut w = seg + start;
+            let mut r = 0;
+            for pos in seg + start..seg + end {
+                let i = self.order[pos];
+                let v = self.vals[pos];
+                if self.goes_left[i as usize] {
+                    self.order[w] = i;
+                    self.vals[w] = v;
+                    w += 1;
+                } else {
+                    self.tmp_order[r] = i;
+                    self.tmp_vals[r] = v;
+                    r += 1;
+                }
+            }
+            debug_assert_eq!(w, seg + mid);
+            self.order[w..w + r].copy_from_slice(&self.tmp_order[..r]);
+            self.vals[w..w + r].copy_from_slice(&self.tmp_vals[..r]);
+        }
+        mid
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    fn set(x: Vec<f64>, d: usize, y: Vec<usize>, k: usize) -> TrainSet {
+        let n = y.len();
+        TrainSet::new(x, d, y, k, vec![0; n]).unwrap()
+    }
+
+    fn rng() -> ChaCha8Rng {
+        ChaCha8Rng::seed_from_u64(3)
+    }
+
+    #[test]
+    fn presorted_orders_each_column() {
+        let data = set(vec![3.0, 0.0, 1.0, 2.0, 2.0, 1.0], 2, vec![0, 1, 0], 2);
+        let s = Presorted::new(&data);
+        assert_eq!(s.order(0), &[1, 2, 0]);
+        assert_eq!(s.values(0), &[1.0, 2.0, 3.0]);
+        assert_eq!(s.order(1), &[0, 2, 1]);
+        assert_eq!(s.values(1), &[0.0, 1.0, 2.0]);
+    }
+
+    #[test]
+    fn weights_move_the_best_stump_split() {
+        // Unweighted the best Gini split is 1.5 (pure left {0, 0});
+        // a heavy class-0 sample at x = 4 moves it to 3.5.
+        let data = set(vec![0.0, 1.0, 2.0, 3.0, 4.0], 1, vec![0, 0, 1, 1, 0], 2);
+        let sorted = Presorted::new(&data);
+        let p = TreeParams::stump().check().unwrap();
+        let plain = p
+            .fit_weighted(&data, &sorted, &[1.0; 5], &mut rng())
+            .unwrap();
+        assert_eq!(plain.root_split(), Some((0, 1.5)));
+        let heavy = p
+            .fit_weighted(&data, &sorted, &[1.0, 1.0, 1.0, 1.0, 10.0], &mut rng())
+            .unwrap();
+        assert_eq!(heavy.root_split(), Some((0, 3.5)));
+        assert_eq!(heavy.n_leaves(), 2);
+        // Left leaf {0, 0, 1, 1}, right leaf {0 (w = 10)}.
+        assert_eq!(heavy.leaf_distribution(&[0.0]), &[0.5, 0.5]);
+        assert_eq!(heavy.leaf_distribution(&[4.0]), &[1.0, 0.0]);
+    }
+
+    #[test]
+    fn weights_summing_to_one_still_split() {
+        // linfa-trees' min_weight_leaf = 1 would refuse this split.
+        let data = set(vec![0.0, 1.0, 2.0, 3.0], 1, vec![0, 0, 1, 1], 2);
+        let sorted = Presorted::new(&data);
+        let t = TreeParams::stump()
+            .check()
+            .unwrap()
+            .fit_weighted(&data, &sorted, &[0.25; 4], &mut rng())
+            .unwrap();
+        assert_eq!(t.root_split(), Some((0, 1.5)));
+    }
+
+    #[test]
+    fn full_tree_fits_distinct_points_exactly() {
+        // XOR on a 4 x 4 grid needs depth 2 (the root split has zero gain).
+        let mut x = Vec::new();
+        let mut y = Vec::new();
+        for a in 0..4 {
+            for b in 0..4 {
+                x.extend([f64::from(a), f64::from(b)]);
+                y.push(usize::from((a < 2) != (b < 2)));
+            }
+        }
+        let data = set(x, 2, y, 2);
+        let t = TreeParams::default()
+            .check()
+            .unwrap()
+            .fit(&data, &mut rng())
+            .unwrap();
+        for i in 0..data.len() {
+            assert_eq!(t.leaf_class(data.row(i)), data.y[i]);
+        }
+        // Every root split ties at zero gain; it must still be taken.
+        assert!(t.depth() >= 2 && t.n_leaves() >= 4);
+    }
+
+    #[test]
+    fn depth_and_leaf_size_limits_hold() {
+        let x: Vec<f64> = (0..40)
+            .map(|i| f64::from(i % 7) + f64::from(i) * 0.01)
+            .collect();
+        let y: Vec<usize> = (0..40).map(|i| (i * 7 % 3) as usize).collect();
+        let data = set(x, 1, y, 3);
+        let t = TreeParams::default()
+            .max_depth(Some(3))
+            .check()
+            .unwrap()
+            .fit(&data, &mut rng())
+            .unwrap();
+        assert!(t.depth() <= 3 && t.n_leaves() <= 8);
+        let t = TreeParams::default()
+            .min_samples_leaf(6)
+            .check()
+            .unwrap()
+            .fit(&data, &mut rng())
+            .unwrap();
+        let mut counts = vec![0; t.n_leaves()];
+        for i in 0..data.len() {
+            counts[t.leaf_index(data.row(i))] += 1;
+        }
+        assert!(counts.iter().all(|&c| c >= 6), "{counts:?}");
+    }
+
+    #[test]
+    fn bad_params_and_weights_are_errors() {
+        assert!(TreeParams::default().min_samples_leaf(0).check().is_err());
+        assert!(TreeParams::default().min_samples_split(1).check().is_err());
+        assert!(TreeParams::default()
+            .max_features(MaxFeatures::Fraction(0.0))
+            .check()
+            .is_err());
+        assert!(TreeParams::default()
+            .max_features(MaxFeatures::Count(0))
+            .check()
+            .is_err());
+        let data = set(vec![0.0, 1.0], 1, vec![0, 1], 2);
+        let sorted = Presorted::new(&data);
+        let p = TreeParams::default().check().unwrap();
+        assert!(p
+            .fit_weighted(&data, &sorted, &[0.0, 0.0], &mut rng())
+            .is_err());
+        assert!(p
+            .fit_weighted(&data, &sorted, &[1.0, -1.0], &mut rng())
+            .is_err());
+        assert!(p.fit_weighted(&data, &sorted, &[1.0], &mut rng()).is_err());
+    }
+
+    #[test]
+    fn max_features_resolves() {
+        assert_eq!(MaxFeatures::Sqrt.resolve(10), 3);
+        assert_eq!(MaxFeatures::Sqrt.resolve(1), 1);
+        assert_eq!(MaxFeatures::Log2.resolve(2), 1);
+        assert_eq!(MaxFeatures::Count(50).resolve(4), 4);
+        assert_eq!(MaxFeatures::Fraction(0.5).resolve(9), 5);
+        assert_eq!(MaxFeatures::All.resolve(7), 7);
     }
 }
