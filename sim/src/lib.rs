@@ -1,1 +1,42 @@
-//! sim
+//! Rapier3d simulation of a co-manipulation rig: floor, start table and the
+//! 2.1 kg tray with a handle at each end, two virtual partners (from the
+//! `agents` crate) applying their hand forces at the handles, and the sensors
+//! a real rig has. One trial: [`run_trial`]`(&TrialSpec) -> TrialOutput`.
+//!
+//! Conventions: world frame x forward (toward the middle goal), y left,
+//! z up; the tray starts centred at the origin on the table with its long
+//! axis along y; partner 1 holds the right handle (y < 0), partner 2 the
+//! left one, both facing +x (see [`RigParams`]). `Recording::handles[k]` is
+//! partner k + 1; its force is the force applied **by** the partner **on**
+//! the tray, world frame.
+//!
+//! Determinism: every random draw comes from a `ChaCha8Rng` seeded by
+//! [`derive_seed`]`(spec.seed, purpose)` with purposes `partner0`,
+//! `partner1`, `gait` and `noise`; the same spec gives bit-identical output
+//! on any thread.
+#![warn(missing_docs)]
+
+mod error;
+pub mod filter;
+mod params;
+pub mod rig;
+mod spec;
+mod trial;
+
+pub use error::Error;
+pub use params::{RigParams, SensorNoise};
+pub use spec::{derive_seed, goals_at, paper_goals, TrialSpec};
+pub use trial::run_trial;
+
+use recording::{GroundTruth, Outcome, Recording};
+
+/// What one simulated trial produces.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialOutput {
+    /// The signals as the rig logs them (200 Hz).
+    pub recording: Recording,
+    /// Per-sample intent and phase of each partner.
+    pub truth: GroundTruth,
+    /// How the trial ended.
+    pub outcome: Outcome,
+}

@@ -1,0 +1,700 @@
+//! The virtual partner: body, hand, gait, grasp, reaction delay and policy.
+//!
+//! # Model (see `shared/design/agent-model.md`)
+//!
+//! * **Hand.** The force the partner applies on the tray at its handle is a
+//!   spring-damper toward a hand target plus a grasp term and feed-forward
+//!   load support: `F = K (h* - h) + B (dh* - dh) + g u + f_z z + pulse`,
+//!   with `K = k_along u u' + k_lat w w' + k_vert z z'` in the tray frame
+//!   (`u` the tray axis toward the partner, `w` horizontal across it) and
+//!   `B = c K`. `f_z` is an integral (load-learning) term: it adapts to the
+//!   share of the weight that the spring carries, with time constant
+//!   `load_adaptation_time`, so after the lift each hand carries the weight
+//!   share that physics gives it (half of 2.1 kg for a centred tray).
+//! * **Hand target.** `h* = body + gait`; before the partner reacts to the
+//!   beep the target slowly tracks the handle (hands resting on it), then the
+//!   lift raises it by `lift_height` along a minimum-jerk profile.
+//! * **Body.** Kinematic (not a physics body): its velocity follows a desired
+//!   velocity with a first-order lag `body_lag`:
+//!   `v_d = a_own v_goal(own) + a_inf v_goal(inferred) + (1 - a_own - a_inf) v_follow + v_yield`.
+//!   `v_goal` is an accelerate-cruise-slow profile toward a goal (minimum-jerk
+//!   ramp, slowing within `slowdown_distance`), `v_follow` an admittance on
+//!   the felt horizontal force with a deadband, and `v_yield` makes the body
+//!   give way when the horizontal hand force exceeds the leading strength.
+//! * **Gait.** Vertical and fore-aft hand-target oscillation at the step
+//!   frequency, lateral (along the tray axis) at the stride frequency,
+//!   amplitudes proportional to the body's walking speed (zero at rest).
+//! * **Grasp.** A squeeze force along the tray axis: per-trial offset plus an
+//!   Ornstein-Uhlenbeck drift, with a small cross-talk into the vertical; it
+//!   builds up during the lift.
+//! * **Senses.** Only what a person senses: the handle's position and
+//!   velocity (proprioception), the tray's orientation at the wrist, and the
+//!   force at its own hand (the reaction of what it applies). Decisions
+//!   (follow, concede, pulse, infer) see these through a reaction delay drawn
+//!   per trial (lognormal, mean `reaction_time`); intrinsic impedance acts at
+//!   once. The partner's goal is never an input.
+//! * **Policies.** *Hard*: `a_own = 1`; when its horizontal effort stays above
+//!   `pulse_trigger_force` for `pulse_trigger_time` it stiffens and adds
+//!   push-pull pulses toward its goal. *Soft*: `a_own = 1` at first; it
+//!   integrates its opposing effort (leaky, `disagreement_time`) and past
+//!   `concession_threshold` it ramps `a_own` to 0 and adopts the goal it
+//!   infers from the felt force and the handle's motion (its own excluded).
+//!   A hard partner does the same past `hard_concession_factor` times its
+//!   threshold (a long struggle). *Follower*: `a_own = 0`, lower stiffness,
+//!   follows the felt force; it infers the goal from the perceived direction
+//!   and, once confident, assists toward it (`follower_assist`).
+//!   Nothing in the policies names a winner or a time: who concedes and when
+//!   comes out of the force exchange through the tray.
+
+use nalgebra::{Vector2, Vector3};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use recording::{GoalConfig, Importance, Label, Phase};
+
+use crate::noise::{reaction_time, OrnsteinUhlenbeck};
+use crate::{Error, PartnerTraits};
+
+/// The per-trial context a partner needs besides its traits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialContext {
+    /// Goal positions (tray centre), world frame, metres; index i is goal i+1.
+    pub goals: Vec<[f64; 2]>,
+    /// Beep time, s.
+    pub beep_time: f64,
+    /// Arrival radius around a goal, m.
+    pub arrival_radius: f64,
+    /// Multiplier of the gait amplitudes.
+    pub gait_scale: f64,
+    /// Multiplier of the grasp drift and of the per-trial grasp-offset spread.
+    pub grasp_drift_scale: f64,
+    /// Control (physics) time step, s.
+    pub dt: f64,
+    /// Distance from the handle to the tray centre along the tray axis, m
+    /// (the partner knows the tray it carries).
+    pub handle_to_centre: f64,
+}
+
+/// What the partner senses at one control step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sensation {
+    /// Time, s.
+    pub time: f64,
+    /// Handle (grasp point) position, world frame, m.
+    pub handle_position: Vector3<f64>,
+    /// Handle velocity, world frame, m/s.
+    pub handle_velocity: Vector3<f64>,
+    /// Unit vector along the tray's long axis from this handle toward the
+    /// other one (felt at the wrist).
+    pub tray_axis: Vector3<f64>,
+    /// The tray's up axis (body z) in the world frame.
+    pub tray_up: Vector3<f64>,
+    /// The tray's angular velocity, world frame, rad/s.
+    pub tray_angular_velocity: Vector3<f64>,
+}
+
+/// What the partner applies on the tray at its handle during the next step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HandAction {
+    /// Force on the tray at the handle, world frame, N.
+    pub force: Vector3<f64>,
+    /// Wrist torque on the tray, world frame, N m.
+    pub torque: Vector3<f64>,
+}
+
+/// Delayed sensory sample used by the decision layer.
+#[derive(Debug, Clone, Copy, Default)]
+struct Percept {
+    /// Own applied horizontal force (the felt force is its negative).
+    applied: Vector2<f64>,
+    /// Handle velocity, horizontal.
+    velocity: Vector2<f64>,
+    /// Tray centre estimate, horizontal.
+    centre: Vector2<f64>,
+}
+
+/// A fixed-size delay line (allocated once).
+#[derive(Debug, Clone)]
+struct DelayLine {
+    buf: Vec<Percept>,
+    head: usize,
+    delay: usize,
+}
+
+impl DelayLine {
+    fn new(delay_steps: usize) -> Self {
+        DelayLine {
+            buf: vec![Percept::default(); delay_steps + 1],
+            head: 0,
+            delay: delay_steps,
+        }
+    }
+    fn fill(&mut self, p: Percept) {
+        self.buf.iter_mut().for_each(|b| *b = p);
+    }
+    /// Pushes `p` and returns the sample `delay` steps old.
+    fn push(&mut self, p: Percept) -> Percept {
+        self.head = (self.head + 1) % self.buf.len();
+        self.buf[self.head] = p;
+        let old = (self.head + self.buf.len() - self.delay) % self.buf.len();
+        self.buf[old]
+    }
+}
+
+/// A virtual partner for one trial. Build with [`Partner::new`], call
+/// [`Partner::step`] once per physics step.
+#[derive(Debug, Clone)]
+pub struct Partner {
+    t: PartnerTraits,
+    ctx: TrialContext,
+    config: GoalConfig,
+    rng: ChaCha8Rng,
+    /// 0-based own goal.
+    own_goal: Option<usize>,
+    onset: f64,
+    perception: DelayLine,
+    started: bool,
+    // body and hand
+    body: Vector2<f64>,
+    body_vel: Vector2<f64>,
+    rest_target: Vector3<f64>,
+    z_base: f64,
+    load_ff: f64,
+    last_force: Vector3<f64>,
+    /// Horizontal spring-damper part of the last force: what the partner
+    /// feels as interaction (its own grasp, load support and pulses are
+    /// intentional and known to it, so they are not "felt").
+    last_interaction: Vector2<f64>,
+    stiffness_scale: f64,
+    // gait
+    step_frequency: f64,
+    gait_phase: f64,
+    // grasp
+    grasp_offset: f64,
+    grasp_drift: OrnsteinUhlenbeck,
+    // policy
+    a_own: f64,
+    a_inf: f64,
+    conceded_at: Option<f64>,
+    concession_start: f64,
+    disagreement: f64,
+    effort_timer: f64,
+    in_conflict: bool,
+    calm_timer: f64,
+    pulse_start: Option<f64>,
+    next_pulse: f64,
+    perceived: Vector2<f64>,
+    inferred: Option<usize>,
+    confident_timer: f64,
+    agree_timer: f64,
+    phase: Phase,
+}
+
+fn minjerk(s: f64) -> f64 {
+    let s = s.clamp(0.0, 1.0);
+    s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
+}
+
+fn minjerk_rate(s: f64) -> f64 {
+    if !(0.0..=1.0).contains(&s) {
+        return 0.0;
+    }
+    30.0 * s * s * (1.0 - s) * (1.0 - s)
+}
+
+fn horizontal(v: Vector3<f64>) -> Vector2<f64> {
+    Vector2::new(v.x, v.y)
+}
+
+impl Partner {
+    /// A partner with `traits` and goal configuration `config` in the trial
+    /// described by `ctx`. Every random draw of the partner comes from `rng`
+    /// (seed it per partner and trial).
+    pub fn new(
+        traits: &PartnerTraits,
+        config: GoalConfig,
+        ctx: TrialContext,
+        mut rng: ChaCha8Rng,
+    ) -> Result<Partner, Error> {
+        traits.validate()?;
+        if !(ctx.dt.is_finite() && ctx.dt > 0.0) {
+            return Err(Error::InvalidConfig(format!("dt = {}: expected > 0", ctx.dt)));
+        }
+        if ctx.goals.is_empty() {
+            return Err(Error::InvalidConfig("no goals".into()));
+        }
+        let own_goal = match (config.importance, config.goal) {
+            (Importance::Follower, None) => None,
+            (Importance::Follower, Some(g)) => {
+                return Err(Error::InvalidConfig(format!("a follower has no goal, found goal {g}")))
+            }
+            (_, Some(g)) if g >= 1 && g <= ctx.goals.len() => Some(g - 1),
+            (_, g) => {
+                return Err(Error::InvalidConfig(format!(
+                    "{:?} partner needs a goal in 1..={}, found {g:?}",
+                    config.importance,
+                    ctx.goals.len()
+                )))
+            }
+        };
+        let t = traits.clone();
+        let onset_delay = reaction_time(t.reaction_time, t.reaction_time_log_sigma, &mut rng).clamp(0.08, 0.8);
+        let haptic_delay = reaction_time(t.reaction_time, t.reaction_time_log_sigma, &mut rng).clamp(0.08, 0.8);
+        let delay_steps = (haptic_delay / ctx.dt).round() as usize;
+        let n: f64 = StandardNormal.sample(&mut rng);
+        let grasp_offset = t.grasp_offset + ctx.grasp_drift_scale * t.grasp_offset_sigma * n;
+        let grasp_drift = OrnsteinUhlenbeck::new(
+            t.grasp_drift_sigma * ctx.grasp_drift_scale,
+            t.grasp_drift_tau,
+            ctx.dt,
+            &mut rng,
+        );
+        let gait_phase = rng.random::<f64>() * std::f64::consts::TAU * 2.0;
+        let follower = config.importance == Importance::Follower;
+        Ok(Partner {
+            step_frequency: t.step_frequency,
+            onset: ctx.beep_time + onset_delay,
+            perception: DelayLine::new(delay_steps),
+            started: false,
+            body: Vector2::zeros(),
+            body_vel: Vector2::zeros(),
+            rest_target: Vector3::zeros(),
+            z_base: 0.0,
+            load_ff: 0.0,
+            last_force: Vector3::zeros(),
+            last_interaction: Vector2::zeros(),
+            stiffness_scale: 1.0,
+            gait_phase,
+            grasp_offset,
+            grasp_drift,
+            a_own: if follower { 0.0 } else { 1.0 },
+            a_inf: 0.0,
+            conceded_at: None,
+            concession_start: 0.0,
+            disagreement: 0.0,
+            effort_timer: 0.0,
+            in_conflict: false,
+            calm_timer: 0.0,
+            pulse_start: None,
+            next_pulse: 0.0,
+            perceived: Vector2::zeros(),
+            inferred: None,
+            confident_timer: 0.0,
+            agree_timer: 0.0,
+            phase: Phase::Rest,
+            own_goal,
+            config,
+            ctx,
+            rng,
+            t,
+        })
+    }
+
+    /// Locks this partner's gait to another's: same step frequency, the
+    /// given phase (radians of the step cycle, 0..4π covers one stride).
+    pub fn lock_gait(&mut self, step_frequency: f64, phase: f64) {
+        self.step_frequency = step_frequency;
+        self.gait_phase = phase;
+    }
+
+    /// Step frequency (Hz) used in this trial.
+    #[must_use]
+    pub fn step_frequency(&self) -> f64 {
+        self.step_frequency
+    }
+
+    /// Gait phase (radians of the step cycle).
+    #[must_use]
+    pub fn gait_phase(&self) -> f64 {
+        self.gait_phase
+    }
+
+    /// The time (s) at which the partner reacts to the beep.
+    #[must_use]
+    pub fn onset_time(&self) -> f64 {
+        self.onset
+    }
+
+    /// The goal configuration.
+    #[must_use]
+    pub fn config(&self) -> GoalConfig {
+        self.config
+    }
+
+    /// The current intent: idle before acting (and for a follower that has
+    /// not yet inferred a direction), else the goal it is trying to reach or
+    /// believes the dyad is heading to.
+    #[must_use]
+    pub fn intent(&self) -> Label {
+        if self.phase == Phase::Rest {
+            return Label::IDLE;
+        }
+        match self.current_goal() {
+            Some(g) => Label::goal(g + 1),
+            None => Label::IDLE,
+        }
+    }
+
+    /// The current protocol phase.
+    #[must_use]
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// The force applied on the tray at the last step, world frame, N.
+    #[must_use]
+    pub fn last_force(&self) -> Vector3<f64> {
+        self.last_force
+    }
+
+    /// When the partner conceded its own goal, if it did.
+    #[must_use]
+    pub fn conceded_at(&self) -> Option<f64> {
+        self.conceded_at
+    }
+
+    /// 0-based goal the partner currently works toward or believes in.
+    fn current_goal(&self) -> Option<usize> {
+        if self.conceded_at.is_none() && self.own_goal.is_some() {
+            self.own_goal
+        } else {
+            self.inferred
+        }
+    }
+
+    fn goal_pos(&self, g: usize) -> Vector2<f64> {
+        let p = self.ctx.goals[g];
+        Vector2::new(p[0], p[1])
+    }
+
+    /// Best-matching goal for a direction, excluding a conceded own goal.
+    fn infer(&self, dir: Vector2<f64>, centre: Vector2<f64>) -> Option<usize> {
+        let n = dir.norm();
+        if n < 1e-9 {
+            return None;
+        }
+        let excluded = if self.conceded_at.is_some() { self.own_goal } else { None };
+        let mut best: Option<(usize, f64)> = None;
+        for g in 0..self.ctx.goals.len() {
+            if Some(g) == excluded {
+                continue;
+            }
+            let to = self.goal_pos(g) - centre;
+            let d = to.norm();
+            if d < 1e-9 {
+                continue;
+            }
+            let c = dir.dot(&to) / (n * d);
+            if best.is_none_or(|(_, bc)| c > bc) {
+                best = Some((g, c));
+            }
+        }
+        best.map(|(g, _)| g)
+    }
+
+    fn cosine_to(&self, g: usize, dir: Vector2<f64>, centre: Vector2<f64>) -> f64 {
+        let to = self.goal_pos(g) - centre;
+        let (n, d) = (dir.norm(), to.norm());
+        if n < 1e-9 || d < 1e-9 {
+            return -1.0;
+        }
+        dir.dot(&to) / (n * d)
+    }
+
+    /// Goal-directed velocity toward goal `g` from the centre estimate.
+    fn goal_velocity(&self, g: usize, centre: Vector2<f64>, time: f64) -> Vector2<f64> {
+        let to = self.goal_pos(g) - centre;
+        let d = to.norm();
+        if d < 1e-6 {
+            return Vector2::zeros();
+        }
+        let walk_start = self.onset + self.t.push_onset_fraction * self.t.lift_duration;
+        let ramp = minjerk((time - walk_start) / self.t.acceleration_time);
+        let slow = (d / self.t.slowdown_distance).min(1.0);
+        to / d * (self.t.peak_speed * ramp * slow)
+    }
+
+    /// One control step: senses, decides, returns the action on the tray.
+    pub fn step(&mut self, s: &Sensation) -> HandAction {
+        let t = &self.t;
+        let dt = self.ctx.dt;
+        let time = s.time;
+        let h = s.handle_position;
+        let dh = s.handle_velocity;
+        let axis3 = s.tray_axis;
+        let mut u = horizontal(axis3);
+        if u.norm() < 1e-6 {
+            u = Vector2::new(0.0, 1.0);
+        }
+        u = u.normalize();
+        let w = Vector2::new(-u.y, u.x); // horizontal, across the tray
+        let centre = horizontal(h) + u * self.ctx.handle_to_centre;
+
+        if !self.started {
+            self.started = true;
+            self.rest_target = h;
+            self.body = horizontal(h);
+            self.z_base = h.z;
+            self.perception.fill(Percept {
+                applied: Vector2::zeros(),
+                velocity: Vector2::zeros(),
+                centre,
+            });
+        }
+        let seen = self.perception.push(Percept {
+            applied: self.last_interaction,
+            velocity: horizontal(dh),
+            centre,
+        });
+
+        let acting = time >= self.onset;
+        let since = time - self.onset;
+        // ---------------- decision layer (delayed percepts) ----------------
+        let effort = seen.applied.norm();
+        let felt = -seen.applied;
+        if acting && since >= t.lift_duration * t.push_onset_fraction && self.phase != Phase::Release {
+            // Disagreement: leaky integral of the effort above the deadband.
+            if self.conceded_at.is_none() && self.own_goal.is_some() {
+                self.disagreement += dt
+                    * ((effort - t.opposition_deadband).max(0.0)
+                        - self.disagreement / t.disagreement_time);
+                let threshold = match self.config.importance {
+                    Importance::Hard => t.concession_threshold * t.hard_concession_factor,
+                    _ => t.concession_threshold,
+                };
+                if self.disagreement > threshold {
+                    self.conceded_at = Some(time);
+                    self.concession_start = time;
+                    self.in_conflict = false;
+                    self.pulse_start = None;
+                    // Adopt the goal the felt force and motion point to.
+                    let dir = seen.velocity / 0.5 + felt / 5.0;
+                    self.inferred = self.infer(dir, seen.centre);
+                    self.perceived = dir;
+                    self.agree_timer = 0.0;
+                    if self.phase == Phase::Navigate {
+                        self.phase = Phase::Negotiate;
+                    }
+                }
+            }
+            // Hard partner: stiffen and pulse when its effort stays high.
+            if self.config.importance == Importance::Hard && self.conceded_at.is_none() {
+                if effort > t.pulse_trigger_force {
+                    self.effort_timer += dt;
+                    self.calm_timer = 0.0;
+                } else {
+                    self.effort_timer = 0.0;
+                    self.calm_timer += dt;
+                    if self.calm_timer > 1.0 {
+                        self.in_conflict = false;
+                    }
+                }
+                if self.effort_timer >= t.pulse_trigger_time {
+                    self.in_conflict = true;
+                    if self.pulse_start.is_none() && time >= self.next_pulse && t.pulse_amplitude > 0.0 {
+                        self.pulse_start = Some(time);
+                    }
+                }
+            }
+            // Direction perception (followers and conceded partners).
+            if self.own_goal.is_none() || self.conceded_at.is_some() {
+                let signal = seen.velocity / 0.5 + felt / 5.0;
+                self.perceived += (signal - self.perceived) * (dt / t.perception_time);
+                if self.perceived.norm() > 0.4 {
+                    let cand = self.infer(self.perceived, seen.centre);
+                    match (self.inferred, cand) {
+                        (None, c) => self.inferred = c,
+                        (Some(cur), Some(c)) if c != cur => {
+                            let margin = self.cosine_to(c, self.perceived, seen.centre)
+                                - self.cosine_to(cur, self.perceived, seen.centre);
+                            if margin > 0.05 {
+                                self.inferred = Some(c);
+                                self.confident_timer = 0.0;
+                            }
+                        }
+                        _ => {}
+                    }
+                    self.confident_timer += dt;
+                } else {
+                    self.confident_timer = 0.0;
+                }
+            }
+        }
+        // Own-goal and assist weights.
+        if let Some(tc) = self.conceded_at {
+            self.a_own = (1.0 - (time - tc) / t.concession_ramp).max(0.0);
+        }
+        if self.own_goal.is_none() || self.conceded_at.is_some() {
+            let target = if self.inferred.is_some() && self.confident_timer > 0.3 {
+                t.follower_assist * (1.0 - self.a_own)
+            } else {
+                0.0
+            };
+            self.a_inf += (target - self.a_inf) * (dt / 0.3);
+        }
+
+        // ---------------- phase bookkeeping ----------------
+        let goal_now = self.current_goal();
+        if !acting {
+            self.phase = Phase::Rest;
+        } else if since < t.lift_duration {
+            self.phase = Phase::Lift;
+        } else if self.phase == Phase::Rest || self.phase == Phase::Lift {
+            self.phase = Phase::Negotiate;
+        }
+        if acting && since >= t.lift_duration && self.phase != Phase::Release {
+            if let Some(g) = goal_now {
+                let speed = seen.velocity.norm();
+                let aligned = speed > 0.15 && self.cosine_to(g, seen.velocity, seen.centre) > 0.94;
+                let settled = self.a_own <= 0.0 || self.conceded_at.is_none();
+                if self.phase == Phase::Negotiate {
+                    if aligned && settled {
+                        self.agree_timer += dt;
+                    } else {
+                        self.agree_timer = 0.0;
+                    }
+                    if self.agree_timer >= 0.3 {
+                        self.phase = Phase::Navigate;
+                    }
+                }
+                if (self.goal_pos(g) - centre).norm() < self.ctx.arrival_radius {
+                    self.phase = Phase::Release;
+                }
+            }
+        }
+
+        // ---------------- body ----------------
+        let mut v_d = Vector2::zeros();
+        if acting && since >= t.lift_duration * t.push_onset_fraction && self.phase != Phase::Release {
+            let mut follow_w = 1.0;
+            if let (Some(g), true) = (self.own_goal, self.a_own > 0.0) {
+                v_d += self.a_own * self.goal_velocity(g, centre, time);
+                follow_w -= self.a_own;
+            }
+            if let (Some(g), true) = (self.inferred, self.a_inf > 0.0) {
+                v_d += self.a_inf * self.goal_velocity(g, centre, time);
+                follow_w -= self.a_inf;
+            }
+            let fm = felt.norm();
+            if follow_w > 0.0 && fm > t.follow_deadband {
+                v_d += follow_w * t.follow_gain * (fm - t.follow_deadband) * felt / fm;
+            }
+            // The body gives way beyond the leading strength (intrinsic, not delayed).
+            let applied = self.last_interaction;
+            let am = applied.norm();
+            if am > t.leading_force {
+                v_d -= t.yield_gain * (am - t.leading_force) * applied / am;
+            }
+        }
+        self.body_vel += (v_d - self.body_vel) * (dt / t.body_lag);
+        self.body += self.body_vel * dt;
+
+        // ---------------- hand target ----------------
+        let mut target;
+        let mut target_vel = Vector3::zeros();
+        if !acting {
+            // Hands resting on the handles: the target slowly tracks them.
+            self.rest_target += (h - self.rest_target) * (dt / 0.2);
+            target = self.rest_target;
+            self.body = horizontal(self.rest_target);
+            self.z_base = self.rest_target.z;
+        } else {
+            let lift = minjerk(since / t.lift_duration);
+            let lift_rate = minjerk_rate(since / t.lift_duration) / t.lift_duration;
+            target = Vector3::new(self.body.x, self.body.y, self.z_base + t.lift_height * lift);
+            target_vel = Vector3::new(self.body_vel.x, self.body_vel.y, t.lift_height * lift_rate);
+        }
+        // Gait: amplitudes scale with walking speed.
+        let speed = self.body_vel.norm();
+        let amp = self.ctx.gait_scale * (speed / t.gait_reference_speed).min(1.5);
+        let omega = std::f64::consts::TAU * self.step_frequency;
+        self.gait_phase = (self.gait_phase + omega * dt) % (2.0 * std::f64::consts::TAU);
+        if amp > 0.0 {
+            let ph = self.gait_phase;
+            // Fore-aft: horizontal across the tray, pointing forward (+x side).
+            let fwd = if w.x >= 0.0 { Vector3::new(w.x, w.y, 0.0) } else { Vector3::new(-w.x, -w.y, 0.0) };
+            let lat = Vector3::new(u.x, u.y, 0.0);
+            let z = Vector3::z();
+            target += amp
+                * (z * t.gait_vertical * ph.sin()
+                    + fwd * t.gait_fore_aft * ph.cos()
+                    + lat * t.gait_lateral * (0.5 * ph).sin());
+            target_vel += amp
+                * omega
+                * (z * t.gait_vertical * ph.cos() - fwd * t.gait_fore_aft * ph.sin()
+                    + lat * t.gait_lateral * 0.5 * (0.5 * ph).cos());
+        }
+
+        // ---------------- stiffness ----------------
+        let uncertain = match self.config.importance {
+            Importance::Follower => !(self.inferred.is_some() && self.confident_timer > 0.3),
+            Importance::Soft => self.phase == Phase::Negotiate,
+            Importance::Hard => false,
+        };
+        let scale_target = if !acting {
+            1.0
+        } else if self.in_conflict {
+            t.conflict_stiffness_scale
+        } else if uncertain {
+            t.uncertainty_stiffness_scale
+        } else {
+            1.0
+        };
+        self.stiffness_scale += (scale_target - self.stiffness_scale) * (dt / 0.2);
+        let s_k = self.stiffness_scale;
+        let err = target - h;
+        let derr = target_vel - dh;
+        let u3 = Vector3::new(u.x, u.y, 0.0);
+        let w3 = Vector3::new(w.x, w.y, 0.0);
+        let z3 = Vector3::z();
+        let k_along = s_k * t.stiffness_along;
+        let k_lat = s_k * t.stiffness_lateral;
+        let k_vert = s_k * t.stiffness_vertical;
+        let c = t.damping_ratio_time;
+        let spring = |e: Vector3<f64>, de: Vector3<f64>| -> Vector3<f64> {
+            u3 * (k_along * (u3.dot(&e) + c * u3.dot(&de)))
+                + w3 * (k_lat * (w3.dot(&e) + c * w3.dot(&de)))
+                + z3 * (k_vert * (e.z + c * de.z))
+        };
+        let mut force = spring(err, derr);
+        self.last_interaction = horizontal(force);
+
+        // Load learning (vertical feed-forward), only once acting.
+        if acting {
+            self.load_ff += force.z * (dt / t.load_adaptation_time);
+        }
+        force.z += self.load_ff;
+
+        // Grasp: builds up during the lift.
+        let drift = self.grasp_drift.step(&mut self.rng);
+        if acting {
+            let grip = minjerk(since / t.lift_duration) * (self.grasp_offset + drift);
+            force += u3 * grip + z3 * (t.grasp_crosstalk * grip);
+        }
+
+        // Push-pull pulse toward the own goal.
+        if let (Some(t0), Some(g)) = (self.pulse_start, self.own_goal) {
+            let x = (time - t0) / t.pulse_duration;
+            if x >= 1.0 || self.conceded_at.is_some() {
+                self.pulse_start = None;
+                self.next_pulse = time + t.pulse_pause;
+            } else {
+                let to = self.goal_pos(g) - centre;
+                if to.norm() > 1e-6 {
+                    let d = to.normalize();
+                    let m = t.pulse_amplitude * (std::f64::consts::PI * x).sin().powi(2);
+                    force += Vector3::new(d.x, d.y, 0.0) * m;
+                }
+            }
+        }
+
+        // Wrist: keep the tray level about its long axis.
+        let axis = axis3.normalize();
+        let tilt = s.tray_up.cross(&Vector3::z());
+        let tq = t.wrist_stiffness * tilt.dot(&axis) - t.wrist_damping * s.tray_angular_velocity.dot(&axis);
+        let torque = if acting { axis * tq } else { Vector3::zeros() };
+
+        self.last_force = force;
+        HandAction { force, torque }
+    }
+}

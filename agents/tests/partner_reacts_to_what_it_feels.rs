@@ -1,0 +1,112 @@
+//! A partner driven without the physics engine: its handle either held fixed
+//! (a wall: an immovable partner) or moved by a light point mass. Shows that
+//! its decisions come from what it feels: a soft partner pushing a wall
+//! concedes, a hard one pulses and holds out longer, a follower follows.
+use agents::{Partner, PartnerTraits, Sensation, TrialContext};
+use nalgebra::Vector3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use recording::{GoalConfig, Importance, Label, Phase};
+
+fn ctx() -> TrialContext {
+    TrialContext {
+        goals: vec![[1.84, -1.54], [2.4, 0.0], [1.84, 1.54]],
+        beep_time: 0.5,
+        arrival_radius: 0.15,
+        gait_scale: 1.0,
+        grasp_drift_scale: 1.0,
+        dt: 0.001,
+        handle_to_centre: 0.33,
+    }
+}
+
+fn partner(importance: Importance, goal: Option<usize>, seed: u64) -> Partner {
+    Partner::new(
+        &PartnerTraits::default(),
+        GoalConfig { importance, goal },
+        ctx(),
+        ChaCha8Rng::seed_from_u64(seed),
+    )
+    .unwrap()
+}
+
+/// Runs against a wall for `secs`; returns (max horizontal force, partner).
+fn against_wall(mut p: Partner, secs: f64) -> (f64, Partner) {
+    let h = Vector3::new(0.0, -0.33, 0.78);
+    let mut fmax: f64 = 0.0;
+    for i in 0..(secs / 0.001) as usize {
+        let s = Sensation {
+            time: i as f64 * 0.001,
+            handle_position: h,
+            handle_velocity: Vector3::zeros(),
+            tray_axis: Vector3::y(),
+            tray_up: Vector3::z(),
+            tray_angular_velocity: Vector3::zeros(),
+        };
+        let a = p.step(&s);
+        fmax = fmax.max(a.force.x.hypot(a.force.y));
+    }
+    (fmax, p)
+}
+
+#[test]
+fn soft_partner_concedes_against_a_wall_and_adopts_another_goal() {
+    let (_, p) = against_wall(partner(Importance::Soft, Some(1), 1), 6.0);
+    let tc = p.conceded_at().expect("a soft partner facing a wall concedes");
+    assert!(tc > 0.5 + 0.3 && tc < 4.0, "conceded at {tc}");
+    assert_ne!(p.intent(), Label::goal(1), "adopted goal must not be its own");
+}
+
+#[test]
+fn hard_partner_holds_out_longer_and_pulses() {
+    let (f_soft, soft) = against_wall(partner(Importance::Soft, Some(1), 2), 6.0);
+    let (f_hard, hard) = against_wall(partner(Importance::Hard, Some(1), 2), 6.0);
+    let ts = soft.conceded_at().unwrap();
+    match hard.conceded_at() {
+        None => {}
+        Some(th) => assert!(th > ts + 1.0, "hard {th} vs soft {ts}"),
+    }
+    assert!(f_hard > f_soft + 3.0, "pulses: hard peak {f_hard:.1} N vs soft {f_soft:.1} N");
+}
+
+#[test]
+fn follower_moves_along_the_felt_pull_and_infers_the_goal() {
+    let mut p = partner(Importance::Follower, None, 3);
+    // A point mass at the handle, pulled by a constant 8 N toward g3 (left
+    // front) plus the partner's own force.
+    let dir = Vector3::new(1.84, 1.54, 0.0).normalize();
+    let (mut h, mut v) = (Vector3::new(0.0, -0.33, 0.78), Vector3::zeros());
+    let m = 1.05;
+    for i in 0..4000 {
+        let time = i as f64 * 0.001;
+        let s = Sensation {
+            time,
+            handle_position: h,
+            handle_velocity: v,
+            tray_axis: Vector3::y(),
+            tray_up: Vector3::z(),
+            tray_angular_velocity: Vector3::zeros(),
+        };
+        let a = p.step(&s);
+        let pull = if time > 1.5 { dir * 8.0 } else { Vector3::zeros() };
+        let mut f = a.force + pull;
+        f.z = 0.0; // vertical held by the "other hand"
+        v += f / m * 0.001;
+        h += v * 0.001;
+        if time < 0.5 {
+            assert_eq!(p.phase(), Phase::Rest);
+            assert_eq!(p.intent(), Label::IDLE);
+        }
+    }
+    assert_eq!(p.intent(), Label::goal(3));
+    assert!(v.x > 0.1 && v.y > 0.1, "the follower lets itself be led: v = {v:?}");
+}
+
+#[test]
+fn same_seed_same_behaviour() {
+    let (fa, a) = against_wall(partner(Importance::Soft, Some(2), 9), 3.0);
+    let (fb, b) = against_wall(partner(Importance::Soft, Some(2), 9), 3.0);
+    assert_eq!(fa.to_bits(), fb.to_bits());
+    assert_eq!(a.conceded_at(), b.conceded_at());
+    assert_eq!(a.onset_time(), b.onset_time());
+}

@@ -1,0 +1,58 @@
+//! Runs a few dyads and prints what the recorded signals show (for tuning).
+//! `cargo run -p sim --example probe [n_per_config]`
+use recording::{GoalConfig, Importance};
+use sim::{run_trial, TrialSpec};
+use std::time::Instant;
+
+fn cfg(i: Importance, g: Option<usize>) -> GoalConfig {
+    GoalConfig { importance: i, goal: g }
+}
+
+fn main() {
+    let n: u64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(4);
+    use Importance::*;
+    let configs = [
+        ("H1-H1", cfg(Hard, Some(1)), cfg(Hard, Some(1))),
+        ("H2-S2", cfg(Hard, Some(2)), cfg(Soft, Some(2))),
+        ("H1-H3", cfg(Hard, Some(1)), cfg(Hard, Some(3))),
+        ("H1-S3", cfg(Hard, Some(1)), cfg(Soft, Some(3))),
+        ("S3-H1", cfg(Soft, Some(3)), cfg(Hard, Some(1))),
+        ("S1-S2", cfg(Soft, Some(1)), cfg(Soft, Some(2))),
+        ("H2-F", cfg(Hard, Some(2)), cfg(Follower, None)),
+        ("F-S1", cfg(Follower, None), cfg(Soft, Some(1))),
+    ];
+    for (name, a, b) in configs {
+        for s in 0..n {
+            let spec = TrialSpec::new(format!("{name}-{s}"), [a, b], 1000 + s);
+            let t0 = Instant::now();
+            let out = match run_trial(&spec) {
+                Ok(o) => o,
+                Err(e) => {
+                    println!("{name} seed {s}: ERROR {e}");
+                    continue;
+                }
+            };
+            let el = t0.elapsed().as_secs_f64() * 1e3;
+            let r = &out.recording;
+            let stretch: Vec<f64> = (0..r.len()).map(|i| r.handles[1].force[i][1] - r.handles[0].force[i][1]).collect();
+            let mut sorted = stretch.clone();
+            sorted.sort_by(f64::total_cmp);
+            let med = sorted[sorted.len() / 2];
+            let peak = stretch.iter().map(|s| (s - med).abs()).fold(0.0, f64::max);
+            let i_end = r.len() - 1;
+            let fz: Vec<f64> = (0..2).map(|k| r.handles[k].force[i_end][2]).collect();
+            let min_p: Vec<f64> = (0..2)
+                .map(|k| (0..r.len()).map(|i| {
+                    let f = r.handles[k].force[i]; let v = r.handles[k].velocity[i];
+                    f[0]*v[0]+f[1]*v[1]+f[2]*v[2]
+                }).fold(0.0, f64::min))
+                .collect();
+            println!(
+                "{name} s{s}: T={:.2}s reached={:?} timeout={} conceded={:?} peak_stretch={:.1}N median={:.1} fz_end={:.1},{:.1} minP={:.2},{:.2} cpu={el:.1}ms",
+                r.time[i_end], out.outcome.reached_goal, out.outcome.timed_out,
+                out.outcome.conceded_at.map(|c| c.map(|x| (x * 100.0).round() / 100.0)),
+                peak, med, fz[0], fz[1], min_p[0], min_p[1]
+            );
+        }
+    }
+}

@@ -1,0 +1,35 @@
+//! The error type of the sim crate.
+
+/// Errors of a simulated trial.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// A field of the [`crate::TrialSpec`] is out of range.
+    #[error("trial spec: `{field}`: {message}")]
+    InvalidSpec {
+        /// The field, dotted path (e.g. `rig.physics_dt`, `partners[1].goal`).
+        field: String,
+        /// What is wrong and what was expected.
+        message: String,
+    },
+    /// A partner could not be built from its traits.
+    #[error("trial `{trial}`: partner {partner}: {source}")]
+    Partner {
+        /// The trial id.
+        trial: String,
+        /// The partner, 1-based.
+        partner: usize,
+        /// The underlying error.
+        #[source]
+        source: agents::Error,
+    },
+    /// The simulated state became non-finite or exploded.
+    #[error("trial `{trial}`: the simulation became unstable at t = {time:.3} s: {what}")]
+    Unstable {
+        /// The trial id.
+        trial: String,
+        /// Simulated time, s.
+        time: f64,
+        /// What was detected.
+        what: String,
+    },
+}
