@@ -249,6 +249,8 @@ fn fit_m2(p: &AdaBoostParams, data: &TrainSet, sorted: &Presorted) -> Result<Ada
     }
     let mut contrib = vec![0.0; n * k];
     let mut scratch = StumpScratch::new(k);
+    let mut leaf = vec![0u8; n];
+    let mut factor = vec![0.0; 2 * k * k];
 
     let mut model = AdaBoostModel {
         n_classes: k,
@@ -283,19 +285,23 @@ fn fit_m2(p: &AdaBoostParams, data: &TrainSet, sorted: &Presorted) -> Result<Ada
         }
         let stump = best_stump(p.criterion, sorted, &contrib, k, &mut scratch);
 
-        // Exact pseudo-loss of the stump.
-        let mut eps = 0.0;
+        // Leaf of each sample and the leaf statistics A_L(y) = W_L(y) − Q_L(y);
+        // then ε = ½ (1 − Σ_L Σ_y h_L(y) A_L(y)) exactly (Σ D = 1).
+        let mut a_stats = vec![0.0; 2 * k];
         for i in 0..n {
-            let h = stump.leaf(data.row(i), k);
-            let hy = h[y[i]];
+            let l = usize::from(data.row(i)[stump.feature] > stump.threshold);
+            leaf[i] = l as u8;
             let d_i = &dist[i * k..(i + 1) * k];
-            for (yy, &d) in d_i.iter().enumerate() {
-                if yy != y[i] {
-                    eps += d * (1.0 - hy + h[yy]);
-                }
+            let a = &mut a_stats[l * k..(l + 1) * k];
+            let mut w_i = 0.0;
+            for (av, &d) in a.iter_mut().zip(d_i) {
+                *av -= d;
+                w_i += d;
             }
+            a[y[i]] += w_i;
         }
-        eps *= 0.5;
+        let gain: f64 = a_stats.iter().zip(&stump.h).map(|(a, h)| a * h).sum();
+        let eps = (0.5 * (1.0 - gain)).max(0.0);
         if !eps.is_finite() {
             return Err(Error::Fit(format!(
                 "non-finite pseudo-loss at round {}",
@@ -320,17 +326,22 @@ fn fit_m2(p: &AdaBoostParams, data: &TrainSet, sorted: &Presorted) -> Result<Ada
             // Perfect on every mislabel pair: the update would leave D unchanged.
             break;
         }
-        // D(i, y) *= β^(ν ½ (1 + h(i, y_i) − h(i, y))), then normalise.
+        // D(i, y) *= β^(ν ½ (1 + h(i, y_i) − h(i, y))), then normalise; the
+        // factor depends only on (leaf, y_i, y): a 2 x k x k table.
+        for l in 0..2 {
+            let h = &stump.h[l * k..(l + 1) * k];
+            for c in 0..k {
+                for yy in 0..k {
+                    factor[(l * k + c) * k + yy] = (-alpha * 0.5 * (1.0 + h[c] - h[yy])).exp();
+                }
+            }
+        }
         let mut total = 0.0;
         for i in 0..n {
-            let h = stump.leaf(data.row(i), k);
-            let hy = h[y[i]];
-            let d_i = &mut dist[i * k..(i + 1) * k];
-            for (yy, d) in d_i.iter_mut().enumerate() {
-                if yy != y[i] {
-                    *d *= (-alpha * 0.5 * (1.0 + hy - h[yy])).exp();
-                    total += *d;
-                }
+            let f = &factor[(usize::from(leaf[i]) * k + y[i]) * k..][..k];
+            for (d, &fv) in dist[i * k..(i + 1) * k].iter_mut().zip(f) {
+                *d *= fv;
+                total += *d;
             }
         }
         if !(total > 0.0 && total.is_finite()) {
@@ -353,17 +364,6 @@ fn fit_m2(p: &AdaBoostParams, data: &TrainSet, sorted: &Presorted) -> Result<Ada
     let sum: f64 = model.alpha.iter().sum();
     model.inv_alpha_sum = 1.0 / sum;
     Ok(model)
-}
-
-impl Stump {
-    #[inline]
-    fn leaf(&self, x: &[f64], k: usize) -> &[f64] {
-        if x[self.feature] <= self.threshold {
-            &self.h[..k]
-        } else {
-            &self.h[k..]
-        }
-    }
 }
 
 /// Reused buffers of the stump search.
@@ -551,6 +551,38 @@ mod tests {
         // Perfect stump: boosting stops after it.
         assert_eq!(m.n_stumps(), 1);
         assert!(m.pseudo_losses()[0] <= MIN_PSEUDO_LOSS);
+    }
+
+    #[test]
+    fn first_pseudo_loss_matches_the_definition() {
+        // Overlapping 3-class data; first round has the uniform D.
+        let x: Vec<f64> = (0..60)
+            .map(|i| f64::from((i * 37) % 61) + f64::from(i % 3) * 9.0)
+            .collect();
+        let y: Vec<usize> = (0..60).map(|i| i % 3).collect();
+        let data = set(x, 1, y.clone(), 3);
+        for crit in [StumpCriterion::PseudoLoss, StumpCriterion::Gini] {
+            let m = AdaBoostParams::default()
+                .n_rounds(1)
+                .criterion(crit)
+                .check()
+                .unwrap()
+                .fit(&data, &mut ChaCha8Rng::seed_from_u64(0))
+                .unwrap();
+            let (f, t, l, r) = m.stump(0);
+            let d = 1.0 / (60.0 * 2.0);
+            let mut eps = 0.0;
+            for i in 0..60 {
+                let h = if data.row(i)[f] <= t { l } else { r };
+                for c in 0..3 {
+                    if c != y[i] {
+                        eps += 0.5 * d * (1.0 - h[y[i]] + h[c]);
+                    }
+                }
+            }
+            assert!((m.pseudo_losses()[0] - eps).abs() < 1e-12, "{crit:?}");
+            assert!(eps < 0.5);
+        }
     }
 
     #[test]

@@ -138,9 +138,9 @@ impl ForestValidParams {
     pub fn fit(&self, data: &TrainSet, rng: &mut ChaCha8Rng) -> Result<ForestModel> {
         data.validate()?;
         let k = data.n_classes;
-        if k < 2 {
+        if !(2..=64).contains(&k) {
             return Err(Error::InvalidData(format!(
-                "a forest needs at least 2 classes, got {k}"
+                "a forest needs 2..=64 classes, got {k}"
             )));
         }
         let n = data.len();

@@ -25,8 +25,9 @@
 //! * Samples of weight zero (not drawn in a bootstrap) take no part in the
 //!   fit.
 //!
-//! The fitted [`DecisionTree`] is flat arrays (feature, threshold, children,
-//! leaf class distribution), so prediction walks indices without allocating.
+//! The fitted [`DecisionTree`] is a flat array of packed nodes (threshold,
+//! feature, children; 24 bytes) plus the leaf class distributions, so
+//! prediction walks indices without allocating.
 //! A sample goes left when `x[feature] <= threshold`.
 
 use rand::Rng;
@@ -313,24 +314,30 @@ impl TreeValidParams {
 /// Marks a leaf in [`DecisionTree`]'s `feature` array.
 const LEAF: u32 = u32::MAX;
 
-/// A fitted CART tree as flat arrays.
+/// One node of a [`DecisionTree`], packed so that a prediction touches one
+/// cache line per level.
 ///
-/// Node 0 is the root. For an internal node `j`, samples with
-/// `x[feature[j]] <= threshold[j]` go to `left[j]`, the others to
-/// `right[j]`. For a leaf, `feature[j] == u32::MAX` and `left[j]` indexes the
-/// leaf tables.
+/// Internal node: samples with `x[feature] <= threshold` go to node `a`, the
+/// others to node `b`. Leaf (`feature == u32::MAX`): `a` indexes the leaf
+/// distributions and `b` is the leaf's majority class.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct Node {
+    threshold: f64,
+    feature: u32,
+    a: u32,
+    b: u32,
+}
+
+/// A fitted CART tree as a flat node array (node 0 is the root) plus the leaf
+/// class distributions.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DecisionTree {
     n_classes: usize,
     n_features: usize,
-    feature: Vec<u32>,
-    threshold: Vec<f64>,
-    left: Vec<u32>,
-    right: Vec<u32>,
+    nodes: Vec<Node>,
     /// Weighted class distribution of each leaf, `n_leaves x n_classes`.
     leaf_value: Vec<f64>,
-    /// Majority class of each leaf (first on ties).
-    leaf_class: Vec<u32>,
+    n_leaves: usize,
     depth: usize,
 }
 
@@ -339,18 +346,21 @@ impl DecisionTree {
     #[inline]
     #[must_use]
     pub fn leaf_index(&self, x: &[f64]) -> usize {
-        let mut j = 0usize;
-        loop {
-            let f = self.feature[j];
-            if f == LEAF {
-                return self.left[j] as usize;
-            }
-            j = if x[f as usize] <= self.threshold[j] {
-                self.left[j]
+        self.leaf_node(x).a as usize
+    }
+
+    #[inline]
+    fn leaf_node(&self, x: &[f64]) -> &Node {
+        let mut node = &self.nodes[0];
+        while node.feature != LEAF {
+            let j = if x[node.feature as usize] <= node.threshold {
+                node.a
             } else {
-                self.right[j]
-            } as usize;
+                node.b
+            };
+            node = &self.nodes[j as usize];
         }
+        node
     }
 
     /// Class distribution of the leaf `x` falls into (sums to 1).
@@ -365,19 +375,19 @@ impl DecisionTree {
     #[inline]
     #[must_use]
     pub fn leaf_class(&self, x: &[f64]) -> usize {
-        self.leaf_class[self.leaf_index(x)] as usize
+        self.leaf_node(x).b as usize
     }
 
     /// Number of nodes (internal + leaves).
     #[must_use]
     pub fn n_nodes(&self) -> usize {
-        self.feature.len()
+        self.nodes.len()
     }
 
     /// Number of leaves.
     #[must_use]
     pub fn n_leaves(&self) -> usize {
-        self.leaf_class.len()
+        self.n_leaves
     }
 
     /// Depth of the deepest leaf (a single-leaf tree has depth 0).
@@ -389,7 +399,8 @@ impl DecisionTree {
     /// The root split `(feature, threshold)`, `None` for a single leaf.
     #[must_use]
     pub fn root_split(&self) -> Option<(usize, f64)> {
-        (self.feature[0] != LEAF).then(|| (self.feature[0] as usize, self.threshold[0]))
+        let root = &self.nodes[0];
+        (root.feature != LEAF).then(|| (root.feature as usize, root.threshold))
     }
 }
 
@@ -471,12 +482,9 @@ impl<'a> Grower<'a> {
             out: DecisionTree {
                 n_classes: k,
                 n_features: d,
-                feature: Vec::new(),
-                threshold: Vec::new(),
-                left: Vec::new(),
-                right: Vec::new(),
+                nodes: Vec::new(),
                 leaf_value: Vec::new(),
-                leaf_class: Vec::new(),
+                n_leaves: 0,
                 depth: 0,
             },
         }
@@ -507,10 +515,12 @@ impl<'a> Grower<'a> {
                     let mid = self.partition(start, end, &s);
                     let l = self.push_node();
                     let r = self.push_node();
-                    self.out.feature[node] = s.feature as u32;
-                    self.out.threshold[node] = s.threshold;
-                    self.out.left[node] = l as u32;
-                    self.out.right[node] = r as u32;
+                    self.out.nodes[node] = Node {
+                        threshold: s.threshold,
+                        feature: s.feature as u32,
+                        a: l as u32,
+                        b: r as u32,
+                    };
                     stack.push((r, mid, end, depth + 1));
                     stack.push((l, start, mid, depth + 1));
                 }
@@ -520,11 +530,13 @@ impl<'a> Grower<'a> {
     }
 
     fn push_node(&mut self) -> usize {
-        self.out.feature.push(LEAF);
-        self.out.threshold.push(0.0);
-        self.out.left.push(0);
-        self.out.right.push(0);
-        self.out.feature.len() - 1
+        self.out.nodes.push(Node {
+            threshold: 0.0,
+            feature: LEAF,
+            a: 0,
+            b: 0,
+        });
+        self.out.nodes.len() - 1
     }
 
     /// Class weights of the node into `node_w`.
@@ -537,7 +549,7 @@ impl<'a> Grower<'a> {
     }
 
     fn make_leaf(&mut self, node: usize) {
-        let leaf = self.out.leaf_class.len();
+        let leaf = self.out.n_leaves;
         let total: f64 = self.node_w.iter().sum();
         let mut best = 0;
         for (c, &w) in self.node_w.iter().enumerate() {
@@ -546,9 +558,13 @@ impl<'a> Grower<'a> {
             }
             self.out.leaf_value.push(w / total);
         }
-        self.out.leaf_class.push(best as u32);
-        self.out.feature[node] = LEAF;
-        self.out.left[node] = leaf as u32;
+        self.out.n_leaves += 1;
+        self.out.nodes[node] = Node {
+            threshold: 0.0,
+            feature: LEAF,
+            a: leaf as u32,
+            b: best as u32,
+        };
     }
 
     /// Best Gini split of the node over a random subset of `mtry`
@@ -790,6 +806,66 @@ mod tests {
             .fit_weighted(&data, &sorted, &[1.0, -1.0], &mut rng())
             .is_err());
         assert!(p.fit_weighted(&data, &sorted, &[1.0], &mut rng()).is_err());
+    }
+
+    use proptest::prelude::*;
+
+    /// Rows of `d` small-integer features (many ties) with labels in 0..3.
+    fn rows(d: usize) -> impl Strategy<Value = Vec<(Vec<i8>, usize)>> {
+        proptest::collection::vec((proptest::collection::vec(-3i8..4, d), 0usize..3), 2..60)
+    }
+
+    fn to_set(rows: &[(Vec<i8>, usize)], d: usize) -> TrainSet {
+        let x = rows
+            .iter()
+            .flat_map(|r| r.0.iter().map(|&v| f64::from(v)))
+            .collect();
+        let y = rows.iter().map(|r| r.1).collect();
+        set(x, d, y, 3)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        #[test]
+        fn zero_weights_equal_fitting_the_subset(
+            rows in rows(3),
+            keep in proptest::collection::vec(any::<bool>(), 60),
+            mtry in 1usize..4,
+            seed in any::<u64>(),
+        ) {
+            let keep = &keep[..rows.len()];
+            prop_assume!(keep.iter().any(|&k| k));
+            let data = to_set(&rows, 3);
+            let idx: Vec<usize> = (0..rows.len()).filter(|&i| keep[i]).collect();
+            let sub = data.subset(&idx);
+            let p = TreeParams::default().max_features(MaxFeatures::Count(mtry)).check().unwrap();
+            let w: Vec<f64> = keep.iter().map(|&k| if k { 1.0 } else { 0.0 }).collect();
+            let a = p
+                .fit_weighted(&data, &Presorted::new(&data), &w, &mut ChaCha8Rng::seed_from_u64(seed))
+                .unwrap();
+            let b = p.fit(&sub, &mut ChaCha8Rng::seed_from_u64(seed)).unwrap();
+            prop_assert_eq!(a, b);
+        }
+
+        #[test]
+        fn full_tree_separates_distinct_rows(rows in rows(2), seed in any::<u64>()) {
+            // Keep the first label of each distinct row.
+            let mut seen = std::collections::HashSet::new();
+            let rows: Vec<_> = rows.into_iter().filter(|r| seen.insert(r.0.clone())).collect();
+            let data = to_set(&rows, 2);
+            let t = TreeParams::default()
+                .max_features(MaxFeatures::Count(1))
+                .check()
+                .unwrap()
+                .fit(&data, &mut ChaCha8Rng::seed_from_u64(seed))
+                .unwrap();
+            for i in 0..data.len() {
+                prop_assert_eq!(t.leaf_class(data.row(i)), data.y[i]);
+                let s: f64 = t.leaf_distribution(data.row(i)).iter().sum();
+                prop_assert!((s - 1.0).abs() < 1e-12);
+            }
+        }
     }
 
     #[test]
