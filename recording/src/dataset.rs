@@ -1,3 +1,1274 @@
 //! The dataset directory: `manifest.json` plus one Parquet file per trial
 //! (see `docs/dataset-format.md`). Writing goes to a temporary folder that is
 //! renamed into place at the end, so no partial dataset is ever left behind.
+//!
+//! ```text
+//! DIR/
+//!   manifest.json          DatasetManifest (format version, study, seed, trials)
+//!   trials/<id>.parquet    one file per trial, float64 signals + uint8 truth
+//! ```
+//!
+//! Writing: [`DatasetWriter::create`] makes a sibling folder `DIR.tmp-<pid>`;
+//! [`DatasetWriter::write_trial`] writes one trial's Parquet file at once (so
+//! memory stays flat however long the study; it takes `&self`, so trials can
+//! be written from several threads); [`DatasetWriter::finish`] writes the
+//! manifest and renames the folder to `DIR`. Dropping the writer without
+//! `finish` removes the temporary folder.
+//!
+//! Reading: [`Dataset::open`] reads and checks the manifest;
+//! [`Dataset::load`] reads one trial back, bit-exact.
+//!
+//! The bytes written depend only on the data: Parquet's `created_by` string is
+//! fixed, there are no timestamps, and each trial is one row group.
+//!
+//! The Parquet encoding is done by the `parquet` crate (`ArrowWriter`,
+//! snappy); this module only maps the recording types to columns and back.
+
+use std::collections::BTreeSet;
+use std::fs;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+use arrow_array::{Array, ArrayRef, Float64Array, RecordBatch, RecordBatchReader, UInt8Array};
+use arrow_schema::{DataType, Field, Schema};
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use parquet::arrow::ArrowWriter;
+use parquet::basic::{Compression, Encoding};
+use parquet::file::properties::{EnabledStatistics, WriterProperties};
+
+use crate::{
+    DatasetManifest, Error, GroundTruth, HandleSignals, Label, Phase, Recording, Result,
+    TraySignals, TrialMeta, FORMAT_VERSION,
+};
+
+/// Name of the manifest file inside a dataset directory.
+pub const MANIFEST_FILE: &str = "manifest.json";
+/// Name of the folder holding the per-trial Parquet files.
+pub const TRIALS_DIR: &str = "trials";
+
+/// The `created_by` string written into every Parquet footer. Fixed (not the
+/// crate version) so that the bytes do not change with a dependency bump.
+const CREATED_BY: &str = "comanip recording dataset format 1";
+
+/// Names of the tray columns, in file order (an optional group: all or none).
+pub const TRAY_COLUMNS: [&str; 13] = [
+    "tray_x", "tray_y", "tray_z", "tray_qw", "tray_qx", "tray_qy", "tray_qz", "imu_ax", "imu_ay",
+    "imu_az", "imu_wx", "imu_wy", "imu_wz",
+];
+
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+/// Names of partner `k`'s (1 or 2) handle columns, in file order:
+/// `f{k}_x f{k}_y f{k}_z p{k}_x p{k}_y p{k}_z v{k}_x v{k}_y v{k}_z`.
+#[must_use]
+pub fn handle_columns(k: usize) -> [String; 9] {
+    let mut out: [String; 9] = Default::default();
+    for (i, sig) in ["f", "p", "v"].iter().enumerate() {
+        for (j, ax) in AXES.iter().enumerate() {
+            out[3 * i + j] = format!("{sig}{k}_{ax}");
+        }
+    }
+    out
+}
+
+/// All column names of a trial file, in file order: `t`, partner 1's and
+/// partner 2's handle columns, the tray group when `tray`, and
+/// `truth_intent1 truth_phase1 truth_intent2 truth_phase2` when `truth`.
+#[must_use]
+pub fn column_names(tray: bool, truth: bool) -> Vec<String> {
+    let mut v = vec!["t".to_string()];
+    for k in 1..=2 {
+        v.extend(handle_columns(k));
+    }
+    if tray {
+        v.extend(TRAY_COLUMNS.iter().map(|s| s.to_string()));
+    }
+    if truth {
+        for k in 1..=2 {
+            v.push(format!("truth_intent{k}"));
+            v.push(format!("truth_phase{k}"));
+        }
+    }
+    v
+}
+
+/// The Parquet writer properties: snappy, no dictionary for the float
+/// signals (noisy floats do not repeat), byte-stream-split for float64
+/// (groups the exponent bytes, which snappy then compresses), page-level
+/// statistics, one row group per trial, a fixed `created_by`.
+fn writer_properties() -> WriterProperties {
+    WriterProperties::builder()
+        .set_created_by(CREATED_BY.to_string())
+        .set_compression(Compression::SNAPPY)
+        .set_dictionary_enabled(false)
+        .set_encoding(Encoding::BYTE_STREAM_SPLIT)
+        .set_statistics_enabled(EnabledStatistics::Chunk)
+        .set_max_row_group_row_count(None)
+        .build()
+}
+
+/// Checks that a trial id can be a file stem on every platform.
+fn check_trial_id(id: &str) -> std::result::Result<(), String> {
+    if id.is_empty() {
+        return Err("trial id is empty".into());
+    }
+    if id.starts_with('.') {
+        return Err(format!("trial id `{id}` starts with `.`"));
+    }
+    if let Some(c) = id
+        .chars()
+        .find(|c| !(c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.')))
+    {
+        return Err(format!(
+            "trial id `{id}` contains `{c}`; allowed are ASCII letters, digits, `_`, `-`, `.`"
+        ));
+    }
+    Ok(())
+}
+
+/// Checks that every per-sample vector of a trial has the recording's length.
+fn check_lengths(rec: &Recording, truth: Option<&GroundTruth>) -> std::result::Result<(), String> {
+    let n = rec.len();
+    let mut bad = Vec::new();
+    let mut check = |name: String, len: usize| {
+        if len != n {
+            bad.push(format!("{name} has {len}"));
+        }
+    };
+    for (k, h) in rec.handles.iter().enumerate() {
+        check(format!("handles[{k}].force"), h.force.len());
+        check(format!("handles[{k}].position"), h.position.len());
+        check(format!("handles[{k}].velocity"), h.velocity.len());
+    }
+    if let Some(tr) = &rec.tray {
+        check("tray.position".into(), tr.position.len());
+        check("tray.orientation".into(), tr.orientation.len());
+        check("tray.imu_accel".into(), tr.imu_accel.len());
+        check("tray.imu_gyro".into(), tr.imu_gyro.len());
+    }
+    if let Some(t) = truth {
+        for k in 0..2 {
+            check(format!("truth.intent[{k}]"), t.intent[k].len());
+            check(format!("truth.phase[{k}]"), t.phase[k].len());
+        }
+    }
+    if bad.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "signals of unequal length: time has {n} samples but {}",
+            bad.join(", ")
+        ))
+    }
+}
+
+fn f64_col<const N: usize>(rows: &[[f64; N]], i: usize) -> ArrayRef {
+    Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| r[i])))
+}
+
+/// Builds the Arrow record batch of one trial (columns as [`column_names`]).
+fn to_batch(
+    rec: &Recording,
+    truth: Option<&GroundTruth>,
+) -> std::result::Result<RecordBatch, String> {
+    let names = column_names(rec.tray.is_some(), truth.is_some());
+    let mut cols: Vec<ArrayRef> = Vec::with_capacity(names.len());
+    cols.push(Arc::new(Float64Array::from(rec.time.clone())));
+    for h in &rec.handles {
+        for sig in [&h.force, &h.position, &h.velocity] {
+            for i in 0..3 {
+                cols.push(f64_col(&sig[..], i));
+            }
+        }
+    }
+    if let Some(tr) = &rec.tray {
+        for i in 0..3 {
+            cols.push(f64_col(&tr.position[..], i));
+        }
+        for i in 0..4 {
+            cols.push(f64_col(&tr.orientation[..], i));
+        }
+        for i in 0..3 {
+            cols.push(f64_col(&tr.imu_accel[..], i));
+        }
+        for i in 0..3 {
+            cols.push(f64_col(&tr.imu_gyro[..], i));
+        }
+    }
+    if let Some(t) = truth {
+        for k in 0..2 {
+            cols.push(Arc::new(UInt8Array::from_iter_values(
+                t.intent[k].iter().map(|l| l.0),
+            )));
+            cols.push(Arc::new(UInt8Array::from_iter_values(
+                t.phase[k].iter().map(|p| p.code()),
+            )));
+        }
+    }
+    let fields: Vec<Field> = names
+        .iter()
+        .zip(&cols)
+        .map(|(n, c)| Field::new(n, c.data_type().clone(), false))
+        .collect();
+    RecordBatch::try_new(Arc::new(Schema::new(fields)), cols).map_err(|e| e.to_string())
+}
+
+/// Writes a dataset directory. See the [module docs](self).
+///
+/// `write_trial` takes `&self`: the writer is `Sync`, so a parallel runner
+/// can write each trial from the thread that simulated it.
+#[derive(Debug)]
+pub struct DatasetWriter {
+    dir: PathBuf,
+    tmp: PathBuf,
+    force: bool,
+    written: Mutex<BTreeSet<String>>,
+    finished: bool,
+}
+
+impl DatasetWriter {
+    /// Starts writing the dataset directory `dir`.
+    ///
+    /// Refuses an existing `dir` that is not empty unless `force`; with
+    /// `force`, an existing `dir` is replaced at [`finish`](Self::finish)
+    /// only if it is empty or looks like a dataset (holds a `manifest.json`),
+    /// so a mistyped `--out` cannot wipe an unrelated folder. The parent
+    /// folder is created if needed. Writing happens in `DIR.tmp-<pid>`.
+    pub fn create(dir: impl AsRef<Path>, force: bool) -> Result<Self> {
+        let dir = dir.as_ref().to_path_buf();
+        let name = dir
+            .file_name()
+            .ok_or_else(|| Error::format(&dir, "not a usable dataset folder name"))?
+            .to_owned();
+        match fs::metadata(&dir) {
+            Ok(md) if !md.is_dir() => {
+                return Err(Error::format(&dir, "exists and is not a folder"));
+            }
+            Ok(_) => {
+                let mut entries = fs::read_dir(&dir).map_err(|e| Error::io(&dir, e))?;
+                if entries.next().is_some() {
+                    if !force {
+                        return Err(Error::format(
+                            &dir,
+                            "output folder exists and is not empty (use --force to replace it)",
+                        ));
+                    }
+                    if !dir.join(MANIFEST_FILE).is_file() {
+                        return Err(Error::format(
+                            &dir,
+                            format!(
+                                "output folder is not empty and holds no {MANIFEST_FILE}: \
+                                 refusing to replace a folder that is not a dataset, even with --force"
+                            ),
+                        ));
+                    }
+                }
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(Error::io(&dir, e)),
+        }
+        let parent = match dir.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        fs::create_dir_all(&parent).map_err(|e| Error::io(&parent, e))?;
+        let mut tmp_name = name;
+        tmp_name.push(format!(".tmp-{}", std::process::id()));
+        let tmp = parent.join(tmp_name);
+        if tmp.exists() {
+            fs::remove_dir_all(&tmp).map_err(|e| Error::io(&tmp, e))?;
+        }
+        fs::create_dir(&tmp).map_err(|e| Error::io(&tmp, e))?;
+        let trials = tmp.join(TRIALS_DIR);
+        if let Err(e) = fs::create_dir(&trials) {
+            let _ = fs::remove_dir_all(&tmp);
+            return Err(Error::io(&trials, e));
+        }
+        Ok(DatasetWriter {
+            dir,
+            tmp,
+            force,
+            written: Mutex::new(BTreeSet::new()),
+            finished: false,
+        })
+    }
+
+    /// The final dataset directory.
+    #[must_use]
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// The temporary folder being written.
+    #[must_use]
+    pub fn temp_dir(&self) -> &Path {
+        &self.tmp
+    }
+
+    /// Writes one trial's Parquet file `trials/<meta.id>.parquet` now.
+    ///
+    /// Checks that `meta` agrees with the data (`id` equals
+    /// `recording.trial_id` and is a valid file stem, `n_samples` equals the
+    /// recording's length, `has_truth` equals `truth.is_some()`, every signal
+    /// has that length, the id was not written before); any disagreement is
+    /// an [`Error::Format`] naming the trial.
+    pub fn write_trial(
+        &self,
+        meta: &TrialMeta,
+        recording: &Recording,
+        truth: Option<&GroundTruth>,
+    ) -> Result<()> {
+        let path = self
+            .tmp
+            .join(TRIALS_DIR)
+            .join(format!("{}.parquet", meta.id));
+        let fail = |m: String| Error::format(&path, format!("trial `{}`: {m}", meta.id));
+        check_trial_id(&meta.id).map_err(&fail)?;
+        if meta.id != recording.trial_id {
+            return Err(fail(format!(
+                "metadata id differs from the recording's trial_id `{}`",
+                recording.trial_id
+            )));
+        }
+        if meta.n_samples != recording.len() {
+            return Err(fail(format!(
+                "metadata n_samples = {} but the recording has {} samples",
+                meta.n_samples,
+                recording.len()
+            )));
+        }
+        if meta.has_truth != truth.is_some() {
+            return Err(fail(format!(
+                "metadata has_truth = {} but ground truth was {}given",
+                meta.has_truth,
+                if truth.is_some() { "" } else { "not " }
+            )));
+        }
+        check_lengths(recording, truth).map_err(&fail)?;
+        {
+            let mut w = self.written.lock().unwrap_or_else(|p| p.into_inner());
+            if !w.insert(meta.id.clone()) {
+                return Err(fail("written twice (trial ids must be unique)".into()));
+            }
+        }
+        let batch = to_batch(recording, truth).map_err(&fail)?;
+        let file = fs::File::create(&path).map_err(|e| Error::io(&path, e))?;
+        let pq = |e: parquet::errors::ParquetError| fail(format!("writing Parquet: {e}"));
+        let mut writer = ArrowWriter::try_new(
+            BufWriter::new(file),
+            batch.schema(),
+            Some(writer_properties()),
+        )
+        .map_err(pq)?;
+        writer.write(&batch).map_err(pq)?;
+        writer.close().map_err(pq)?;
+        Ok(())
+    }
+
+    /// Writes `manifest` as `manifest.json` and moves the dataset into place.
+    ///
+    /// The manifest's trials must be exactly the trials written (in the order
+    /// the caller wants, normally study order); `format_version` is set to
+    /// [`FORMAT_VERSION`].
+    pub fn finish(mut self, mut manifest: DatasetManifest) -> Result<DatasetManifest> {
+        manifest.format_version = FORMAT_VERSION;
+        let mpath = self.tmp.join(MANIFEST_FILE);
+        {
+            let written = self.written.lock().unwrap_or_else(|p| p.into_inner());
+            let mut listed = BTreeSet::new();
+            for t in &manifest.trials {
+                if !listed.insert(t.id.as_str()) {
+                    return Err(Error::format(
+                        &mpath,
+                        format!("trial `{}` listed twice", t.id),
+                    ));
+                }
+                if !written.contains(&t.id) {
+                    return Err(Error::format(
+                        &mpath,
+                        format!("trial `{}` listed but never written", t.id),
+                    ));
+                }
+            }
+            if let Some(extra) = written.iter().find(|id| !listed.contains(id.as_str())) {
+                return Err(Error::format(
+                    &mpath,
+                    format!("trial `{extra}` written but not listed in the manifest"),
+                ));
+            }
+        }
+        let mut text = serde_json::to_string_pretty(&manifest)
+            .map_err(|e| Error::format(&mpath, format!("cannot serialise manifest: {e}")))?;
+        text.push('\n');
+        fs::write(&mpath, text).map_err(|e| Error::io(&mpath, e))?;
+
+        // Move into place. An existing (empty, or dataset) folder is moved
+        // aside first and removed only once the new one is in place.
+        let mut old = None;
+        if self.dir.exists() {
+            let empty = fs::read_dir(&self.dir)
+                .map_err(|e| Error::io(&self.dir, e))?
+                .next()
+                .is_none();
+            if empty {
+                fs::remove_dir(&self.dir).map_err(|e| Error::io(&self.dir, e))?;
+            } else if self.force && self.dir.join(MANIFEST_FILE).is_file() {
+                let mut aside = self.tmp.clone().into_os_string();
+                aside.push(".old");
+                let aside = PathBuf::from(aside);
+                fs::rename(&self.dir, &aside).map_err(|e| Error::io(&self.dir, e))?;
+                old = Some(aside);
+            } else {
+                return Err(Error::format(
+                    &self.dir,
+                    "output folder appeared while writing and is not empty",
+                ));
+            }
+        }
+        if let Err(e) = fs::rename(&self.tmp, &self.dir) {
+            if let Some(aside) = &old {
+                let _ = fs::rename(aside, &self.dir);
+            }
+            return Err(Error::io(&self.dir, e));
+        }
+        self.finished = true;
+        if let Some(aside) = old {
+            fs::remove_dir_all(&aside).map_err(|e| Error::io(&aside, e))?;
+        }
+        Ok(manifest)
+    }
+}
+
+impl Drop for DatasetWriter {
+    fn drop(&mut self) {
+        if !self.finished {
+            let _ = fs::remove_dir_all(&self.tmp);
+        }
+    }
+}
+
+/// Total size in bytes of the files under `dir` (recursively).
+pub fn size_on_disk(dir: impl AsRef<Path>) -> Result<u64> {
+    let dir = dir.as_ref();
+    let mut total = 0;
+    for entry in fs::read_dir(dir).map_err(|e| Error::io(dir, e))? {
+        let entry = entry.map_err(|e| Error::io(dir, e))?;
+        let md = entry.metadata().map_err(|e| Error::io(entry.path(), e))?;
+        if md.is_dir() {
+            total += size_on_disk(entry.path())?;
+        } else {
+            total += md.len();
+        }
+    }
+    Ok(total)
+}
+
+/// An open dataset directory. See the [module docs](self).
+#[derive(Debug, Clone)]
+pub struct Dataset {
+    dir: PathBuf,
+    manifest: DatasetManifest,
+}
+
+/// Line and column (1-based) of a `serde_json` error, for messages.
+fn json_error(path: &Path, e: &serde_json::Error) -> Error {
+    Error::format(
+        path,
+        format!("line {}, column {}: {e}", e.line(), e.column()),
+    )
+}
+
+impl Dataset {
+    /// Opens the dataset directory `dir`: reads and checks `manifest.json`
+    /// (format version, unique trial ids, goal count per trial) and that
+    /// each trial's Parquet file exists.
+    pub fn open(dir: impl AsRef<Path>) -> Result<Self> {
+        let dir = dir.as_ref().to_path_buf();
+        match fs::metadata(&dir) {
+            Ok(md) if md.is_dir() => {}
+            Ok(_) => return Err(Error::format(&dir, "not a dataset folder (it is a file)")),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                return Err(Error::format(&dir, "no such dataset folder"));
+            }
+            Err(e) => return Err(Error::io(&dir, e)),
+        }
+        let mpath = dir.join(MANIFEST_FILE);
+        let text = match fs::read_to_string(&mpath) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                return Err(Error::format(
+                    &mpath,
+                    "missing: not a dataset folder (expected manifest.json and trials/)",
+                ));
+            }
+            Err(e) => return Err(Error::io(&mpath, e)),
+        };
+        // Check the version before the full parse, so that a future format
+        // gets a version message rather than a field error.
+        let value: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| json_error(&mpath, &e))?;
+        match value
+            .get("format_version")
+            .and_then(serde_json::Value::as_u64)
+        {
+            Some(v) if v == u64::from(FORMAT_VERSION) => {}
+            Some(v) => {
+                return Err(Error::format(
+                    &mpath,
+                    format!(
+                        "field `format_version`: dataset format version {v} is not supported \
+                         (this comanip reads version {FORMAT_VERSION})"
+                    ),
+                ));
+            }
+            None => {
+                return Err(Error::format(
+                    &mpath,
+                    "field `format_version`: missing or not an unsigned integer",
+                ));
+            }
+        }
+        let manifest: DatasetManifest =
+            serde_json::from_str(&text).map_err(|e| json_error(&mpath, &e))?;
+        if !(manifest.sample_rate_hz.is_finite() && manifest.sample_rate_hz > 0.0) {
+            return Err(Error::format(
+                &mpath,
+                format!(
+                    "field `sample_rate_hz`: expected a positive number, found {}",
+                    manifest.sample_rate_hz
+                ),
+            ));
+        }
+        let mut ids = BTreeSet::new();
+        for (i, t) in manifest.trials.iter().enumerate() {
+            check_trial_id(&t.id)
+                .map_err(|m| Error::format(&mpath, format!("field `trials[{i}].id`: {m}")))?;
+            if !ids.insert(t.id.as_str()) {
+                return Err(Error::format(
+                    &mpath,
+                    format!("field `trials[{i}].id`: trial `{}` listed twice", t.id),
+                ));
+            }
+            let file = dir.join(TRIALS_DIR).join(format!("{}.parquet", t.id));
+            if !file.is_file() {
+                return Err(Error::format(
+                    &file,
+                    format!("missing sample file of trial `{}`", t.id),
+                ));
+            }
+        }
+        Ok(Dataset { dir, manifest })
+    }
+
+    /// The dataset directory.
+    #[must_use]
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// The manifest.
+    #[must_use]
+    pub fn manifest(&self) -> &DatasetManifest {
+        &self.manifest
+    }
+
+    /// The trials, in study order.
+    #[must_use]
+    pub fn trials(&self) -> &[TrialMeta] {
+        &self.manifest.trials
+    }
+
+    /// Number of trials.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.manifest.trials.len()
+    }
+
+    /// `true` when the dataset has no trials.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.manifest.trials.is_empty()
+    }
+
+    /// Position of the trial with id `id` in [`trials`](Self::trials).
+    #[must_use]
+    pub fn index_of(&self, id: &str) -> Option<usize> {
+        self.manifest.trials.iter().position(|t| t.id == id)
+    }
+
+    /// Path of trial `index`'s Parquet file.
+    ///
+    /// # Panics
+    /// If `index >= self.len()`.
+    #[must_use]
+    pub fn trial_path(&self, index: usize) -> PathBuf {
+        self.dir
+            .join(TRIALS_DIR)
+            .join(format!("{}.parquet", self.manifest.trials[index].id))
+    }
+
+    /// Loads the trial with id `id`; an unknown id is an error listing a few
+    /// of the known ones.
+    pub fn load_id(&self, id: &str) -> Result<(Recording, Option<GroundTruth>)> {
+        match self.index_of(id) {
+            Some(i) => self.load(i),
+            None => {
+                let known: Vec<&str> = self
+                    .manifest
+                    .trials
+                    .iter()
+                    .take(5)
+                    .map(|t| t.id.as_str())
+                    .collect();
+                let more = if self.len() > known.len() {
+                    ", ..."
+                } else {
+                    ""
+                };
+                Err(Error::format(
+                    self.dir.join(MANIFEST_FILE),
+                    format!(
+                        "no trial with id `{id}` ({} trials: {}{more})",
+                        self.len(),
+                        known.join(", ")
+                    ),
+                ))
+            }
+        }
+    }
+
+    /// Loads trial `index` (position in [`trials`](Self::trials)): its
+    /// recording and, when the file has them, the ground-truth columns.
+    ///
+    /// Errors name the file and the column: unreadable Parquet, a missing
+    /// column, a column of the wrong type or with nulls, a row count that
+    /// differs from the manifest, times that do not increase, truth codes
+    /// out of range.
+    pub fn load(&self, index: usize) -> Result<(Recording, Option<GroundTruth>)> {
+        let meta = self.manifest.trials.get(index).ok_or_else(|| {
+            Error::format(
+                self.dir.join(MANIFEST_FILE),
+                format!("trial index {index} out of range ({} trials)", self.len()),
+            )
+        })?;
+        let path = self.trial_path(index);
+        read_trial(&path, meta, self.manifest.sample_rate_hz)
+    }
+}
+
+/// Column access on a decoded batch, with errors naming file and column.
+struct Columns<'a> {
+    path: &'a Path,
+    batch: &'a RecordBatch,
+}
+
+impl Columns<'_> {
+    fn has(&self, name: &str) -> bool {
+        self.batch.schema().index_of(name).is_ok()
+    }
+
+    fn get(&self, name: &str, expected: &DataType) -> Result<&ArrayRef> {
+        let i = self.batch.schema().index_of(name).map_err(|_| {
+            Error::format(self.path, format!("missing column `{name}` ({expected})"))
+        })?;
+        let col = self.batch.column(i);
+        if col.data_type() != expected {
+            return Err(Error::format(
+                self.path,
+                format!(
+                    "column `{name}`: expected {expected}, found {}",
+                    col.data_type()
+                ),
+            ));
+        }
+        if col.null_count() > 0 {
+            let row = (0..col.len()).find(|&r| col.is_null(r)).unwrap_or(0);
+            return Err(Error::format(
+                self.path,
+                format!("column `{name}`: null value at row {row} (nulls are not allowed)"),
+            ));
+        }
+        Ok(col)
+    }
+
+    fn f64(&self, name: &str) -> Result<&[f64]> {
+        let c = self.get(name, &DataType::Float64)?;
+        let a = c
+            .as_any()
+            .downcast_ref::<Float64Array>()
+            .ok_or_else(|| Error::format(self.path, format!("column `{name}`: not float64")))?;
+        Ok(&a.values()[..])
+    }
+
+    fn u8(&self, name: &str) -> Result<&[u8]> {
+        let c = self.get(name, &DataType::UInt8)?;
+        let a = c
+            .as_any()
+            .downcast_ref::<UInt8Array>()
+            .ok_or_else(|| Error::format(self.path, format!("column `{name}`: not uint8")))?;
+        Ok(&a.values()[..])
+    }
+
+    fn vec3(&self, names: [&str; 3]) -> Result<Vec<[f64; 3]>> {
+        let [a, b, c] = [
+            self.f64(names[0])?,
+            self.f64(names[1])?,
+            self.f64(names[2])?,
+        ];
+        Ok((0..a.len()).map(|i| [a[i], b[i], c[i]]).collect())
+    }
+}
+
+/// Reads one trial file written by [`DatasetWriter::write_trial`].
+fn read_trial(
+    path: &Path,
+    meta: &TrialMeta,
+    sample_rate_hz: f64,
+) -> Result<(Recording, Option<GroundTruth>)> {
+    let file = fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let damaged = |e: parquet::errors::ParquetError| {
+        Error::format(path, format!("damaged or not a Parquet file: {e}"))
+    };
+    // One batch of up to n_samples + 1 rows: a file with more rows than the
+    // manifest says shows up as a row-count mismatch, never as a second batch.
+    let mut reader = ParquetRecordBatchReaderBuilder::try_new(file)
+        .map_err(damaged)?
+        .with_batch_size(meta.n_samples + 1)
+        .build()
+        .map_err(damaged)?;
+    let schema = reader.schema();
+    let batch = match reader.next() {
+        None => RecordBatch::new_empty(schema),
+        Some(b) => b.map_err(|e| Error::format(path, format!("damaged Parquet data: {e}")))?,
+    };
+    if batch.num_rows() != meta.n_samples {
+        let mut rows = batch.num_rows();
+        for b in reader {
+            rows += b.map(|b| b.num_rows()).unwrap_or(0);
+        }
+        return Err(Error::format(
+            path,
+            format!(
+                "has {rows} rows but the manifest says n_samples = {}",
+                meta.n_samples
+            ),
+        ));
+    }
+    let cols = Columns {
+        path,
+        batch: &batch,
+    };
+    let time = cols.f64("t")?.to_vec();
+    if let Some(i) = time
+        .windows(2)
+        .position(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+    {
+        return Err(Error::format(
+            path,
+            format!(
+                "column `t`: times must increase strictly, but row {} has {} after {}",
+                i + 1,
+                time[i + 1],
+                time[i]
+            ),
+        ));
+    }
+    let mut handles: [HandleSignals; 2] = Default::default();
+    for (k, h) in handles.iter_mut().enumerate() {
+        let n = handle_columns(k + 1);
+        let s: Vec<&str> = n.iter().map(String::as_str).collect();
+        h.force = cols.vec3([s[0], s[1], s[2]])?;
+        h.position = cols.vec3([s[3], s[4], s[5]])?;
+        h.velocity = cols.vec3([s[6], s[7], s[8]])?;
+    }
+    let tray_present: Vec<&str> = TRAY_COLUMNS
+        .iter()
+        .copied()
+        .filter(|c| cols.has(c))
+        .collect();
+    let tray = if tray_present.is_empty() {
+        None
+    } else {
+        let t = TRAY_COLUMNS;
+        let (qw, qx, qy, qz) = (
+            cols.f64(t[3])?,
+            cols.f64(t[4])?,
+            cols.f64(t[5])?,
+            cols.f64(t[6])?,
+        );
+        Some(TraySignals {
+            position: cols.vec3([t[0], t[1], t[2]])?,
+            orientation: (0..qw.len())
+                .map(|i| [qw[i], qx[i], qy[i], qz[i]])
+                .collect(),
+            imu_accel: cols.vec3([t[7], t[8], t[9]])?,
+            imu_gyro: cols.vec3([t[10], t[11], t[12]])?,
+        })
+    };
+    let truth = if meta.has_truth {
+        let n_goals = meta.goals.len();
+        let mut intent: [Vec<Label>; 2] = Default::default();
+        let mut phase: [Vec<Phase>; 2] = Default::default();
+        for k in 0..2 {
+            let iname = format!("truth_intent{}", k + 1);
+            let codes = cols.u8(&iname)?;
+            if let Some(r) = codes.iter().position(|&c| c as usize > n_goals) {
+                return Err(Error::format(
+                    path,
+                    format!(
+                        "column `{iname}`: row {r} has code {}, expected 0 (idle) to {n_goals}",
+                        codes[r]
+                    ),
+                ));
+            }
+            intent[k] = codes.iter().map(|&c| Label(c)).collect();
+            let pname = format!("truth_phase{}", k + 1);
+            let codes = cols.u8(&pname)?;
+            let mut ph = Vec::with_capacity(codes.len());
+            for (r, &c) in codes.iter().enumerate() {
+                ph.push(Phase::from_code(c).ok_or_else(|| {
+                    Error::format(
+                        path,
+                        format!("column `{pname}`: row {r} has code {c}, expected 0 to 4"),
+                    )
+                })?);
+            }
+            phase[k] = ph;
+        }
+        Some(GroundTruth { intent, phase })
+    } else {
+        None
+    };
+    let rec = Recording {
+        trial_id: meta.id.clone(),
+        sample_rate_hz,
+        time,
+        beep_time: meta.beep_time,
+        goals: meta.goals.clone(),
+        handles,
+        tray,
+    };
+    Ok((rec, truth))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Goal, GoalConfig, Importance, Outcome};
+
+    fn goals() -> Vec<Goal> {
+        (1..=3)
+            .map(|i| Goal {
+                name: format!("g{i}"),
+                position: [2.4 * (i as f64 - 2.0).sin(), 2.4],
+            })
+            .collect()
+    }
+
+    /// A recording with awkward values (negative zero, subnormals, huge and
+    /// tiny magnitudes) to prove the round trip is bit-exact.
+    pub(crate) fn sample(id: &str, n: usize, tray: bool) -> (Recording, GroundTruth) {
+        let odd = [-0.0, f64::MIN_POSITIVE / 3.0, 1e300, -1e-300, 0.1 + 0.2];
+        let v = |i: usize, c: usize| -> f64 {
+            if i % 17 == c {
+                odd[(i + c) % odd.len()]
+            } else {
+                ((i * 31 + c * 7) as f64 * 0.013).sin() * (c as f64 + 1.0)
+            }
+        };
+        let v3 = |c: usize| {
+            (0..n)
+                .map(|i| [v(i, c), v(i, c + 1), v(i, c + 2)])
+                .collect::<Vec<_>>()
+        };
+        let handles = [0, 1].map(|k| HandleSignals {
+            force: v3(10 * k),
+            position: v3(10 * k + 3),
+            velocity: v3(10 * k + 6),
+        });
+        let tray = tray.then(|| TraySignals {
+            position: v3(20),
+            orientation: (0..n)
+                .map(|i| [1.0, v(i, 1) * 1e-3, 0.0, v(i, 2) * 1e-3])
+                .collect(),
+            imu_accel: v3(23),
+            imu_gyro: v3(26),
+        });
+        let rec = Recording {
+            trial_id: id.to_string(),
+            sample_rate_hz: 200.0,
+            time: (0..n).map(|i| i as f64 / 200.0).collect(),
+            beep_time: 0.5,
+            goals: goals(),
+            handles,
+            tray,
+        };
+        let truth = GroundTruth {
+            intent: [0, 1].map(|k| (0..n).map(|i| Label(((i / 50 + k) % 4) as u8)).collect()),
+            phase: [0, 1].map(|k| (0..n).map(|i| Phase::ALL[(i / 40 + k) % 5]).collect()),
+        };
+        (rec, truth)
+    }
+
+    pub(crate) fn meta_for(rec: &Recording, index: usize, has_truth: bool) -> TrialMeta {
+        TrialMeta {
+            id: rec.trial_id.clone(),
+            index,
+            dyad: "d00".into(),
+            partners: [
+                GoalConfig {
+                    importance: Importance::Hard,
+                    goal: Some(1),
+                },
+                GoalConfig {
+                    importance: Importance::Follower,
+                    goal: None,
+                },
+            ],
+            beep_time: rec.beep_time,
+            n_samples: rec.len(),
+            goals: rec.goals.clone(),
+            outcome: Outcome {
+                reached_goal: Some(1),
+                timed_out: false,
+                conceded_at: [None, Some(1.25)],
+            },
+            has_truth,
+        }
+    }
+
+    fn manifest(trials: Vec<TrialMeta>) -> DatasetManifest {
+        DatasetManifest {
+            format_version: 0,
+            comanip_version: "test".into(),
+            source: "simulate".into(),
+            seed: Some(7),
+            study: Some("seed = 7\n".into()),
+            sample_rate_hz: 200.0,
+            trials,
+        }
+    }
+
+    fn write(dir: &Path, items: &[(Recording, Option<GroundTruth>)]) -> DatasetManifest {
+        let w = DatasetWriter::create(dir, false).unwrap();
+        let mut metas = Vec::new();
+        for (i, (r, t)) in items.iter().enumerate() {
+            let m = meta_for(r, i, t.is_some());
+            w.write_trial(&m, r, t.as_ref()).unwrap();
+            metas.push(m);
+        }
+        w.finish(manifest(metas)).unwrap()
+    }
+
+    fn bits3(v: &[[f64; 3]]) -> Vec<[u64; 3]> {
+        v.iter().map(|a| a.map(f64::to_bits)).collect()
+    }
+
+    #[test]
+    fn round_trip_is_bit_exact() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("ds");
+        let (r1, t1) = sample("t0001", 1234, true);
+        let (r2, _) = sample("t0002", 300, false);
+        let m = write(&dir, &[(r1.clone(), Some(t1.clone())), (r2.clone(), None)]);
+        assert_eq!(m.format_version, FORMAT_VERSION);
+        let ds = Dataset::open(&dir).unwrap();
+        assert_eq!(ds.manifest(), &m);
+        assert_eq!(ds.trials().len(), 2);
+        let (b1, bt1) = ds.load(0).unwrap();
+        let (b2, bt2) = ds.load_id("t0002").unwrap();
+        assert_eq!(bt1.as_ref(), Some(&t1));
+        assert!(bt2.is_none());
+        for (a, b) in [(&r1, &b1), (&r2, &b2)] {
+            assert_eq!(
+                a.time.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                b.time.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+            );
+            for k in 0..2 {
+                assert_eq!(bits3(&a.handles[k].force), bits3(&b.handles[k].force));
+                assert_eq!(bits3(&a.handles[k].position), bits3(&b.handles[k].position));
+                assert_eq!(bits3(&a.handles[k].velocity), bits3(&b.handles[k].velocity));
+            }
+            assert_eq!(a.tray.is_some(), b.tray.is_some());
+            if let (Some(x), Some(y)) = (&a.tray, &b.tray) {
+                assert_eq!(bits3(&x.imu_accel), bits3(&y.imu_accel));
+                assert_eq!(bits3(&x.imu_gyro), bits3(&y.imu_gyro));
+                assert_eq!(bits3(&x.position), bits3(&y.position));
+                let q = |v: &[[f64; 4]]| v.iter().map(|a| a.map(f64::to_bits)).collect::<Vec<_>>();
+                assert_eq!(q(&x.orientation), q(&y.orientation));
+            }
+            assert_eq!(a.trial_id, b.trial_id);
+            assert_eq!(a.beep_time.to_bits(), b.beep_time.to_bits());
+            assert_eq!(a.goals, b.goals);
+        }
+        // Negative zero survived as negative zero.
+        assert!(b1.handles[0]
+            .force
+            .iter()
+            .any(|f| f[0] == 0.0 && f[0].is_sign_negative()));
+        assert!(!tmp
+            .path()
+            .join(format!("ds.tmp-{}", std::process::id()))
+            .exists());
+    }
+
+    #[test]
+    fn same_input_gives_same_bytes() {
+        let tmp = tempfile::tempdir().unwrap();
+        let (r, t) = sample("a", 500, true);
+        for d in ["x", "y"] {
+            write(&tmp.path().join(d), &[(r.clone(), Some(t.clone()))]);
+        }
+        for f in ["manifest.json", "trials/a.parquet"] {
+            let a = fs::read(tmp.path().join("x").join(f)).unwrap();
+            let b = fs::read(tmp.path().join("y").join(f)).unwrap();
+            assert_eq!(a, b, "{f} differs");
+        }
+    }
+
+    #[test]
+    fn empty_recording_round_trips() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("ds");
+        let (r, t) = sample("e", 0, true);
+        write(&dir, &[(r.clone(), Some(t.clone()))]);
+        let (b, bt) = Dataset::open(&dir).unwrap().load(0).unwrap();
+        assert_eq!(b, r);
+        assert_eq!(bt, Some(t));
+    }
+
+    #[test]
+    fn non_empty_dir_refused_without_force_and_non_dataset_even_with_force() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("ds");
+        fs::create_dir(&dir).unwrap();
+        fs::write(dir.join("notes.txt"), "keep me").unwrap();
+        let e = DatasetWriter::create(&dir, false).unwrap_err().to_string();
+        assert!(e.contains("not empty") && e.contains("--force"), "{e}");
+        let e = DatasetWriter::create(&dir, true).unwrap_err().to_string();
+        assert!(e.contains("not a dataset"), "{e}");
+        assert_eq!(fs::read_dir(tmp.path()).unwrap().count(), 1);
+        assert!(dir.join("notes.txt").exists());
+    }
+
+    #[test]
+    fn force_replaces_an_existing_dataset() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("ds");
+        let (r, t) = sample("old", 10, true);
+        write(&dir, &[(r, Some(t))]);
+        let w = DatasetWriter::create(&dir, true).unwrap();
+        let (r, _) = sample("new", 20, false);
+        let m = meta_for(&r, 0, false);
+        w.write_trial(&m, &r, None).unwrap();
+        w.finish(manifest(vec![m])).unwrap();
+        let ds = Dataset::open(&dir).unwrap();
+        assert_eq!(ds.trials()[0].id, "new");
+        assert!(!dir.join("trials/old.parquet").exists());
+        assert_eq!(fs::read_dir(tmp.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn drop_without_finish_leaves_nothing() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("ds");
+        {
+            let w = DatasetWriter::create(&dir, false).unwrap();
+            let (r, t) = sample("a", 10, true);
+            w.write_trial(&meta_for(&r, 0, true), &r, Some(&t)).unwrap();
+            assert!(w.temp_dir().exists());
+        }
+        assert_eq!(fs::read_dir(tmp.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn inconsistent_trials_are_refused() {
+        let tmp = tempfile::tempdir().unwrap();
+        let w = DatasetWriter::create(tmp.path().join("ds"), false).unwrap();
+        let (mut r, t) = sample("a", 10, true);
+        let mut m = meta_for(&r, 0, true);
+        m.n_samples = 9;
+        assert!(w
+            .write_trial(&m, &r, Some(&t))
+            .unwrap_err()
+            .to_string()
+            .contains("n_samples"));
+        let m = meta_for(&r, 0, true);
+        assert!(w
+            .write_trial(&m, &r, None)
+            .unwrap_err()
+            .to_string()
+            .contains("has_truth"));
+        r.handles[1].velocity.pop();
+        let e = w.write_trial(&m, &r, Some(&t)).unwrap_err().to_string();
+        assert!(e.contains("handles[1].velocity has 9"), "{e}");
+        let (mut r, t) = sample("a/b", 10, true);
+        r.trial_id = "a/b".into();
+        let e = w
+            .write_trial(&meta_for(&r, 0, true), &r, Some(&t))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("contains `/`"), "{e}");
+        let (r, t) = sample("ok", 10, true);
+        w.write_trial(&meta_for(&r, 0, true), &r, Some(&t)).unwrap();
+        let e = w
+            .write_trial(&meta_for(&r, 0, true), &r, Some(&t))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("twice"), "{e}");
+        let e = w.finish(manifest(vec![])).unwrap_err().to_string();
+        assert!(e.contains("`ok` written but not listed"), "{e}");
+    }
+
+    #[test]
+    fn unwritable_parent_is_a_clear_error() {
+        let tmp = tempfile::tempdir().unwrap();
+        let file = tmp.path().join("plain-file");
+        fs::write(&file, "x").unwrap();
+        let e = DatasetWriter::create(file.join("ds"), false)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("plain-file"), "{e}");
+        let e = DatasetWriter::create(&file, false).unwrap_err().to_string();
+        assert!(e.contains("not a folder"), "{e}");
+    }
+
+    fn one_trial_dataset(tmp: &Path) -> PathBuf {
+        let dir = tmp.join("ds");
+        let (r, t) = sample("t1", 100, true);
+        write(&dir, &[(r, Some(t))]);
+        dir
+    }
+
+    #[test]
+    fn open_errors_name_the_problem() {
+        let tmp = tempfile::tempdir().unwrap();
+        let e = Dataset::open(tmp.path().join("nope"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("nope") && e.contains("no such dataset folder"),
+            "{e}"
+        );
+        let e = Dataset::open(tmp.path()).unwrap_err().to_string();
+        assert!(e.contains("manifest.json") && e.contains("missing"), "{e}");
+
+        let dir = one_trial_dataset(tmp.path());
+        let mpath = dir.join(MANIFEST_FILE);
+        let good = fs::read_to_string(&mpath).unwrap();
+        fs::write(
+            &mpath,
+            good.replace("\"format_version\": 1", "\"format_version\": 99"),
+        )
+        .unwrap();
+        let e = Dataset::open(&dir).unwrap_err().to_string();
+        assert!(e.contains("format_version") && e.contains("99"), "{e}");
+        fs::write(&mpath, &good[..good.len() / 2]).unwrap();
+        let e = Dataset::open(&dir).unwrap_err().to_string();
+        assert!(e.contains("manifest.json") && e.contains("line"), "{e}");
+        fs::write(&mpath, &good).unwrap();
+        fs::remove_file(dir.join("trials/t1.parquet")).unwrap();
+        let e = Dataset::open(&dir).unwrap_err().to_string();
+        assert!(e.contains("t1.parquet") && e.contains("missing"), "{e}");
+    }
+
+    #[test]
+    fn damaged_parquet_is_refused() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = one_trial_dataset(tmp.path());
+        let p = dir.join("trials/t1.parquet");
+        let bytes = fs::read(&p).unwrap();
+        // Truncated file: footer gone.
+        fs::write(&p, &bytes[..bytes.len() / 2]).unwrap();
+        let ds = Dataset::open(&dir).unwrap();
+        let e = ds.load(0).unwrap_err().to_string();
+        assert!(e.contains("t1.parquet") && e.contains("Parquet"), "{e}");
+        // Not Parquet at all.
+        fs::write(&p, b"hello").unwrap();
+        let e = ds.load(0).unwrap_err().to_string();
+        assert!(e.contains("t1.parquet"), "{e}");
+        // Unknown trial.
+        let e = ds.load_id("zz").unwrap_err().to_string();
+        assert!(
+            e.contains("no trial with id `zz`") && e.contains("t1"),
+            "{e}"
+        );
+        assert!(ds.load(5).is_err());
+    }
+
+    fn rewrite_with(dir: &Path, f: impl FnOnce(RecordBatch) -> RecordBatch) {
+        let p = dir.join("trials/t1.parquet");
+        let ds = Dataset::open(dir).unwrap();
+        let (r, t) = ds.load(0).unwrap();
+        let batch = f(to_batch(&r, t.as_ref()).unwrap());
+        let mut w =
+            ArrowWriter::try_new(fs::File::create(&p).unwrap(), batch.schema(), None).unwrap();
+        w.write(&batch).unwrap();
+        w.close().unwrap();
+    }
+
+    #[test]
+    fn missing_or_bad_columns_are_named() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = one_trial_dataset(tmp.path());
+        let drop_col = |name: &'static str| {
+            move |b: RecordBatch| {
+                let i = b.schema().index_of(name).unwrap();
+                let keep: Vec<usize> = (0..b.num_columns()).filter(|&j| j != i).collect();
+                b.project(&keep).unwrap()
+            }
+        };
+        rewrite_with(&dir, drop_col("v2_y"));
+        let e = Dataset::open(&dir)
+            .unwrap()
+            .load(0)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("t1.parquet") && e.contains("missing column `v2_y`"),
+            "{e}"
+        );
+
+        let dir2 = one_trial_dataset(&tmp.path().join("b"));
+        rewrite_with(&dir2, drop_col("imu_wz"));
+        let e = Dataset::open(&dir2)
+            .unwrap()
+            .load(0)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("missing column `imu_wz`"), "{e}");
+
+        let dir3 = one_trial_dataset(&tmp.path().join("c"));
+        rewrite_with(&dir3, |b| {
+            let i = b.schema().index_of("truth_intent2").unwrap();
+            let mut cols = b.columns().to_vec();
+            cols[i] = Arc::new(UInt8Array::from(vec![9u8; b.num_rows()]));
+            RecordBatch::try_new(b.schema(), cols).unwrap()
+        });
+        let e = Dataset::open(&dir3)
+            .unwrap()
+            .load(0)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("truth_intent2") && e.contains("code 9"), "{e}");
+    }
+
+    #[test]
+    fn column_names_match_the_documented_layout() {
+        let all = column_names(true, true);
+        assert_eq!(all.len(), 1 + 18 + 13 + 4);
+        assert_eq!(&all[..4], ["t", "f1_x", "f1_y", "f1_z"]);
+        assert_eq!(all[10], "f2_x");
+        assert_eq!(all.last().unwrap(), "truth_phase2");
+        let (r, t) = sample("a", 3, true);
+        let b = to_batch(&r, Some(&t)).unwrap();
+        let names: Vec<String> = b
+            .schema()
+            .fields()
+            .iter()
+            .map(|f| f.name().clone())
+            .collect();
+        assert_eq!(names, all);
+    }
+}
