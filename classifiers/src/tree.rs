@@ -400,7 +400,7 @@ impl DecisionTree {
     #[must_use]
     pub fn root_split(&self) -> Option<(usize, f64)> {
         let root = &self.nodes[0];
-        (root.feature != LEAF).then(|| (root.feature as usize, root.threshold))
+        (root.feature != LEAF).then_some((root.feature as usize, root.threshold))
     }
 }
 
