@@ -13,6 +13,11 @@
 //! AnyModel: the serialisable union of all models, used for model files
 //! ```
 //!
+//! [`fit`] is the one entry point by [`ModelKind`]: it validates that model's
+//! part of [`ModelParams`] and fits it into an [`AnyModel`]. [`tree`] holds
+//! the weighted CART trees (and the once-per-fit column sort) shared by
+//! AdaBoost and the forest.
+//!
 //! Models: AdaBoost.M2 over weighted decision stumps ([`adaboost`]), SVM with
 //! a Gaussian kernel and one-vs-all ECOC ([`svm`]), random forest of CART
 //! trees ([`forest`]), and an L-BFGS-trained ReLU MLP whose shape is chosen by
@@ -73,4 +78,61 @@ pub fn fit(
         ModelKind::Svm => return Err(Error::Fit("svm not implemented yet".into())),
         ModelKind::Mlp => return Err(Error::Fit("mlp not implemented yet".into())),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn model_params_fill_defaults_and_reject_unknown_keys() {
+        let p: ModelParams =
+            serde_json::from_str(r#"{"adaboost": {"n_rounds": 50}, "forest": {"n_trees": 7}}"#)
+                .unwrap();
+        assert_eq!(p.adaboost.n_rounds, 50);
+        assert_eq!(p.adaboost.learning_rate, 1.0);
+        assert_eq!(p.forest.n_trees, 7);
+        assert_eq!(p.forest, forest::ForestParams::default().n_trees(7));
+        let err = serde_json::from_str::<ModelParams>(r#"{"adaboost": {"rounds": 5}}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("rounds"), "{err}");
+        let back: ModelParams = serde_json::from_str(&serde_json::to_string(&p).unwrap()).unwrap();
+        assert_eq!(back, p);
+    }
+
+    #[test]
+    fn fit_dispatches_and_any_model_round_trips() {
+        let x: Vec<f64> = (0..40)
+            .map(|i| f64::from(i % 10) + 0.01 * f64::from(i / 20))
+            .collect();
+        let y: Vec<usize> = (0..40).map(|i| usize::from(i % 10 >= 5)).collect();
+        let data = TrainSet::new(x, 1, y, 2, (0..40).map(|i| i / 4).collect()).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        for kind in [ModelKind::Adaboost, ModelKind::Forest] {
+            let m = fit(kind, &ModelParams::default(), &data, &mut rng).unwrap();
+            assert_eq!(m.kind(), kind);
+            assert_eq!((m.n_classes(), m.n_features()), (2, 1));
+            let back: AnyModel = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
+            let (mut a, mut b) = ([0.0; 2], [0.0; 2]);
+            for i in 0..data.len() {
+                m.scores(data.row(i), &mut a);
+                back.scores(data.row(i), &mut b);
+                assert_eq!(a, b, "{kind}");
+                assert_eq!(m.predict(data.row(i)), data.y[i], "{kind}");
+            }
+        }
+        let bad = ModelParams {
+            adaboost: adaboost::AdaBoostParams::default().n_rounds(0),
+            ..ModelParams::default()
+        };
+        assert!(matches!(
+            fit(ModelKind::Adaboost, &bad, &data, &mut rng),
+            Err(Error::InvalidParam {
+                name: "n_rounds",
+                ..
+            })
+        ));
+    }
 }

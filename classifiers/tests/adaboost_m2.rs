@@ -160,3 +160,45 @@ fn fit_is_deterministic_and_round_trips_through_serde() {
         assert_eq!(sa, sb);
     }
 }
+
+/// Four overlapping classes in 3-D, idle-heavy like the recognizer's windows
+/// (40 % class 0).
+fn windows_like(n: usize, seed: u64) -> TrainSet {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let means = [
+        [0.0, 0.0, 0.0],
+        [1.5, 0.0, 0.5],
+        [0.0, 1.5, 0.5],
+        [1.5, 1.5, -0.5],
+    ];
+    let mut x = Vec::new();
+    let mut y = Vec::new();
+    for i in 0..n {
+        let c = if i % 5 < 2 { 0 } else { i % 4 };
+        for m in means[c] {
+            let z: f64 = rng.sample(rand_distr::StandardNormal);
+            x.push(m + z);
+        }
+        y.push(c);
+    }
+    TrainSet::new(x, 3, y, 4, (0..n as u32).collect()).unwrap()
+}
+
+#[test]
+fn pseudo_loss_stumps_beat_gini_stumps_at_equal_rounds() {
+    // Why PseudoLoss is the default: on 6,000 such windows it reached held-out
+    // macro-F1 0.586 after 200 rounds against 0.325 for Gini stumps.
+    let train = windows_like(2000, 1);
+    let test = windows_like(2000, 2);
+    let f1 = |crit| {
+        let m = fit(
+            &AdaBoostParams::default().n_rounds(100).criterion(crit),
+            &train,
+        );
+        let pred: Vec<usize> = (0..test.len()).map(|i| m.predict(test.row(i))).collect();
+        classifiers::cv::macro_f1(&test.y, &pred, 4)
+    };
+    let (pl, gini) = (f1(StumpCriterion::PseudoLoss), f1(StumpCriterion::Gini));
+    assert!(pl > gini + 0.1, "pseudo-loss {pl:.3}, gini {gini:.3}");
+    assert!(pl > 0.5, "pseudo-loss {pl:.3}");
+}
