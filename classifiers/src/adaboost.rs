@@ -187,6 +187,50 @@ impl AdaBoostModel {
         &self.alpha
     }
 
+    /// Checks the consistency of a model read from a file (array lengths,
+    /// features in range, finite positive vote weights), so that
+    /// [`Classifier::scores`] cannot panic.
+    pub fn validate(&self) -> Result<()> {
+        let t = self.alpha.len();
+        let k = self.n_classes;
+        let bad = |m: String| Err(Error::InvalidData(format!("AdaBoost model: {m}")));
+        if !(2..=64).contains(&k) || self.n_features == 0 || t == 0 {
+            return bad(format!(
+                "{k} classes, {} features, {t} stumps (expected 2..=64, >= 1, >= 1)",
+                self.n_features
+            ));
+        }
+        if self.feature.len() != t
+            || self.threshold.len() != t
+            || self.pseudo_loss.len() != t
+            || self.plausibility.len() != 2 * k * t
+        {
+            return bad(format!(
+                "array lengths {} features, {} thresholds, {} losses, {} plausibilities \
+                 for {t} stumps x {k} classes",
+                self.feature.len(),
+                self.threshold.len(),
+                self.pseudo_loss.len(),
+                self.plausibility.len()
+            ));
+        }
+        if let Some(f) = self
+            .feature
+            .iter()
+            .find(|&&f| f as usize >= self.n_features)
+        {
+            return bad(format!("stump feature {f} out of 0..{}", self.n_features));
+        }
+        if self.threshold.iter().any(|v| v.is_nan())
+            || self.plausibility.iter().any(|v| !v.is_finite())
+            || self.alpha.iter().any(|a| !(a.is_finite() && *a > 0.0))
+            || !(self.inv_alpha_sum.is_finite() && self.inv_alpha_sum > 0.0)
+        {
+            return bad("NaN threshold or non-finite plausibility / vote weight".into());
+        }
+        Ok(())
+    }
+
     /// Stump `t`: `(feature, threshold, left plausibilities, right plausibilities)`.
     #[must_use]
     pub fn stump(&self, t: usize) -> (usize, f64, &[f64], &[f64]) {

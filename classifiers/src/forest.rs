@@ -236,6 +236,32 @@ impl ForestModel {
         self.oob_error
     }
 
+    /// Checks the consistency of a model read from a file (every tree valid
+    /// and of the forest's shape).
+    pub fn validate(&self) -> Result<()> {
+        if self.trees.is_empty() || !(2..=64).contains(&self.n_classes) {
+            return Err(Error::InvalidData(format!(
+                "forest: {} trees, {} classes (expected >= 1 tree, 2..=64 classes)",
+                self.trees.len(),
+                self.n_classes
+            )));
+        }
+        for (t, tree) in self.trees.iter().enumerate() {
+            tree.validate()
+                .map_err(|e| Error::InvalidData(format!("forest tree {t}: {e}")))?;
+            if tree.n_classes() != self.n_classes || tree.n_features() != self.n_features {
+                return Err(Error::InvalidData(format!(
+                    "forest tree {t}: {} classes x {} features, forest has {} x {}",
+                    tree.n_classes(),
+                    tree.n_features(),
+                    self.n_classes,
+                    self.n_features
+                )));
+            }
+        }
+        Ok(())
+    }
+
     /// Fraction of training samples that at least one tree left out.
     #[must_use]
     pub fn oob_coverage(&self) -> f64 {

@@ -114,7 +114,17 @@ mod tests {
             let m = fit(kind, &ModelParams::default(), &data, &mut rng).unwrap();
             assert_eq!(m.kind(), kind);
             assert_eq!((m.n_classes(), m.n_features()), (2, 1));
-            let back: AnyModel = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
+            m.validate().unwrap();
+            let json = serde_json::to_string(&m).unwrap();
+            let back: AnyModel = serde_json::from_str(&json).unwrap();
+            back.validate().unwrap();
+            // A corrupted file: a node pointing backwards / a stump feature out of range.
+            let broken = json
+                .replacen("\"feature\":[0]", "\"feature\":[7]", 1)
+                .replacen("\"feature\":0,", "\"feature\":7,", 1);
+            assert_ne!(broken, json);
+            let broken: AnyModel = serde_json::from_str(&broken).unwrap();
+            assert!(broken.validate().is_err(), "{kind}");
             let (mut a, mut b) = ([0.0; 2], [0.0; 2]);
             for i in 0..data.len() {
                 m.scores(data.row(i), &mut a);

@@ -120,6 +120,18 @@ impl AnyModel {
         }
     }
 
+    /// Checks the internal consistency of a model read from a file (call it
+    /// after deserialising: a corrupt file must give an error, not a panic
+    /// at prediction time).
+    pub fn validate(&self) -> crate::Result<()> {
+        match self {
+            AnyModel::Adaboost(m) => m.validate(),
+            AnyModel::Forest(m) => m.validate(),
+            // SVM and MLP: their own `validate` once they land.
+            AnyModel::Svm(_) | AnyModel::Mlp(_) => Ok(()),
+        }
+    }
+
     fn inner(&self) -> &dyn Classifier {
         match self {
             AnyModel::Adaboost(m) => m,

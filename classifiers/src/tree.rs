@@ -174,7 +174,8 @@ pub struct TreeParams {
     pub max_depth: Option<usize>,
     /// A node with fewer (distinct, weight > 0) samples is not split.
     pub min_samples_split: usize,
-    /// Each child of a split keeps at least this many samples.
+    /// Each child of a split keeps at least this many (distinct, weight > 0)
+    /// samples.
     pub min_samples_leaf: usize,
     /// Features considered at each split.
     pub max_features: MaxFeatures,
@@ -394,6 +395,59 @@ impl DecisionTree {
     #[must_use]
     pub fn depth(&self) -> usize {
         self.depth
+    }
+
+    /// Checks the internal consistency of a tree read from a file (node
+    /// links point forward and in range, features and classes in range,
+    /// leaf table sizes), so that prediction cannot panic or loop.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |m: String| Err(Error::InvalidData(format!("decision tree: {m}")));
+        if self.n_classes == 0 || self.n_features == 0 || self.nodes.is_empty() {
+            return bad(format!(
+                "{} classes, {} features, {} nodes: all must be positive",
+                self.n_classes,
+                self.n_features,
+                self.nodes.len()
+            ));
+        }
+        if self.leaf_value.len() != self.n_leaves * self.n_classes {
+            return bad(format!(
+                "{} leaf values for {} leaves x {} classes",
+                self.leaf_value.len(),
+                self.n_leaves,
+                self.n_classes
+            ));
+        }
+        if let Some(v) = self.leaf_value.iter().find(|v| !v.is_finite()) {
+            return bad(format!("non-finite leaf value {v}"));
+        }
+        let n = self.nodes.len();
+        for (j, node) in self.nodes.iter().enumerate() {
+            if node.feature == LEAF {
+                if node.a as usize >= self.n_leaves || node.b as usize >= self.n_classes {
+                    return bad(format!(
+                        "leaf node {j}: leaf {} of {}, class {} of {}",
+                        node.a, self.n_leaves, node.b, self.n_classes
+                    ));
+                }
+            } else {
+                let (a, b) = (node.a as usize, node.b as usize);
+                if node.feature as usize >= self.n_features
+                    || node.threshold.is_nan()
+                    || a <= j
+                    || b <= j
+                    || a >= n
+                    || b >= n
+                {
+                    return bad(format!(
+                        "node {j}: feature {} of {}, threshold {}, children {a}, {b} of {n} \
+                         (children must come after their parent)",
+                        node.feature, self.n_features, node.threshold
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The root split `(feature, threshold)`, `None` for a single leaf.
@@ -866,6 +920,23 @@ mod tests {
                 prop_assert!((s - 1.0).abs() < 1e-12);
             }
         }
+    }
+
+    #[test]
+    fn validate_rejects_a_cyclic_tree() {
+        let data = set(vec![0.0, 1.0, 2.0, 3.0], 1, vec![0, 0, 1, 1], 2);
+        let t = TreeParams::default()
+            .check()
+            .unwrap()
+            .fit(&data, &mut rng())
+            .unwrap();
+        t.validate().unwrap();
+        let json = serde_json::to_string(&t).unwrap();
+        let cyclic = json.replacen("\"a\":1,", "\"a\":0,", 1);
+        assert_ne!(cyclic, json);
+        let cyclic: DecisionTree = serde_json::from_str(&cyclic).unwrap();
+        let err = cyclic.validate().unwrap_err().to_string();
+        assert!(err.contains("node 0"), "{err}");
     }
 
     #[test]
