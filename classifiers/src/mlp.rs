@@ -1,22 +1,579 @@
-//! mlp (placeholder type until the model lands; fitting is not implemented yet).
+//! Fully connected ReLU network trained with L-BFGS (paper section 3.2.3).
+//!
+//! Shape `n0 → n1 → n2 → n_classes` with `n1 = round(a1 n0)`,
+//! `n2 = round(a2 n1)`, `2/3 ≤ a1, a2 ≤ 2`, ReLU hidden layers and a softmax
+//! output. Training minimises the mean cross-entropy plus `λ/2 ‖W‖²` (weights
+//! only, not biases) with our L-BFGS ([`lbfgs`]) from a Glorot-uniform
+//! initialisation drawn from the passed RNG. `a1`, `a2` (and optionally λ)
+//! are chosen by Bayesian optimisation ([`crate::bayesopt`]) of the grouped
+//! 5-fold cross-validated misclassification rate, as in the paper.
+//!
+//! The loss and gradient are evaluated on fixed chunks of 1024 samples in
+//! parallel (rayon) with nalgebra's matrix products (matrixmultiply inside);
+//! chunk results are summed in chunk order, so the fit is the same for any
+//! thread count. Prediction is allocation-free: layers are computed into
+//! stack buffers of [`MAX_WIDTH`] values.
 
+mod lbfgs;
+
+use nalgebra::{DMatrix, DMatrixView, DVectorView};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// Fitted mlp model.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct MlpModel {
-    n_classes: usize,
-    n_features: usize,
+use crate::bayesopt::{self, BayesOptParams, Dim};
+use crate::{Classifier, Error, Result, TrainSet};
+
+/// Largest layer width the allocation-free scorer supports.
+pub const MAX_WIDTH: usize = 1024;
+
+const CHUNK: usize = 1024;
+
+/// How the layer factors (and λ) are tuned.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MlpTuning {
+    /// Use `a1`, `a2`, `lambda` as given.
+    None,
+    /// Bayesian optimisation of `(a1, a2)` over `[2/3, 2]²`, and of λ on a
+    /// log axis `[lambda_lo, lambda_hi]` when `tune_lambda`.
+    Bayes {
+        /// Cross-validated evaluations.
+        n_evals: usize,
+        /// Also tune λ.
+        tune_lambda: bool,
+        /// Lower bound of λ.
+        lambda_lo: f64,
+        /// Upper bound of λ.
+        lambda_hi: f64,
+    },
 }
 
-impl crate::Classifier for MlpModel {
+/// Hyper-parameters of the MLP (paper section 3.2.3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MlpParams {
+    /// First hidden layer factor, `n1 = round(a1 n0)`, in `[2/3, 2]`.
+    pub a1: f64,
+    /// Second hidden layer factor, `n2 = round(a2 n1)`, in `[2/3, 2]`.
+    pub a2: f64,
+    /// L2 penalty λ on the weights (objective: mean cross-entropy + λ/2 ‖W‖²).
+    pub lambda: f64,
+    /// L-BFGS iteration cap (scikit-learn's default 200).
+    pub max_iter: usize,
+    /// Gradient tolerance `‖g‖_∞`.
+    pub gtol: f64,
+    /// L-BFGS history length.
+    pub memory: usize,
+    /// Tuning (default: 12 Bayesian-optimisation evaluations of `a1, a2`).
+    pub tuning: MlpTuning,
+    /// Folds of the tuning cross-validation (paper: 5).
+    pub folds: usize,
+}
+
+impl Default for MlpParams {
+    fn default() -> Self {
+        MlpParams {
+            a1: 1.0,
+            a2: 1.0,
+            lambda: 1e-5,
+            max_iter: 200,
+            gtol: 1e-6,
+            memory: 10,
+            tuning: MlpTuning::Bayes {
+                n_evals: 12,
+                tune_lambda: false,
+                lambda_lo: 1e-7,
+                lambda_hi: 1e-2,
+            },
+            folds: 5,
+        }
+    }
+}
+
+impl MlpParams {
+    /// Fixed shape and λ, no tuning.
+    #[must_use]
+    pub fn fixed(a1: f64, a2: f64, lambda: f64) -> Self {
+        MlpParams {
+            a1,
+            a2,
+            lambda,
+            tuning: MlpTuning::None,
+            ..MlpParams::default()
+        }
+    }
+
+    /// Sets the tuning.
+    #[must_use]
+    pub fn tuning(mut self, tuning: MlpTuning) -> Self {
+        self.tuning = tuning;
+        self
+    }
+
+    /// Sets the iteration cap.
+    #[must_use]
+    pub fn max_iter(mut self, max_iter: usize) -> Self {
+        self.max_iter = max_iter;
+        self
+    }
+
+    /// Validates the parameters.
+    pub fn check(self) -> Result<MlpValidParams> {
+        for (name, v) in [("a1", self.a1), ("a2", self.a2)] {
+            if !(2.0 / 3.0 - 1e-12..=2.0 + 1e-12).contains(&v) {
+                return Err(Error::InvalidParam {
+                    name,
+                    message: format!("must be in [2/3, 2] (paper 3.2.3), got {v}"),
+                });
+            }
+        }
+        if !(self.lambda.is_finite() && self.lambda >= 0.0) {
+            return Err(Error::InvalidParam {
+                name: "lambda",
+                message: format!("must be finite and ≥ 0, got {}", self.lambda),
+            });
+        }
+        if self.max_iter == 0 || self.memory == 0 {
+            return Err(Error::InvalidParam {
+                name: "max_iter",
+                message: "max_iter and memory must be ≥ 1".into(),
+            });
+        }
+        if !(self.gtol.is_finite() && self.gtol >= 0.0) {
+            return Err(Error::InvalidParam {
+                name: "gtol",
+                message: format!("must be finite and ≥ 0, got {}", self.gtol),
+            });
+        }
+        if let MlpTuning::Bayes {
+            n_evals,
+            tune_lambda,
+            lambda_lo,
+            lambda_hi,
+        } = self.tuning
+        {
+            if n_evals == 0 {
+                return Err(Error::InvalidParam {
+                    name: "tuning.n_evals",
+                    message: "must be ≥ 1".into(),
+                });
+            }
+            if tune_lambda && !(lambda_lo > 0.0 && lambda_lo < lambda_hi && lambda_hi.is_finite()) {
+                return Err(Error::InvalidParam {
+                    name: "tuning.lambda_lo",
+                    message: format!(
+                        "need 0 < lambda_lo < lambda_hi, got {lambda_lo}, {lambda_hi}"
+                    ),
+                });
+            }
+            if self.folds < 2 {
+                return Err(Error::InvalidParam {
+                    name: "folds",
+                    message: format!("must be ≥ 2, got {}", self.folds),
+                });
+            }
+        }
+        Ok(MlpValidParams(self))
+    }
+}
+
+/// Validated [`MlpParams`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct MlpValidParams(MlpParams);
+
+impl MlpValidParams {
+    /// The parameters.
+    #[must_use]
+    pub fn params(&self) -> &MlpParams {
+        &self.0
+    }
+
+    /// Tunes (if asked) and fits the network.
+    pub fn fit(&self, data: &TrainSet, rng: &mut ChaCha8Rng) -> Result<MlpModel> {
+        data.validate()?;
+        if data.n_classes < 2 || data.n_classes > MAX_WIDTH {
+            return Err(Error::InvalidData(format!(
+                "MLP needs 2..={MAX_WIDTH} classes, got {}",
+                data.n_classes
+            )));
+        }
+        let p = &self.0;
+        let (a1, a2, lambda) = match p.tuning {
+            MlpTuning::None => (p.a1, p.a2, p.lambda),
+            MlpTuning::Bayes {
+                n_evals,
+                tune_lambda,
+                lambda_lo,
+                lambda_hi,
+            } => {
+                let folds = bayesopt::grouped_folds(data, p.folds, rng)?;
+                let mut space = vec![Dim::linear(2.0 / 3.0, 2.0), Dim::linear(2.0 / 3.0, 2.0)];
+                if tune_lambda {
+                    space.push(Dim::log(lambda_lo, lambda_hi));
+                }
+                let opt = BayesOptParams {
+                    n_evals,
+                    n_init: n_evals.min(5),
+                    ..BayesOptParams::default()
+                }
+                .check()?;
+                // One initialisation seed per evaluation, drawn up front.
+                let seeds: Vec<u64> = (0..n_evals).map(|_| rng.random()).collect();
+                let mut k = 0;
+                let res = opt.minimize(
+                    &space,
+                    |v| {
+                        let lambda = if tune_lambda { v[2] } else { p.lambda };
+                        let seed = seeds[k.min(n_evals - 1)];
+                        k += 1;
+                        bayesopt::cv_error(data, &folds, |t| {
+                            use rand::SeedableRng;
+                            fit_net(
+                                t,
+                                v[0],
+                                v[1],
+                                lambda,
+                                p,
+                                &mut ChaCha8Rng::seed_from_u64(seed),
+                            )
+                        })
+                    },
+                    rng,
+                )?;
+                let lambda = if tune_lambda { res.best_x[2] } else { p.lambda };
+                (res.best_x[0], res.best_x[1], lambda)
+            }
+        };
+        fit_net(data, a1, a2, lambda, p, rng)
+    }
+}
+
+/// Layer widths `[n0, n1, n2, nc]` of the paper's shape rule.
+#[must_use]
+pub fn layer_widths(n0: usize, a1: f64, a2: f64, n_classes: usize) -> [usize; 4] {
+    let n1 = ((a1 * n0 as f64).round() as usize).max(1);
+    let n2 = ((a2 * n1 as f64).round() as usize).max(1);
+    [n0, n1, n2, n_classes]
+}
+
+/// Offsets of `W1, b1, W2, b2, W3, b3` in the flat parameter vector
+/// (weights column-major, `W_l` is `n_l × n_{l−1}`), and the total length.
+fn offsets(w: &[usize; 4]) -> ([usize; 6], usize) {
+    let mut o = [0; 6];
+    let mut at = 0;
+    for l in 0..3 {
+        o[2 * l] = at;
+        at += w[l + 1] * w[l];
+        o[2 * l + 1] = at;
+        at += w[l + 1];
+    }
+    (o, at)
+}
+
+/// The objective on a training set: mean cross-entropy + λ/2 ‖W‖², with its
+/// gradient written into `grad`.
+fn loss_grad(data: &TrainSet, w: &[usize; 4], lambda: f64, theta: &[f64], grad: &mut [f64]) -> f64 {
+    let n = data.len();
+    let n0 = w[0];
+    let (o, len) = offsets(w);
+    let parts: Vec<(f64, Vec<f64>)> = (0..n.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|c| {
+            let start = c * CHUNK;
+            let m = CHUNK.min(n - start);
+            let xc = DMatrixView::from_slice(&data.x[start * n0..(start + m) * n0], n0, m);
+            let yc = &data.y[start..start + m];
+            let mut g = vec![0.0; len];
+            let loss = chunk_loss_grad(xc, yc, w, &o, theta, &mut g);
+            (loss, g)
+        })
+        .collect();
+    grad.iter_mut().for_each(|g| *g = 0.0);
+    let mut loss = 0.0;
+    for (l, g) in parts {
+        loss += l;
+        grad.iter_mut().zip(&g).for_each(|(a, b)| *a += b);
+    }
+    let inv = 1.0 / n as f64;
+    loss *= inv;
+    grad.iter_mut().for_each(|g| *g *= inv);
+    for l in 0..3 {
+        let (a, b) = (o[2 * l], o[2 * l + 1]);
+        for (g, &t) in grad[a..b].iter_mut().zip(&theta[a..b]) {
+            loss += 0.5 * lambda * t * t;
+            *g += lambda * t;
+        }
+    }
+    loss
+}
+
+/// Summed (not averaged) cross-entropy of one chunk and its gradient.
+fn chunk_loss_grad(
+    x: DMatrixView<'_, f64>,
+    y: &[usize],
+    w: &[usize; 4],
+    o: &[usize; 6],
+    theta: &[f64],
+    g: &mut [f64],
+) -> f64 {
+    let wv = |l: usize| DMatrixView::from_slice(&theta[o[2 * l]..o[2 * l + 1]], w[l + 1], w[l]);
+    let bv =
+        |l: usize| DVectorView::from_slice(&theta[o[2 * l + 1]..o[2 * l + 1] + w[l + 1]], w[l + 1]);
+    let affine = |l: usize, input: &DMatrix<f64>| -> DMatrix<f64> {
+        let mut z = wv(l) * input;
+        let b = bv(l);
+        for mut col in z.column_iter_mut() {
+            col += &b;
+        }
+        z
+    };
+    let x = x.into_owned();
+    let mut a1 = affine(0, &x);
+    a1.apply(|v| *v = v.max(0.0));
+    let mut a2 = affine(1, &a1);
+    a2.apply(|v| *v = v.max(0.0));
+    let mut d3 = affine(2, &a2);
+    // Softmax, loss, and output delta P − Y in place.
+    let mut loss = 0.0;
+    for (mut col, &yi) in d3.column_iter_mut().zip(y) {
+        let mx = col.max();
+        let mut s = 0.0;
+        for v in col.iter_mut() {
+            *v = (*v - mx).exp();
+            s += *v;
+        }
+        loss -= (col[yi] / s).max(1e-300).ln();
+        col /= s;
+        col[yi] -= 1.0;
+    }
+    let mut put = |l: usize, delta: &DMatrix<f64>, input: &DMatrix<f64>| {
+        let gw = delta * input.transpose();
+        g[o[2 * l]..o[2 * l + 1]].copy_from_slice(gw.as_slice());
+        let gb = delta.column_sum();
+        g[o[2 * l + 1]..o[2 * l + 1] + w[l + 1]].copy_from_slice(gb.as_slice());
+    };
+    put(2, &d3, &a2);
+    let mut d2 = wv(2).transpose() * &d3;
+    d2.zip_apply(&a2, |d, a| {
+        if a <= 0.0 {
+            *d = 0.0;
+        }
+    });
+    put(1, &d2, &a1);
+    let mut d1 = wv(1).transpose() * &d2;
+    d1.zip_apply(&a1, |d, a| {
+        if a <= 0.0 {
+            *d = 0.0;
+        }
+    });
+    put(0, &d1, &x);
+    loss
+}
+
+fn fit_net(
+    data: &TrainSet,
+    a1: f64,
+    a2: f64,
+    lambda: f64,
+    p: &MlpParams,
+    rng: &mut ChaCha8Rng,
+) -> Result<MlpModel> {
+    let w = layer_widths(data.n_features, a1, a2, data.n_classes);
+    if w.iter().any(|&v| v > MAX_WIDTH) {
+        return Err(Error::InvalidData(format!(
+            "layer widths {w:?} exceed the supported maximum {MAX_WIDTH}"
+        )));
+    }
+    let (o, len) = offsets(&w);
+    let mut theta = vec![0.0; len];
+    for l in 0..3 {
+        // Glorot-uniform weights and biases (as scikit-learn initialises both).
+        let bound = (6.0 / (w[l] + w[l + 1]) as f64).sqrt();
+        for t in &mut theta[o[2 * l]..o[2 * l + 1] + w[l + 1]] {
+            *t = rng.random_range(-bound..bound);
+        }
+    }
+    let settings = lbfgs::LbfgsSettings {
+        memory: p.memory,
+        max_iter: p.max_iter,
+        gtol: p.gtol,
+        ..lbfgs::LbfgsSettings::default()
+    };
+    let res = lbfgs::minimize(
+        |t, g| loss_grad(data, &w, lambda, t, g),
+        &mut theta,
+        &settings,
+    );
+    if !res.f.is_finite() || theta.iter().any(|v| !v.is_finite()) {
+        return Err(Error::Fit(format!(
+            "MLP training diverged (loss {})",
+            res.f
+        )));
+    }
+    Ok(MlpModel {
+        widths: w,
+        a1,
+        a2,
+        lambda,
+        train_loss: res.f,
+        theta,
+    })
+}
+
+/// Fitted MLP: widths and the flat parameter vector.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MlpModel {
+    widths: [usize; 4],
+    a1: f64,
+    a2: f64,
+    lambda: f64,
+    train_loss: f64,
+    /// `W1, b1, W2, b2, W3, b3`, weights column-major.
+    theta: Vec<f64>,
+}
+
+impl MlpModel {
+    /// Layer widths `[n0, n1, n2, n_classes]`.
+    #[must_use]
+    pub fn widths(&self) -> [usize; 4] {
+        self.widths
+    }
+
+    /// The layer factors and λ used (tuned or given).
+    #[must_use]
+    pub fn hyper(&self) -> (f64, f64, f64) {
+        (self.a1, self.a2, self.lambda)
+    }
+
+    /// Final training objective.
+    #[must_use]
+    pub fn train_loss(&self) -> f64 {
+        self.train_loss
+    }
+
+    /// Validates a deserialised model's shapes.
+    pub fn validate(&self) -> Result<()> {
+        let ok = self.widths.iter().all(|&v| (1..=MAX_WIDTH).contains(&v))
+            && self.widths[3] >= 2
+            && offsets(&self.widths).1 == self.theta.len();
+        if ok {
+            Ok(())
+        } else {
+            Err(Error::InvalidData("inconsistent MLP model shapes".into()))
+        }
+    }
+}
+
+/// `out = W in + b` for a column-major `W` (`out.len() × in.len()`).
+#[inline]
+fn layer(wt: &[f64], b: &[f64], input: &[f64], out: &mut [f64]) {
+    out.copy_from_slice(b);
+    let r = out.len();
+    for (col, &v) in wt.chunks_exact(r).zip(input) {
+        for (o, &c) in out.iter_mut().zip(col) {
+            *o += c * v;
+        }
+    }
+}
+
+impl Classifier for MlpModel {
     fn n_classes(&self) -> usize {
-        self.n_classes
+        self.widths[3]
     }
     fn n_features(&self) -> usize {
-        self.n_features
+        self.widths[0]
     }
-    fn scores(&self, _x: &[f64], _out: &mut [f64]) {
-        unimplemented!("mlp is not implemented yet")
+    /// Softmax class probabilities.
+    fn scores(&self, x: &[f64], out: &mut [f64]) {
+        let w = &self.widths;
+        let (o, _) = offsets(w);
+        let t = &self.theta;
+        let mut h1 = [0.0f64; MAX_WIDTH];
+        let mut h2 = [0.0f64; MAX_WIDTH];
+        let h1 = &mut h1[..w[1]];
+        let h2 = &mut h2[..w[2]];
+        layer(&t[o[0]..o[1]], &t[o[1]..o[1] + w[1]], x, h1);
+        h1.iter_mut().for_each(|v| *v = v.max(0.0));
+        layer(&t[o[2]..o[3]], &t[o[3]..o[3] + w[2]], h1, h2);
+        h2.iter_mut().for_each(|v| *v = v.max(0.0));
+        layer(&t[o[4]..o[5]], &t[o[5]..o[5] + w[3]], h2, out);
+        let mx = out.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b));
+        let mut s = 0.0;
+        for v in out.iter_mut() {
+            *v = (*v - mx).exp();
+            s += *v;
+        }
+        out.iter_mut().for_each(|v| *v /= s);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    fn toy(n: usize, seed: u64) -> TrainSet {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut x = Vec::new();
+        let mut y = Vec::new();
+        for i in 0..n {
+            let c = i % 3;
+            let ang = c as f64 * 2.1;
+            x.push(ang.cos() + 0.6 * rng.random::<f64>() - 0.3);
+            x.push(ang.sin() + 0.6 * rng.random::<f64>() - 0.3);
+            x.push(rng.random::<f64>());
+            y.push(c);
+        }
+        TrainSet::new(x, 3, y, 3, (0..n as u32).collect()).unwrap()
+    }
+
+    /// The analytic gradient matches central finite differences (away from
+    /// ReLU kinks, which random weights almost surely avoid).
+    #[test]
+    fn gradient_matches_finite_differences() {
+        let data = toy(2500, 3); // > 2 chunks
+        let w = layer_widths(3, 2.0, 1.5, 3);
+        let (_, len) = offsets(&w);
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let theta: Vec<f64> = (0..len).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let lambda = 1e-2;
+        let mut g = vec![0.0; len];
+        loss_grad(&data, &w, lambda, &theta, &mut g);
+        let mut scratch = vec![0.0; len];
+        let h = 1e-6;
+        let mut worst = 0.0f64;
+        for k in 0..len {
+            let mut tp = theta.clone();
+            tp[k] += h;
+            let fp = loss_grad(&data, &w, lambda, &tp, &mut scratch);
+            tp[k] -= 2.0 * h;
+            let fm = loss_grad(&data, &w, lambda, &tp, &mut scratch);
+            let fd = (fp - fm) / (2.0 * h);
+            worst = worst.max((fd - g[k]).abs() / (1e-4 + g[k].abs()));
+        }
+        assert!(worst < 1e-4, "worst relative gradient error {worst}");
+    }
+
+    #[test]
+    fn scores_match_batch_forward_pass() {
+        let data = toy(300, 5);
+        let m = MlpValidParams(MlpParams::fixed(1.5, 1.0, 1e-4).max_iter(50))
+            .fit(&data, &mut ChaCha8Rng::seed_from_u64(1))
+            .unwrap();
+        let mut out = [0.0; 3];
+        m.scores(data.row(0), &mut out);
+        assert!((out.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        // The loss from per-row scores equals the batch objective's data term.
+        let mut ce = 0.0;
+        for i in 0..data.len() {
+            m.scores(data.row(i), &mut out);
+            ce -= out[data.y[i]].ln();
+        }
+        ce /= data.len() as f64;
+        let mut g = vec![0.0; m.theta.len()];
+        let full = loss_grad(&data, &m.widths, 0.0, &m.theta, &mut g);
+        assert!((ce - full).abs() < 1e-9, "{ce} vs {full}");
     }
 }

@@ -82,7 +82,9 @@ impl std::str::FromStr for ModelKind {
         ModelKind::ALL
             .into_iter()
             .find(|k| k.name() == s)
-            .ok_or_else(|| format!("unknown model `{s}`; expected one of adaboost, svm, forest, mlp"))
+            .ok_or_else(|| {
+                format!("unknown model `{s}`; expected one of adaboost, svm, forest, mlp")
+            })
     }
 }
 

@@ -1,22 +1,576 @@
-//! svm (placeholder type until the model lands; fitting is not implemented yet).
+//! Gaussian-kernel SVM, multiclass by one-vs-all ECOC with loss-based
+//! decoding (paper section 3.2.1).
+//!
+//! Each class `k` gets a binary learner trained with class `k` as `+1` and
+//! all others as `−1` (the one-vs-all code matrix `M = 2I − 1`). A window is
+//! scored by every learner, `s_l(x) = Σ α_i y_i K(x_i, x) − ρ_l` with
+//! `K(a, b) = exp(−‖a − b‖² / scale²)` (MATLAB's `KernelScale`), and the
+//! class with the smallest aggregated binary loss
+//! `L_k = Σ_l |M_kl| g(M_kl, s_l) / Σ_l |M_kl|` wins (MATLAB `fitcecoc`'s
+//! loss-weighted decoding; default `g` is the hinge loss
+//! `max(0, 1 − y s) / 2`). [`SvmModel::scores`] returns `−L_k`.
+//!
+//! The binary learners are solved by our own SMO ([`smo`]: libsvm's
+//! algorithm, second-order working-set selection, LRU kernel cache,
+//! shrinking). linfa-svm was measured keeping the whole kernel matrix
+//! (~1.3 GB at 13,000 windows) and taking 7–70 s per binary fit, too slow
+//! for cross-validated tuning. The learners run in parallel with rayon; each
+//! is a deterministic function of its inputs, so the result does not depend
+//! on the thread count.
+//!
+//! Kernel scale and box constraint are chosen by grouped 5-fold
+//! cross-validation (windows of one interaction stay in one fold) with the
+//! Bayesian optimiser of [`crate::bayesopt`] or a small grid.
 
+mod cache;
+mod smo;
+
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// Fitted svm model.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+use crate::bayesopt::{self, BayesOptParams, Dim};
+use crate::{Classifier, Error, Result, TrainSet};
+
+/// Largest number of classes the allocation-free scorer supports.
+pub const MAX_CLASSES: usize = 64;
+
+/// Binary loss `g(y, s)` of ECOC decoding (MATLAB `fitcecoc` names).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum BinaryLoss {
+    /// `max(0, 1 − y s) / 2` (MATLAB's default for SVM learners).
+    #[default]
+    Hinge,
+    /// `(1 − y s) / 2`.
+    Linear,
+    /// `exp(−y s) / 2`.
+    Exponential,
+    /// `max(0, 1 − y s)² / 2` (quadratic hinge).
+    Quadratic,
+}
+
+impl BinaryLoss {
+    /// The loss of score `s` against code `y ∈ {−1, +1}`.
+    #[must_use]
+    pub fn eval(self, y: f64, s: f64) -> f64 {
+        let m = y * s;
+        match self {
+            BinaryLoss::Hinge => (1.0 - m).max(0.0) / 2.0,
+            BinaryLoss::Linear => (1.0 - m) / 2.0,
+            BinaryLoss::Exponential => (-m).exp() / 2.0,
+            BinaryLoss::Quadratic => {
+                let h = (1.0 - m).max(0.0);
+                h * h / 2.0
+            }
+        }
+    }
+}
+
+/// Loss-weighted ECOC decoding: writes `−L_k` for each class into `out`.
+///
+/// `code` is the `n_classes × n_learners` code matrix, row-major, entries in
+/// `{−1, 0, +1}`; `scores` the learner scores. The decoded class is the
+/// arg-max of `out` (the smallest aggregated loss).
+pub fn ecoc_decode(code: &[i8], scores: &[f64], loss: BinaryLoss, out: &mut [f64]) {
+    let nl = scores.len();
+    debug_assert_eq!(code.len(), out.len() * nl);
+    for (k, o) in out.iter_mut().enumerate() {
+        let row = &code[k * nl..(k + 1) * nl];
+        let mut num = 0.0;
+        let mut den = 0.0;
+        for (&m, &s) in row.iter().zip(scores) {
+            if m != 0 {
+                let m = f64::from(m);
+                num += loss.eval(m, s);
+                den += 1.0;
+            }
+        }
+        *o = if den > 0.0 {
+            -num / den
+        } else {
+            f64::NEG_INFINITY
+        };
+    }
+}
+
+/// The Gaussian kernel's scale.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum KernelScale {
+    /// `sqrt(n_features · mean feature variance)` (scikit-learn's
+    /// `gamma = "scale"`; 1 per feature on standardised data).
+    Auto,
+    /// A fixed scale `s` in `exp(−‖a − b‖² / s²)`.
+    Fixed(f64),
+}
+
+/// How the kernel scale and box constraint are tuned.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SvmTuning {
+    /// Use `kernel_scale` and `box_constraint` as given.
+    None,
+    /// Bayesian optimisation of `(log scale, log C)` over the box
+    /// `scale ∈ auto·[scale_lo, scale_hi]`, `C ∈ [c_lo, c_hi]`.
+    Bayes {
+        /// Number of cross-validated evaluations.
+        n_evals: usize,
+        /// Lower kernel-scale factor relative to the automatic scale.
+        scale_lo: f64,
+        /// Upper kernel-scale factor relative to the automatic scale.
+        scale_hi: f64,
+        /// Lower box constraint.
+        c_lo: f64,
+        /// Upper box constraint.
+        c_hi: f64,
+    },
+    /// Every `(scale factor, C)` pair of the grid.
+    Grid {
+        /// Kernel-scale factors relative to the automatic scale.
+        scales: Vec<f64>,
+        /// Box constraints.
+        cs: Vec<f64>,
+    },
+}
+
+/// Hyper-parameters of the SVM-ECOC (paper section 3.2.1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SvmParams {
+    /// Kernel scale when not tuned (and the reference of the tuning box).
+    pub kernel_scale: KernelScale,
+    /// Box constraint `C` when not tuned (MATLAB default 1).
+    pub box_constraint: f64,
+    /// Decoding loss (hinge, MATLAB's default for SVMs).
+    pub loss: BinaryLoss,
+    /// Tuning of scale and `C` (default: Bayesian optimisation, 12
+    /// evaluations of grouped 5-fold cross-validated error).
+    pub tuning: SvmTuning,
+    /// Number of folds of the tuning cross-validation (paper: 5).
+    pub folds: usize,
+    /// SMO stopping tolerance (libsvm's default 1e-3).
+    pub tol: f64,
+    /// SMO shrinking heuristic.
+    pub shrinking: bool,
+    /// Kernel cache of all binary learners together, MiB.
+    pub cache_mib: usize,
+    /// SMO iteration cap per binary learner.
+    pub max_iter: usize,
+}
+
+impl Default for SvmParams {
+    fn default() -> Self {
+        SvmParams {
+            kernel_scale: KernelScale::Auto,
+            box_constraint: 1.0,
+            loss: BinaryLoss::Hinge,
+            tuning: SvmTuning::Bayes {
+                n_evals: 12,
+                scale_lo: 0.1,
+                scale_hi: 10.0,
+                c_lo: 0.1,
+                c_hi: 100.0,
+            },
+            folds: 5,
+            tol: 1e-3,
+            shrinking: true,
+            cache_mib: 256,
+            max_iter: 10_000_000,
+        }
+    }
+}
+
+impl SvmParams {
+    /// Fixed scale and `C`, no tuning.
+    #[must_use]
+    pub fn fixed(kernel_scale: KernelScale, box_constraint: f64) -> Self {
+        SvmParams {
+            kernel_scale,
+            box_constraint,
+            tuning: SvmTuning::None,
+            ..SvmParams::default()
+        }
+    }
+
+    /// Sets the tuning.
+    #[must_use]
+    pub fn tuning(mut self, tuning: SvmTuning) -> Self {
+        self.tuning = tuning;
+        self
+    }
+
+    /// Sets the decoding loss.
+    #[must_use]
+    pub fn loss(mut self, loss: BinaryLoss) -> Self {
+        self.loss = loss;
+        self
+    }
+
+    /// Sets the SMO tolerance.
+    #[must_use]
+    pub fn tol(mut self, tol: f64) -> Self {
+        self.tol = tol;
+        self
+    }
+
+    /// Validates the parameters.
+    pub fn check(self) -> Result<SvmValidParams> {
+        let pos = |name: &'static str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(Error::InvalidParam {
+                    name,
+                    message: format!("must be finite and > 0, got {v}"),
+                })
+            }
+        };
+        if let KernelScale::Fixed(s) = self.kernel_scale {
+            pos("kernel_scale", s)?;
+        }
+        pos("box_constraint", self.box_constraint)?;
+        pos("tol", self.tol)?;
+        if self.max_iter == 0 {
+            return Err(Error::InvalidParam {
+                name: "max_iter",
+                message: "must be ≥ 1".into(),
+            });
+        }
+        match &self.tuning {
+            SvmTuning::None => {}
+            SvmTuning::Bayes {
+                n_evals,
+                scale_lo,
+                scale_hi,
+                c_lo,
+                c_hi,
+            } => {
+                if *n_evals == 0 {
+                    return Err(Error::InvalidParam {
+                        name: "tuning.n_evals",
+                        message: "must be ≥ 1".into(),
+                    });
+                }
+                for (n, v) in [
+                    ("tuning.scale_lo", *scale_lo),
+                    ("tuning.scale_hi", *scale_hi),
+                    ("tuning.c_lo", *c_lo),
+                    ("tuning.c_hi", *c_hi),
+                ] {
+                    pos(n, v)?;
+                }
+                if scale_lo >= scale_hi || c_lo >= c_hi {
+                    return Err(Error::InvalidParam {
+                        name: "tuning",
+                        message: "lower bounds must be below upper bounds".into(),
+                    });
+                }
+            }
+            SvmTuning::Grid { scales, cs } => {
+                if scales.is_empty() || cs.is_empty() {
+                    return Err(Error::InvalidParam {
+                        name: "tuning",
+                        message: "grid needs at least one scale and one C".into(),
+                    });
+                }
+                for &v in scales {
+                    pos("tuning.scales", v)?;
+                }
+                for &v in cs {
+                    pos("tuning.cs", v)?;
+                }
+            }
+        }
+        if !matches!(self.tuning, SvmTuning::None) && self.folds < 2 {
+            return Err(Error::InvalidParam {
+                name: "folds",
+                message: format!("must be ≥ 2, got {}", self.folds),
+            });
+        }
+        Ok(SvmValidParams(self))
+    }
+}
+
+/// Validated [`SvmParams`], ready to fit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SvmValidParams(SvmParams);
+
+impl SvmValidParams {
+    /// The parameters.
+    #[must_use]
+    pub fn params(&self) -> &SvmParams {
+        &self.0
+    }
+
+    /// Tunes (if asked) and fits the SVM-ECOC. The RNG drives only the
+    /// tuning (fold assignment, optimiser); the SMO itself is deterministic.
+    pub fn fit(&self, data: &TrainSet, rng: &mut ChaCha8Rng) -> Result<SvmModel> {
+        data.validate()?;
+        if data.n_classes < 2 || data.n_classes > MAX_CLASSES {
+            return Err(Error::InvalidData(format!(
+                "SVM-ECOC needs 2..={MAX_CLASSES} classes, got {}",
+                data.n_classes
+            )));
+        }
+        let p = &self.0;
+        let auto = auto_scale(data);
+        let base = match p.kernel_scale {
+            KernelScale::Auto => auto,
+            KernelScale::Fixed(s) => s,
+        };
+        let (scale, c) = match &p.tuning {
+            SvmTuning::None => (base, p.box_constraint),
+            SvmTuning::Grid { scales, cs } => {
+                let folds = bayesopt::grouped_folds(data, p.folds, rng)?;
+                let mut best = (f64::INFINITY, base, p.box_constraint);
+                for &sf in scales {
+                    for &c in cs {
+                        let err =
+                            bayesopt::cv_error(data, &folds, |t| fit_ecoc(t, base * sf, c, p))?;
+                        if err < best.0 {
+                            best = (err, base * sf, c);
+                        }
+                    }
+                }
+                (best.1, best.2)
+            }
+            SvmTuning::Bayes {
+                n_evals,
+                scale_lo,
+                scale_hi,
+                c_lo,
+                c_hi,
+            } => {
+                let folds = bayesopt::grouped_folds(data, p.folds, rng)?;
+                let space = [
+                    Dim::log(base * scale_lo, base * scale_hi),
+                    Dim::log(*c_lo, *c_hi),
+                ];
+                let opt = BayesOptParams {
+                    n_evals: *n_evals,
+                    n_init: (*n_evals).min(5),
+                    ..BayesOptParams::default()
+                }
+                .check()?;
+                let res = opt.minimize(
+                    &space,
+                    |v| bayesopt::cv_error(data, &folds, |t| fit_ecoc(t, v[0], v[1], p)),
+                    rng,
+                )?;
+                (res.best_x[0], res.best_x[1])
+            }
+        };
+        fit_ecoc(data, scale, c, p)
+    }
+}
+
+/// `sqrt(n_features · mean column variance)`, 1 for constant data.
+fn auto_scale(data: &TrainSet) -> f64 {
+    let d = data.n_features;
+    let n = data.len() as f64;
+    let mut var_sum = 0.0;
+    for j in 0..d {
+        let mean = (0..data.len()).map(|i| data.x[i * d + j]).sum::<f64>() / n;
+        var_sum += (0..data.len())
+            .map(|i| (data.x[i * d + j] - mean).powi(2))
+            .sum::<f64>()
+            / n;
+    }
+    let s = var_sum.sqrt();
+    if s > 0.0 && s.is_finite() {
+        s
+    } else {
+        1.0
+    }
+}
+
+/// One binary learner before packing: its dual coefficients `α_i y_i` by
+/// training row and its offset.
+struct Binary {
+    coef: Vec<f64>,
+    rho: f64,
+}
+
+fn fit_ecoc(data: &TrainSet, scale: f64, c: f64, p: &SvmParams) -> Result<SvmModel> {
+    let k = data.n_classes;
+    let d = data.n_features;
+    let gamma = 1.0 / (scale * scale);
+    let cache_bytes = (p.cache_mib << 20) / k.clamp(1, rayon::current_num_threads().max(1));
+    let settings = smo::SmoSettings {
+        c_pos: c,
+        c_neg: c,
+        eps: p.tol,
+        shrinking: p.shrinking,
+        cache_bytes,
+        max_iter: p.max_iter,
+    };
+    let learners: Vec<Binary> = (0..k)
+        .into_par_iter()
+        .map(|class| {
+            let y: Vec<f64> = data
+                .y
+                .iter()
+                .map(|&c| if c == class { 1.0 } else { -1.0 })
+                .collect();
+            let n_pos = y.iter().filter(|&&v| v > 0.0).count();
+            if n_pos == 0 || n_pos == y.len() {
+                // A class absent (or alone) in this training set: constant
+                // learner at the margin.
+                let s = if n_pos == 0 { -1.0 } else { 1.0 };
+                return Binary {
+                    coef: vec![0.0; y.len()],
+                    rho: -s,
+                };
+            }
+            let sol = smo::solve_rbf(&data.x, d, &y, gamma, &settings);
+            Binary {
+                coef: sol.alpha.iter().zip(&y).map(|(a, y)| a * y).collect(),
+                rho: sol.rho,
+            }
+        })
+        .collect();
+    // Union of support vectors, coefficients flat (row = SV, column = learner).
+    let mut sv = Vec::new();
+    let mut coef = Vec::new();
+    for i in 0..data.len() {
+        if learners.iter().any(|b| b.coef[i] != 0.0) {
+            sv.extend_from_slice(data.row(i));
+            coef.extend(learners.iter().map(|b| b.coef[i]));
+        }
+    }
+    let mut code = vec![-1i8; k * k];
+    for i in 0..k {
+        code[i * k + i] = 1;
+    }
+    Ok(SvmModel {
+        n_classes: k,
+        n_features: d,
+        kernel_scale: scale,
+        box_constraint: c,
+        gamma,
+        loss: p.loss,
+        sv,
+        coef,
+        rho: learners.iter().map(|b| b.rho).collect(),
+        code,
+    })
+}
+
+/// Fitted SVM-ECOC: support vectors and coefficients stored flat.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SvmModel {
     n_classes: usize,
     n_features: usize,
+    kernel_scale: f64,
+    box_constraint: f64,
+    gamma: f64,
+    loss: BinaryLoss,
+    /// Support vectors (union over learners), row-major `n_sv × n_features`.
+    sv: Vec<f64>,
+    /// `α_i y_i` per support vector and learner, row-major `n_sv × n_learners`.
+    coef: Vec<f64>,
+    /// Offsets `ρ_l`.
+    rho: Vec<f64>,
+    /// Code matrix, row-major `n_classes × n_learners`.
+    code: Vec<i8>,
 }
 
-impl crate::Classifier for SvmModel {
+impl SvmModel {
+    /// Kernel scale used (tuned or given).
+    #[must_use]
+    pub fn kernel_scale(&self) -> f64 {
+        self.kernel_scale
+    }
+
+    /// Box constraint used (tuned or given).
+    #[must_use]
+    pub fn box_constraint(&self) -> f64 {
+        self.box_constraint
+    }
+
+    /// Number of distinct support vectors over all learners.
+    #[must_use]
+    pub fn n_support(&self) -> usize {
+        self.sv.len() / self.n_features.max(1)
+    }
+
+    /// Number of binary learners.
+    #[must_use]
+    pub fn n_learners(&self) -> usize {
+        self.rho.len()
+    }
+
+    /// Writes the raw learner scores `s_l(x)` into `out` (`n_learners` long).
+    pub fn learner_scores(&self, x: &[f64], out: &mut [f64]) {
+        let nl = self.rho.len();
+        let d = self.n_features;
+        out.iter_mut().zip(&self.rho).for_each(|(o, r)| *o = -r);
+        for (row, c) in self.sv.chunks_exact(d).zip(self.coef.chunks_exact(nl)) {
+            let k = smo::rbf(row, x, self.gamma);
+            for (o, &a) in out.iter_mut().zip(c) {
+                *o += a * k;
+            }
+        }
+    }
+
+    /// Validates a deserialised model's shapes.
+    pub fn validate(&self) -> Result<()> {
+        let nl = self.rho.len();
+        let ok = self.n_features > 0
+            && (2..=MAX_CLASSES).contains(&self.n_classes)
+            && nl <= MAX_CLASSES
+            && self.sv.len() % self.n_features == 0
+            && self.coef.len() == self.n_support() * nl
+            && self.code.len() == self.n_classes * nl
+            && self.gamma.is_finite();
+        if ok {
+            Ok(())
+        } else {
+            Err(Error::InvalidData("inconsistent SVM model shapes".into()))
+        }
+    }
+}
+
+impl Classifier for SvmModel {
     fn n_classes(&self) -> usize {
         self.n_classes
     }
     fn n_features(&self) -> usize {
         self.n_features
     }
-    fn scores(&self, _x: &[f64], _out: &mut [f64]) {
-        unimplemented!("svm is not implemented yet")
+    fn scores(&self, x: &[f64], out: &mut [f64]) {
+        let mut buf = [0.0f64; MAX_CLASSES];
+        let s = &mut buf[..self.rho.len()];
+        self.learner_scores(x, s);
+        ecoc_decode(&self.code, s, self.loss, out);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Hand-worked decoding: 3 classes, one-vs-all, scores (0.5, −2, 0.8).
+    /// Hinge losses per class k: ([1 − s_k]_+ + Σ_{l≠k} [1 + s_l]_+) / 2 / 3.
+    /// k=0: (0.5 + 0 + 1.8)/6, k=1: (3 + 1.5 + 1.8)/6, k=2: (0.2 + 1.5 + 0)/6
+    /// → class 2 wins; linear loss gives (1 − s_k + Σ(1 + s_l))/6 with the
+    /// same order here.
+    #[test]
+    fn ecoc_decoding_by_hand() {
+        let code = [1i8, -1, -1, -1, 1, -1, -1, -1, 1];
+        let s = [0.5, -2.0, 0.8];
+        let mut out = [0.0; 3];
+        ecoc_decode(&code, &s, BinaryLoss::Hinge, &mut out);
+        let want = [-(2.3 / 6.0), -(6.3 / 6.0), -(1.7 / 6.0)];
+        for (o, w) in out.iter().zip(want) {
+            assert!((o - w).abs() < 1e-12, "{out:?}");
+        }
+        assert_eq!(crate::model::argmax(&out), 2);
+        // A ternary code: class 0 ignores learner 2.
+        let code = [1i8, -1, 0, -1, 1, -1, -1, -1, 1];
+        ecoc_decode(&code, &s, BinaryLoss::Linear, &mut out);
+        let l0 = ((1.0 - 0.5) + (1.0 - 2.0)) / 2.0 / 2.0;
+        assert!((out[0] + l0).abs() < 1e-12, "{out:?}");
     }
 }

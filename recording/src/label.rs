@@ -69,7 +69,9 @@ impl FromStr for Label {
             .ok_or_else(|| format!("expected `idle` or `g<N>`, found `{s}`"))?;
         match rest.parse::<u8>() {
             Ok(i) if i >= 1 => Ok(Label(i)),
-            _ => Err(format!("expected `idle` or `g<N>` with N >= 1, found `{s}`")),
+            _ => Err(format!(
+                "expected `idle` or `g<N>` with N >= 1, found `{s}`"
+            )),
         }
     }
 }
