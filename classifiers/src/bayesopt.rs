@@ -46,7 +46,7 @@ impl Dim {
         Dim { lo, hi, log: true }
     }
 
-    fn from_unit(self, u: f64) -> f64 {
+    fn unit_to_value(self, u: f64) -> f64 {
         let u = u.clamp(0.0, 1.0);
         if self.log {
             (self.lo.ln() + u * (self.hi.ln() - self.lo.ln())).exp()
@@ -168,7 +168,11 @@ impl BayesOptValidParams {
         let mut xs = Vec::with_capacity(p.n_evals);
         let mut ys = Vec::with_capacity(p.n_evals);
         let mut eval = |u: &[f64], xs: &mut Vec<Vec<f64>>, ys: &mut Vec<f64>| -> Result<()> {
-            let x: Vec<f64> = u.iter().zip(space).map(|(&u, d)| d.from_unit(u)).collect();
+            let x: Vec<f64> = u
+                .iter()
+                .zip(space)
+                .map(|(&u, d)| d.unit_to_value(u))
+                .collect();
             let y = f(&x)?;
             if !y.is_finite() {
                 return Err(Error::Fit(format!("objective is not finite at {x:?}")));

@@ -520,7 +520,7 @@ impl SvmModel {
         let ok = self.n_features > 0
             && (2..=MAX_CLASSES).contains(&self.n_classes)
             && nl <= MAX_CLASSES
-            && self.sv.len() % self.n_features == 0
+            && self.sv.len().is_multiple_of(self.n_features)
             && self.coef.len() == self.n_support() * nl
             && self.code.len() == self.n_classes * nl
             && self.gamma.is_finite();

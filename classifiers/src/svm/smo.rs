@@ -13,6 +13,10 @@
 //!
 //! and the decision function is `f(x) = Σ α_i y_i K(x_i, x) − ρ`.
 
+// The solver walks several parallel per-sample arrays by index, as libsvm
+// does; iterator chains over five slices would hide the algorithm.
+#![allow(clippy::needless_range_loop)]
+
 use super::cache::ColumnCache;
 
 const TAU: f64 = 1e-12;

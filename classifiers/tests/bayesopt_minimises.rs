@@ -1,0 +1,136 @@
+//! The GP expected-improvement optimiser finds known minima and beats random
+//! search with the same budget.
+
+use classifiers::bayesopt::{BayesOptParams, Dim};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn branin(x: &[f64]) -> f64 {
+    let (a, b, c) = (
+        1.0,
+        5.1 / (4.0 * std::f64::consts::PI.powi(2)),
+        5.0 / std::f64::consts::PI,
+    );
+    let (r, s, t) = (6.0, 10.0, 1.0 / (8.0 * std::f64::consts::PI));
+    a * (x[1] - b * x[0] * x[0] + c * x[0] - r).powi(2) + s * (1.0 - t) * x[0].cos() + s
+}
+const BRANIN_MIN: f64 = 0.397_887;
+
+#[test]
+fn finds_one_dimensional_minimum() {
+    // Minimum of (x − 0.3)² + 0.05 sin(15x) on [0, 1]: x* ≈ 0.3586 (found by grid).
+    let f = |x: &[f64]| (x[0] - 0.3).powi(2) + 0.05 * (15.0 * x[0]).sin();
+    let xstar = (0..=100_000)
+        .map(|i| i as f64 / 100_000.0)
+        .min_by(|a, b| f(&[*a]).total_cmp(&f(&[*b])))
+        .unwrap();
+    let opt = BayesOptParams {
+        n_evals: 15,
+        n_init: 4,
+        ..BayesOptParams::default()
+    }
+    .check()
+    .unwrap();
+    let r = opt
+        .minimize(
+            &[Dim::linear(0.0, 1.0)],
+            |x| Ok(f(x)),
+            &mut ChaCha8Rng::seed_from_u64(1),
+        )
+        .unwrap();
+    assert!(
+        (r.best_x[0] - xstar).abs() < 0.02,
+        "{} vs {xstar}",
+        r.best_x[0]
+    );
+    assert_eq!(r.ys.len(), 15);
+}
+
+#[test]
+fn beats_random_search_on_branin() {
+    let space = [Dim::linear(-5.0, 10.0), Dim::linear(0.0, 15.0)];
+    let opt = BayesOptParams {
+        n_evals: 25,
+        n_init: 5,
+        ..BayesOptParams::default()
+    }
+    .check()
+    .unwrap();
+    let (mut bo, mut rs) = (0.0, 0.0);
+    let seeds = 4;
+    for seed in 0..seeds {
+        let mut rng = ChaCha8Rng::seed_from_u64(100 + seed);
+        bo += opt
+            .minimize(&space, |x| Ok(branin(x)), &mut rng)
+            .unwrap()
+            .best_y
+            - BRANIN_MIN;
+        let mut best = f64::INFINITY;
+        for _ in 0..25 {
+            let x = [rng.random_range(-5.0..10.0), rng.random_range(0.0..15.0)];
+            best = best.min(branin(&x));
+        }
+        rs += best - BRANIN_MIN;
+    }
+    let (bo, rs) = (bo / seeds as f64, rs / seeds as f64);
+    assert!(bo < rs, "mean regret BO {bo} vs random {rs}");
+    assert!(bo < 0.2, "mean regret BO {bo}");
+}
+
+#[test]
+fn log_axis_and_determinism() {
+    // Minimum at 1e-3 on a log axis [1e-6, 1].
+    let f = |x: &[f64]| (x[0].log10() + 3.0).powi(2);
+    let opt = BayesOptParams {
+        n_evals: 12,
+        n_init: 4,
+        ..BayesOptParams::default()
+    }
+    .check()
+    .unwrap();
+    let run = || {
+        opt.minimize(
+            &[Dim::log(1e-6, 1.0)],
+            |x| Ok(f(x)),
+            &mut ChaCha8Rng::seed_from_u64(2),
+        )
+        .unwrap()
+    };
+    let r = run();
+    assert!((r.best_x[0].log10() + 3.0).abs() < 0.15, "{}", r.best_x[0]);
+    assert!(r.xs.iter().all(|x| (1e-6..=1.0).contains(&x[0])));
+    assert_eq!(r, run());
+}
+
+#[test]
+fn bad_settings_and_errors_are_reported() {
+    assert!(BayesOptParams {
+        n_init: 0,
+        ..BayesOptParams::default()
+    }
+    .check()
+    .is_err());
+    assert!(BayesOptParams {
+        n_init: 30,
+        n_evals: 10,
+        ..BayesOptParams::default()
+    }
+    .check()
+    .is_err());
+    let opt = BayesOptParams::default().check().unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    assert!(opt
+        .minimize(&[Dim::log(0.0, 1.0)], |_| Ok(0.0), &mut rng)
+        .is_err());
+    assert!(opt
+        .minimize(&[Dim::linear(0.0, 1.0)], |_| Ok(f64::NAN), &mut rng)
+        .is_err());
+    let e = opt
+        .minimize(
+            &[Dim::linear(0.0, 1.0)],
+            |_| Err(classifiers::Error::Fit("boom".into())),
+            &mut rng,
+        )
+        .unwrap_err();
+    assert!(e.to_string().contains("boom"));
+}
