@@ -18,6 +18,23 @@
 //! the weighted CART trees (and the once-per-fit column sort) shared by
 //! AdaBoost and the forest.
 //!
+//! ```
+//! use classifiers::{fit, AnyModel, Classifier, ModelKind, ModelParams, TrainSet};
+//! use rand::SeedableRng;
+//!
+//! // 4 samples x 1 feature, 2 classes, 2 interactions.
+//! let data = TrainSet::new(vec![0.0, 1.0, 2.0, 3.0], 1, vec![0, 0, 1, 1], 2, vec![0, 0, 1, 1])?;
+//! let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+//! let model = fit(ModelKind::Adaboost, &ModelParams::default(), &data, &mut rng)?;
+//! let mut scores = [0.0; 2];
+//! model.scores(&[2.5], &mut scores); // per class, no allocation
+//! assert_eq!(model.predict(&[2.5]), 1);
+//! // Model files: serde, then `validate()` after reading.
+//! let back: AnyModel = serde_json::from_str(&serde_json::to_string(&model).unwrap()).unwrap();
+//! back.validate()?;
+//! # Ok::<(), classifiers::Error>(())
+//! ```
+//!
 //! Models: AdaBoost.M2 over weighted decision stumps ([`adaboost`]), SVM with
 //! a Gaussian kernel and one-vs-all ECOC ([`svm`]), random forest of CART
 //! trees ([`forest`]), and an L-BFGS-trained ReLU MLP whose shape is chosen by
