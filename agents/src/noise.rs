@@ -76,7 +76,10 @@ mod tests {
         assert!((var.sqrt() - sigma).abs() < 0.06, "sigma {}", var.sqrt());
         assert!(mean.abs() < 0.1, "mean {mean}");
         // Autocorrelation at lag tau is e^-1.
-        let c = xs.windows(lag + 1).map(|w| (w[0] - mean) * (w[lag] - mean)).sum::<f64>()
+        let c = xs
+            .windows(lag + 1)
+            .map(|w| (w[0] - mean) * (w[lag] - mean))
+            .sum::<f64>()
             / (n - lag) as f64
             / var;
         assert!((c - (-1.0f64).exp()).abs() < 0.06, "rho(tau) {c}");
@@ -86,7 +89,9 @@ mod tests {
     fn lognormal_reaction_time_has_its_mean_and_spread() {
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         let n = 50_000;
-        let xs: Vec<f64> = (0..n).map(|_| reaction_time(0.25, 0.25, &mut rng)).collect();
+        let xs: Vec<f64> = (0..n)
+            .map(|_| reaction_time(0.25, 0.25, &mut rng))
+            .collect();
         let mean = xs.iter().sum::<f64>() / n as f64;
         assert!((mean - 0.25).abs() < 0.004, "mean {mean}");
         let mut s = xs.clone();

@@ -15,12 +15,17 @@
 //!   beep the target slowly tracks the handle (hands resting on it), then the
 //!   lift raises it by `lift_height` along a minimum-jerk profile.
 //! * **Body.** Kinematic (not a physics body): its velocity follows a desired
-//!   velocity with a first-order lag `body_lag`:
-//!   `v_d = a_own v_goal(own) + a_inf v_goal(inferred) + (1 - a_own - a_inf) v_follow + v_yield`.
-//!   `v_goal` is an accelerate-cruise-slow profile toward a goal (minimum-jerk
-//!   ramp, slowing within `slowdown_distance`), `v_follow` an admittance on
-//!   the felt horizontal force with a deadband, and `v_yield` makes the body
-//!   give way when the horizontal hand force exceeds the leading strength.
+//!   velocity: `v = lag(a_own v_goal(own) + a_inf v_goal(inferred)) +
+//!   (1 - a_own - a_inf) v_follow + v_yield`, the goal-directed part through
+//!   a first-order lag `body_lag`. `v_goal` is an accelerate-cruise-slow
+//!   profile toward a goal (minimum-jerk ramp, slowing within
+//!   `slowdown_distance`); `v_follow` an admittance on the felt horizontal
+//!   force with a deadband, and `v_yield` makes the body give way when the
+//!   felt force exceeds the leading strength. Both compliance terms act on
+//!   the (lightly smoothed) current felt force: a loop through the reaction
+//!   delay and the body lag with a useful gain would oscillate (loop gain
+//!   `K G` of tens per second against a 0.25 s delay), and people do yield
+//!   to a pull faster than they decide.
 //! * **Gait.** Vertical and fore-aft hand-target oscillation at the step
 //!   frequency, lateral (along the tray axis) at the stride frequency,
 //!   amplitudes proportional to the body's walking speed (zero at rest).
@@ -157,6 +162,8 @@ pub struct Partner {
     // body and hand
     body: Vector2<f64>,
     body_vel: Vector2<f64>,
+    walk_vel: Vector2<f64>,
+    felt_now: Vector2<f64>,
     rest_target: Vector3<f64>,
     z_base: f64,
     load_ff: f64,
@@ -190,6 +197,13 @@ pub struct Partner {
     phase: Phase,
 }
 
+/// Time constant of the smoothing of the felt force used by the body's
+/// compliance (follow and yield), s.
+const COMPLIANCE_SMOOTHING: f64 = 0.05;
+
+/// Largest vertical load the partner will learn to hold, N.
+const MAX_LOAD: f64 = 100.0;
+
 fn minjerk(s: f64) -> f64 {
     let s = s.clamp(0.0, 1.0);
     s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
@@ -218,7 +232,10 @@ impl Partner {
     ) -> Result<Partner, Error> {
         traits.validate()?;
         if !(ctx.dt.is_finite() && ctx.dt > 0.0) {
-            return Err(Error::InvalidConfig(format!("dt = {}: expected > 0", ctx.dt)));
+            return Err(Error::InvalidConfig(format!(
+                "dt = {}: expected > 0",
+                ctx.dt
+            )));
         }
         if ctx.goals.is_empty() {
             return Err(Error::InvalidConfig("no goals".into()));
@@ -226,7 +243,9 @@ impl Partner {
         let own_goal = match (config.importance, config.goal) {
             (Importance::Follower, None) => None,
             (Importance::Follower, Some(g)) => {
-                return Err(Error::InvalidConfig(format!("a follower has no goal, found goal {g}")))
+                return Err(Error::InvalidConfig(format!(
+                    "a follower has no goal, found goal {g}"
+                )))
             }
             (_, Some(g)) if g >= 1 && g <= ctx.goals.len() => Some(g - 1),
             (_, g) => {
@@ -238,8 +257,10 @@ impl Partner {
             }
         };
         let t = traits.clone();
-        let onset_delay = reaction_time(t.reaction_time, t.reaction_time_log_sigma, &mut rng).clamp(0.08, 0.8);
-        let haptic_delay = reaction_time(t.reaction_time, t.reaction_time_log_sigma, &mut rng).clamp(0.08, 0.8);
+        let onset_delay =
+            reaction_time(t.reaction_time, t.reaction_time_log_sigma, &mut rng).clamp(0.08, 0.8);
+        let haptic_delay =
+            reaction_time(t.reaction_time, t.reaction_time_log_sigma, &mut rng).clamp(0.08, 0.8);
         let delay_steps = (haptic_delay / ctx.dt).round() as usize;
         let n: f64 = StandardNormal.sample(&mut rng);
         let grasp_offset = t.grasp_offset + ctx.grasp_drift_scale * t.grasp_offset_sigma * n;
@@ -258,6 +279,8 @@ impl Partner {
             started: false,
             body: Vector2::zeros(),
             body_vel: Vector2::zeros(),
+            walk_vel: Vector2::zeros(),
+            felt_now: Vector2::zeros(),
             rest_target: Vector3::zeros(),
             z_base: 0.0,
             load_ff: 0.0,
@@ -373,7 +396,11 @@ impl Partner {
         if n < 1e-9 {
             return None;
         }
-        let excluded = if self.conceded_at.is_some() { self.own_goal } else { None };
+        let excluded = if self.conceded_at.is_some() {
+            self.own_goal
+        } else {
+            None
+        };
         let mut best: Option<(usize, f64)> = None;
         for g in 0..self.ctx.goals.len() {
             if Some(g) == excluded {
@@ -452,7 +479,10 @@ impl Partner {
         // ---------------- decision layer (delayed percepts) ----------------
         let effort = seen.applied.norm();
         let felt = -seen.applied;
-        if acting && since >= t.lift_duration * t.push_onset_fraction && self.phase != Phase::Release {
+        if acting
+            && since >= t.lift_duration * t.push_onset_fraction
+            && self.phase != Phase::Release
+        {
             // Disagreement: leaky integral of the effort above the deadband.
             if self.conceded_at.is_none() && self.own_goal.is_some() {
                 self.disagreement += dt
@@ -491,7 +521,10 @@ impl Partner {
                 }
                 if self.effort_timer >= t.pulse_trigger_time {
                     self.in_conflict = true;
-                    if self.pulse_start.is_none() && time >= self.next_pulse && t.pulse_amplitude > 0.0 {
+                    if self.pulse_start.is_none()
+                        && time >= self.next_pulse
+                        && t.pulse_amplitude > 0.0
+                    {
                         self.pulse_start = Some(time);
                     }
                 }
@@ -564,8 +597,16 @@ impl Partner {
         }
 
         // ---------------- body ----------------
+        // Felt interaction, lightly smoothed (intrinsic, not delayed: the
+        // compliance of arm and stance acts at once; only decisions wait for
+        // the reaction delay).
+        self.felt_now += (-self.last_interaction - self.felt_now) * (dt / COMPLIANCE_SMOOTHING);
         let mut v_d = Vector2::zeros();
-        if acting && since >= t.lift_duration * t.push_onset_fraction && self.phase != Phase::Release {
+        let mut v_c = Vector2::zeros();
+        if acting
+            && since >= t.lift_duration * t.push_onset_fraction
+            && self.phase != Phase::Release
+        {
             let mut follow_w = 1.0;
             if let (Some(g), true) = (self.own_goal, self.a_own > 0.0) {
                 v_d += self.a_own * self.goal_velocity(g, centre, time);
@@ -575,18 +616,20 @@ impl Partner {
                 v_d += self.a_inf * self.goal_velocity(g, centre, time);
                 follow_w -= self.a_inf;
             }
-            let fm = felt.norm();
+            let felt_c = self.felt_now;
+            let fm = felt_c.norm();
             if follow_w > 0.0 && fm > t.follow_deadband {
-                v_d += follow_w * t.follow_gain * (fm - t.follow_deadband) * felt / fm;
+                v_c += follow_w * t.follow_gain * (fm - t.follow_deadband) * felt_c / fm;
             }
-            // The body gives way beyond the leading strength (intrinsic, not delayed).
-            let applied = self.last_interaction;
-            let am = applied.norm();
-            if am > t.leading_force {
-                v_d -= t.yield_gain * (am - t.leading_force) * applied / am;
+            // The body gives way beyond the leading strength.
+            if fm > t.leading_force {
+                v_c += t.yield_gain * (fm - t.leading_force) * felt_c / fm;
             }
         }
-        self.body_vel += (v_d - self.body_vel) * (dt / t.body_lag);
+        // Goal-directed walking follows its command with the body lag; the
+        // compliance adds directly.
+        self.walk_vel += (v_d - self.walk_vel) * (dt / t.body_lag);
+        self.body_vel = self.walk_vel + v_c;
         self.body += self.body_vel * dt;
 
         // ---------------- hand target ----------------
@@ -612,7 +655,11 @@ impl Partner {
         if amp > 0.0 {
             let ph = self.gait_phase;
             // Fore-aft: horizontal across the tray, pointing forward (+x side).
-            let fwd = if w.x >= 0.0 { Vector3::new(w.x, w.y, 0.0) } else { Vector3::new(-w.x, -w.y, 0.0) };
+            let fwd = if w.x >= 0.0 {
+                Vector3::new(w.x, w.y, 0.0)
+            } else {
+                Vector3::new(-w.x, -w.y, 0.0)
+            };
             let lat = Vector3::new(u.x, u.y, 0.0);
             let z = Vector3::z();
             target += amp
@@ -661,7 +708,8 @@ impl Partner {
 
         // Load learning (vertical feed-forward), only once acting.
         if acting {
-            self.load_ff += force.z * (dt / t.load_adaptation_time);
+            self.load_ff =
+                (self.load_ff + force.z * (dt / t.load_adaptation_time)).clamp(-MAX_LOAD, MAX_LOAD);
         }
         force.z += self.load_ff;
 
@@ -691,7 +739,8 @@ impl Partner {
         // Wrist: keep the tray level about its long axis.
         let axis = axis3.normalize();
         let tilt = s.tray_up.cross(&Vector3::z());
-        let tq = t.wrist_stiffness * tilt.dot(&axis) - t.wrist_damping * s.tray_angular_velocity.dot(&axis);
+        let tq = t.wrist_stiffness * tilt.dot(&axis)
+            - t.wrist_damping * s.tray_angular_velocity.dot(&axis);
         let torque = if acting { axis * tq } else { Vector3::zeros() };
 
         self.last_force = force;

@@ -138,8 +138,8 @@ impl Default for PartnerTraits {
             slowdown_distance: 0.6,
             body_lag: 0.4,
             leading_force: 12.0,
-            yield_gain: 0.25,
-            follow_gain: 0.25,
+            yield_gain: 0.1,
+            follow_gain: 0.15,
             follow_deadband: 1.0,
             follower_assist: 0.5,
             reaction_time: 0.25,
@@ -199,7 +199,10 @@ impl PartnerTraits {
         pos("stiffness_lateral", self.stiffness_lateral)?;
         pos("stiffness_vertical", self.stiffness_vertical)?;
         nonneg("damping_ratio_time", self.damping_ratio_time)?;
-        pos("uncertainty_stiffness_scale", self.uncertainty_stiffness_scale)?;
+        pos(
+            "uncertainty_stiffness_scale",
+            self.uncertainty_stiffness_scale,
+        )?;
         pos("conflict_stiffness_scale", self.conflict_stiffness_scale)?;
         pos("step_frequency", self.step_frequency)?;
         nonneg("gait_vertical", self.gait_vertical)?;

@@ -45,6 +45,18 @@ fn against_wall(mut p: Partner, secs: f64) -> (f64, Partner) {
         };
         let a = p.step(&s);
         fmax = fmax.max(a.force.x.hypot(a.force.y));
+        if std::env::var("DBG").is_ok() && i % 100 == 0 {
+            eprintln!(
+                "t={:.2} f=({:.1},{:.1},{:.1}) phase={:?} intent={} conc={:?}",
+                s.time,
+                a.force.x,
+                a.force.y,
+                a.force.z,
+                p.phase(),
+                p.intent(),
+                p.conceded_at()
+            );
+        }
     }
     (fmax, p)
 }
@@ -52,9 +64,15 @@ fn against_wall(mut p: Partner, secs: f64) -> (f64, Partner) {
 #[test]
 fn soft_partner_concedes_against_a_wall_and_adopts_another_goal() {
     let (_, p) = against_wall(partner(Importance::Soft, Some(1), 1), 6.0);
-    let tc = p.conceded_at().expect("a soft partner facing a wall concedes");
+    let tc = p
+        .conceded_at()
+        .expect("a soft partner facing a wall concedes");
     assert!(tc > 0.5 + 0.3 && tc < 4.0, "conceded at {tc}");
-    assert_ne!(p.intent(), Label::goal(1), "adopted goal must not be its own");
+    assert_ne!(
+        p.intent(),
+        Label::goal(1),
+        "adopted goal must not be its own"
+    );
 }
 
 #[test]
@@ -66,7 +84,10 @@ fn hard_partner_holds_out_longer_and_pulses() {
         None => {}
         Some(th) => assert!(th > ts + 1.0, "hard {th} vs soft {ts}"),
     }
-    assert!(f_hard > f_soft + 3.0, "pulses: hard peak {f_hard:.1} N vs soft {f_soft:.1} N");
+    assert!(
+        f_hard > f_soft + 3.0,
+        "pulses: hard peak {f_hard:.1} N vs soft {f_soft:.1} N"
+    );
 }
 
 #[test]
@@ -88,7 +109,11 @@ fn follower_moves_along_the_felt_pull_and_infers_the_goal() {
             tray_angular_velocity: Vector3::zeros(),
         };
         let a = p.step(&s);
-        let pull = if time > 1.5 { dir * 8.0 } else { Vector3::zeros() };
+        let pull = if time > 1.5 {
+            dir * 8.0
+        } else {
+            Vector3::zeros()
+        };
         let mut f = a.force + pull;
         f.z = 0.0; // vertical held by the "other hand"
         v += f / m * 0.001;
@@ -99,7 +124,10 @@ fn follower_moves_along_the_felt_pull_and_infers_the_goal() {
         }
     }
     assert_eq!(p.intent(), Label::goal(3));
-    assert!(v.x > 0.1 && v.y > 0.1, "the follower lets itself be led: v = {v:?}");
+    assert!(
+        v.x > 0.1 && v.y > 0.1,
+        "the follower lets itself be led: v = {v:?}"
+    );
 }
 
 #[test]

@@ -109,7 +109,11 @@ impl Butterworth {
     /// Magnitude of the frequency response at `f`.
     #[must_use]
     pub fn gain(&self, f: f64, fs: f64) -> f64 {
-        self.sections.iter().take(self.n).map(|s| s.gain(f, fs)).product()
+        self.sections
+            .iter()
+            .take(self.n)
+            .map(|s| s.gain(f, fs))
+            .product()
     }
 }
 
@@ -212,7 +216,11 @@ mod tests {
         let mut s: Vec<f64> = (0..800).map(|i| (2.0 * PI * i as f64 / fs).sin()).collect();
         let orig = s.clone();
         filtfilt(&f, &mut s);
-        let err = s[100..700].iter().zip(&orig[100..700]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let err = s[100..700]
+            .iter()
+            .zip(&orig[100..700])
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
         assert!(err < 0.01, "{err}");
     }
 }

@@ -85,7 +85,13 @@ impl RigParams {
                 message: format!("{value} is invalid: expected {expected}"),
             })
         };
-        let pos = |field: &str, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { bad(field, "a finite value > 0", v) };
+        let pos = |field: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                bad(field, "a finite value > 0", v)
+            }
+        };
         pos("tray_mass", self.tray_mass)?;
         for (i, s) in self.tray_size.iter().enumerate() {
             pos(&format!("tray_size[{i}]"), *s)?;
@@ -107,7 +113,8 @@ impl RigParams {
                 self.log_rate_hz,
             );
         }
-        if !(self.anti_alias_cutoff_hz > 0.0 && self.anti_alias_cutoff_hz < 0.5 * self.log_rate_hz) {
+        if !(self.anti_alias_cutoff_hz > 0.0 && self.anti_alias_cutoff_hz < 0.5 * self.log_rate_hz)
+        {
             return bad(
                 "anti_alias_cutoff_hz",
                 "a value in (0, log_rate_hz / 2)",
@@ -115,7 +122,11 @@ impl RigParams {
             );
         }
         if !(self.hold_after_arrival.is_finite() && self.hold_after_arrival >= 0.0) {
-            return bad("hold_after_arrival", "a finite value >= 0", self.hold_after_arrival);
+            return bad(
+                "hold_after_arrival",
+                "a finite value >= 0",
+                self.hold_after_arrival,
+            );
         }
         pos("rest_speed", self.rest_speed)?;
         pos("max_speed", self.max_speed)?;

@@ -79,8 +79,12 @@ impl Rig {
         let th = p.table_height as f32;
         world.insert(
             RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, 0.5 * th)),
-            ColliderBuilder::cuboid(0.5 * p.table_size[0] as f32, 0.5 * p.table_size[1] as f32, 0.5 * th)
-                .friction(p.friction as f32),
+            ColliderBuilder::cuboid(
+                0.5 * p.table_size[0] as f32,
+                0.5 * p.table_size[1] as f32,
+                0.5 * th,
+            )
+            .friction(p.friction as f32),
         );
         let [sx, sy, sz] = p.tray_size.map(|v| v as f32);
         let tray = world

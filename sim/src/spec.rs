@@ -108,11 +108,17 @@ impl TrialSpec {
             return bad("goals".into(), "expected at least one goal".into());
         }
         if self.goals.len() > 250 {
-            return bad("goals".into(), format!("{} goals: expected at most 250", self.goals.len()));
+            return bad(
+                "goals".into(),
+                format!("{} goals: expected at most 250", self.goals.len()),
+            );
         }
         for (i, g) in self.goals.iter().enumerate() {
             if !g.position.iter().all(|v| v.is_finite()) {
-                return bad(format!("goals[{i}].position"), "expected finite coordinates".into());
+                return bad(
+                    format!("goals[{i}].position"),
+                    "expected finite coordinates".into(),
+                );
             }
         }
         for (k, p) in self.partners.iter().enumerate() {
@@ -155,15 +161,32 @@ impl TrialSpec {
                 bad(field.into(), format!("{v} is invalid: expected {expected}"))
             }
         };
-        check("beep_time", self.beep_time, self.beep_time.is_finite() && self.beep_time >= 0.0, "a finite value >= 0")?;
+        check(
+            "beep_time",
+            self.beep_time,
+            self.beep_time.is_finite() && self.beep_time >= 0.0,
+            "a finite value >= 0",
+        )?;
         check(
             "max_duration",
             self.max_duration,
-            self.max_duration.is_finite() && self.max_duration > self.beep_time && self.max_duration <= 600.0,
+            self.max_duration.is_finite()
+                && self.max_duration > self.beep_time
+                && self.max_duration <= 600.0,
             "a value in (beep_time, 600] s",
         )?;
-        check("arrival_radius", self.arrival_radius, self.arrival_radius.is_finite() && self.arrival_radius > 0.0, "a finite value > 0")?;
-        check("gait_scale", self.gait_scale, self.gait_scale.is_finite() && self.gait_scale >= 0.0, "a finite value >= 0")?;
+        check(
+            "arrival_radius",
+            self.arrival_radius,
+            self.arrival_radius.is_finite() && self.arrival_radius > 0.0,
+            "a finite value > 0",
+        )?;
+        check(
+            "gait_scale",
+            self.gait_scale,
+            self.gait_scale.is_finite() && self.gait_scale >= 0.0,
+            "a finite value >= 0",
+        )?;
         check(
             "grasp_drift_scale",
             self.grasp_drift_scale,

@@ -123,12 +123,19 @@ pub fn run_trial(spec: &TrialSpec) -> Result<TrialOutput, Error> {
             let a = partners[k].step(&sense);
             let fmag = a.force.norm();
             if !(fmag.is_finite() && a.torque.iter().all(|v| v.is_finite())) {
-                return Err(unstable(time, format!("partner {} hand force is not finite", k + 1)));
+                return Err(unstable(
+                    time,
+                    format!("partner {} hand force is not finite", k + 1),
+                ));
             }
             if fmag > rig_p.max_force {
                 return Err(unstable(
                     time,
-                    format!("partner {} hand force {fmag:.3e} N exceeds {} N", k + 1, rig_p.max_force),
+                    format!(
+                        "partner {} hand force {fmag:.3e} N exceeds {} N",
+                        k + 1,
+                        rig_p.max_force
+                    ),
                 ));
             }
             applied[k] = a.force;
@@ -158,12 +165,31 @@ pub fn run_trial(spec: &TrialSpec) -> Result<TrialOutput, Error> {
         let hp = [state.point(handles[0]), state.point(handles[1])];
         let q = state.orientation.quaternion();
         let ch: [f64; N_CH] = [
-            applied[0].x, applied[0].y, applied[0].z, applied[1].x, applied[1].y, applied[1].z,
-            hp[0].x, hp[0].y, hp[0].z, hp[1].x, hp[1].y, hp[1].z,
-            state.position.x, state.position.y, state.position.z,
-            q.w, q.i, q.j, q.k,
-            f_spec.x, f_spec.y, f_spec.z,
-            gyro.x, gyro.y, gyro.z,
+            applied[0].x,
+            applied[0].y,
+            applied[0].z,
+            applied[1].x,
+            applied[1].y,
+            applied[1].z,
+            hp[0].x,
+            hp[0].y,
+            hp[0].z,
+            hp[1].x,
+            hp[1].y,
+            hp[1].z,
+            state.position.x,
+            state.position.y,
+            state.position.z,
+            q.w,
+            q.i,
+            q.j,
+            q.k,
+            f_spec.x,
+            f_spec.y,
+            f_spec.z,
+            gyro.x,
+            gyro.y,
+            gyro.z,
         ];
         if !settled {
             for (f, &x) in filters.iter_mut().zip(&ch) {
@@ -194,7 +220,8 @@ pub fn run_trial(spec: &TrialSpec) -> Result<TrialOutput, Error> {
         // a partner releasing.
         if hold_start.is_none() {
             let releasing = partners.iter().any(|p| p.phase() == Phase::Release);
-            let still = Vector3::new(state.linear_velocity.x, state.linear_velocity.y, 0.0).norm() < rig_p.rest_speed;
+            let still = Vector3::new(state.linear_velocity.x, state.linear_velocity.y, 0.0).norm()
+                < rig_p.rest_speed;
             if releasing && still && nearest_goal(spec, &state.position).is_some() {
                 hold_start = Some(time);
             }
@@ -202,7 +229,11 @@ pub fn run_trial(spec: &TrialSpec) -> Result<TrialOutput, Error> {
     }
     let outcome = Outcome {
         // Released within a goal's radius; a timed-out trial reached none.
-        reached_goal: if ended_at_goal { nearest_goal(spec, &state.position) } else { None },
+        reached_goal: if ended_at_goal {
+            nearest_goal(spec, &state.position)
+        } else {
+            None
+        },
         timed_out: !ended_at_goal,
         conceded_at: [partners[0].conceded_at(), partners[1].conceded_at()],
     };
@@ -257,7 +288,8 @@ fn finish(spec: &TrialSpec, log: RawLog) -> Result<(Recording, GroundTruth), Err
     let mut pos_ch: [Vec<f64>; 6] = Default::default();
     for (i, c) in log.channels.iter().enumerate() {
         let t = time[i];
-        let q = UnitQuaternion::new_normalize(nalgebra::Quaternion::new(c[15], c[16], c[17], c[18]));
+        let q =
+            UnitQuaternion::new_normalize(nalgebra::Quaternion::new(c[15], c[16], c[17], c[18]));
         for k in 0..2 {
             let f = Vector3::new(c[3 * k], c[3 * k + 1], c[3 * k + 2]);
             let e = Vector3::from_fn(|a, _| {
@@ -272,11 +304,17 @@ fn finish(spec: &TrialSpec, log: RawLog) -> Result<(Recording, GroundTruth), Err
             }
             handles[k].position.push(p);
         }
-        tray.position.push(std::array::from_fn(|a| c[12 + a] + nz.mocap_sigma * normal()));
+        tray.position.push(std::array::from_fn(|a| {
+            c[12 + a] + nz.mocap_sigma * normal()
+        }));
         let qc = q.quaternion();
         tray.orientation.push([qc.w, qc.i, qc.j, qc.k]);
-        tray.imu_accel.push(std::array::from_fn(|a| c[19 + a] + accel_bias[a] + nz.imu_accel_sigma * normal()));
-        tray.imu_gyro.push(std::array::from_fn(|a| c[22 + a] + gyro_bias[a] + nz.imu_gyro_sigma * normal()));
+        tray.imu_accel.push(std::array::from_fn(|a| {
+            c[19 + a] + accel_bias[a] + nz.imu_accel_sigma * normal()
+        }));
+        tray.imu_gyro.push(std::array::from_fn(|a| {
+            c[22 + a] + gyro_bias[a] + nz.imu_gyro_sigma * normal()
+        }));
     }
     // Velocity as the mocap pipeline derives it.
     let vf = Butterworth::new(2, nz.velocity_cutoff_hz, rate);
@@ -291,7 +329,11 @@ fn finish(spec: &TrialSpec, log: RawLog) -> Result<(Recording, GroundTruth), Err
             .collect();
     }
     let finite = handles.iter().all(|h| {
-        h.force.iter().chain(&h.position).chain(&h.velocity).all(|v| v.iter().all(|x| x.is_finite()))
+        h.force
+            .iter()
+            .chain(&h.position)
+            .chain(&h.velocity)
+            .all(|v| v.iter().all(|x| x.is_finite()))
     });
     if !finite {
         return Err(Error::Unstable {

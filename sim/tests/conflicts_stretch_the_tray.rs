@@ -5,7 +5,18 @@ use common::*;
 
 #[test]
 fn hard_vs_hard_conflicts_exceed_5_newtons() {
-    let pairs = [(1, 3), (3, 1), (1, 2), (2, 3), (3, 2), (2, 1), (1, 3), (3, 1), (1, 2), (2, 3)];
+    let pairs = [
+        (1, 3),
+        (3, 1),
+        (1, 2),
+        (2, 3),
+        (3, 2),
+        (2, 1),
+        (1, 3),
+        (3, 1),
+        (1, 2),
+        (2, 3),
+    ];
     let mut above = 0;
     let mut peaks = Vec::new();
     for (i, (a, b)) in pairs.iter().enumerate() {

@@ -20,12 +20,19 @@ fn same_goal_dyads_reach_it() {
     let mut fails = Vec::new();
     for seed in 0..20u64 {
         let g = 1 + (seed % 3) as usize;
-        let c = [[hard(g), hard(g)], [hard(g), soft(g)], [soft(g), soft(g)], [soft(g), hard(g)], [hard(g), follower()]]
-            [(seed % 5) as usize];
+        let c = [
+            [hard(g), hard(g)],
+            [hard(g), soft(g)],
+            [soft(g), soft(g)],
+            [soft(g), hard(g)],
+            [hard(g), follower()],
+        ][(seed % 5) as usize];
         let s = spec(&format!("reach-{seed}"), c, 600 + seed);
         let out = run(&s);
         n += 1;
-        if out.outcome.reached_goal == Some(g) && tray_end_goal(&out, s.arrival_radius + 0.02) == Some(g) {
+        if out.outcome.reached_goal == Some(g)
+            && tray_end_goal(&out, s.arrival_radius + 0.02) == Some(g)
+        {
             ok += 1;
         } else {
             fails.push((seed, out.outcome.clone()));
@@ -52,11 +59,18 @@ fn hard_vs_soft_mostly_ends_at_the_hard_goal() {
     let mut ends = Vec::new();
     for (i, c) in configs.iter().enumerate() {
         let out = run(&spec(&format!("hs-{i}"), *c, 700 + i as u64));
-        let hard_goal = c.iter().find(|p| p.importance == recording::Importance::Hard).unwrap().goal;
+        let hard_goal = c
+            .iter()
+            .find(|p| p.importance == recording::Importance::Hard)
+            .unwrap()
+            .goal;
         ends.push(out.outcome.reached_goal);
         if out.outcome.reached_goal == hard_goal && tray_end_goal(&out, 0.2) == hard_goal {
             hard_wins += 1;
         }
     }
-    assert!(hard_wins >= 8, "hard partner's goal reached in {hard_wins}/10: {ends:?}");
+    assert!(
+        hard_wins >= 8,
+        "hard partner's goal reached in {hard_wins}/10: {ends:?}"
+    );
 }

@@ -17,19 +17,33 @@ fn two_followers_holding_still_share_the_weight() {
         }
         let out = run(&s);
         let r = &out.recording;
-        assert!(out.outcome.timed_out, "nobody leads: the trial must time out");
+        assert!(
+            out.outcome.timed_out,
+            "nobody leads: the trial must time out"
+        );
         let (i0, i1) = (r.index_at(3.5), r.len());
         for k in 0..2 {
-            let fz: f64 = r.handles[k].force[i0..i1].iter().map(|f| f[2]).sum::<f64>() / (i1 - i0) as f64;
-            assert!((fz - 10.3).abs() < 0.8, "seed {seed} partner {}: mean Fz {fz:.2} N", k + 1);
+            let fz: f64 =
+                r.handles[k].force[i0..i1].iter().map(|f| f[2]).sum::<f64>() / (i1 - i0) as f64;
+            assert!(
+                (fz - 10.3).abs() < 0.8,
+                "seed {seed} partner {}: mean Fz {fz:.2} N",
+                k + 1
+            );
             let z = r.handles[k].position[i1 - 1][2];
-            assert!(z > s.rig.table_height + 0.08, "the tray is lifted (z = {z:.3})");
+            assert!(
+                z > s.rig.table_height + 0.08,
+                "the tray is lifted (z = {z:.3})"
+            );
         }
         let total: f64 = (i0..i1)
             .map(|i| r.handles[0].force[i][2] + r.handles[1].force[i][2])
             .sum::<f64>()
             / (i1 - i0) as f64;
-        assert!((total - 2.1 * 9.81).abs() < 0.3, "seed {seed}: total {total:.2} N");
+        assert!(
+            (total - 2.1 * 9.81).abs() < 0.3,
+            "seed {seed}: total {total:.2} N"
+        );
     }
 }
 
@@ -40,8 +54,15 @@ fn before_the_beep_the_table_carries_the_tray() {
     let r = &out.recording;
     let i1 = r.index_at(s.beep_time);
     for k in 0..2 {
-        let fz = r.handles[k].force[10..i1].iter().map(|f| f[2].abs()).fold(0.0, f64::max);
-        assert!(fz < 0.5, "partner {} lifts before the beep: |Fz| {fz:.2}", k + 1);
+        let fz = r.handles[k].force[10..i1]
+            .iter()
+            .map(|f| f[2].abs())
+            .fold(0.0, f64::max);
+        assert!(
+            fz < 0.5,
+            "partner {} lifts before the beep: |Fz| {fz:.2}",
+            k + 1
+        );
     }
     // The IMU reads +g on z at rest.
     let tray = r.tray.as_ref().expect("simulated rig has an IMU");
@@ -59,8 +80,13 @@ fn after_arrival_each_handle_holds_about_half() {
         let n = r.len();
         let i0 = n - (0.3 * r.sample_rate_hz) as usize;
         for k in 0..2 {
-            let fz: f64 = r.handles[k].force[i0..].iter().map(|f| f[2]).sum::<f64>() / (n - i0) as f64;
-            assert!((fz - 10.3).abs() < 2.0, "seed {seed} partner {}: Fz {fz:.2}", k + 1);
+            let fz: f64 =
+                r.handles[k].force[i0..].iter().map(|f| f[2]).sum::<f64>() / (n - i0) as f64;
+            assert!(
+                (fz - 10.3).abs() < 2.0,
+                "seed {seed} partner {}: Fz {fz:.2}",
+                k + 1
+            );
         }
     }
 }

@@ -11,7 +11,9 @@ fn five_goals_run_and_are_reached() {
     let out = run(&s);
     assert_eq!(out.recording.n_goals(), 5);
     assert_eq!(out.outcome.reached_goal, Some(4));
-    assert!(out.truth.intent[0].iter().any(|l| l.goal_index() == Some(4)));
+    assert!(out.truth.intent[0]
+        .iter()
+        .any(|l| l.goal_index() == Some(4)));
 }
 
 #[test]
@@ -30,7 +32,10 @@ fn absurd_stiffness_is_a_named_instability() {
     match sim::run_trial(&s) {
         Err(Error::Unstable { trial, time, what }) => {
             assert_eq!(trial, "boom");
-            assert!(time.is_finite() && time >= 0.0 && time < s.max_duration, "{time}");
+            assert!(
+                time.is_finite() && time >= 0.0 && time < s.max_duration,
+                "{time}"
+            );
             assert!(!what.is_empty());
         }
         other => panic!("expected an instability error, got {other:?}"),

@@ -6,13 +6,22 @@ use recording::{GoalConfig, Importance, Phase, Recording};
 use sim::{run_trial, TrialOutput, TrialSpec};
 
 pub fn hard(g: usize) -> GoalConfig {
-    GoalConfig { importance: Importance::Hard, goal: Some(g) }
+    GoalConfig {
+        importance: Importance::Hard,
+        goal: Some(g),
+    }
 }
 pub fn soft(g: usize) -> GoalConfig {
-    GoalConfig { importance: Importance::Soft, goal: Some(g) }
+    GoalConfig {
+        importance: Importance::Soft,
+        goal: Some(g),
+    }
 }
 pub fn follower() -> GoalConfig {
-    GoalConfig { importance: Importance::Follower, goal: None }
+    GoalConfig {
+        importance: Importance::Follower,
+        goal: None,
+    }
 }
 
 /// A spec with per-person trait spread (a small deterministic sample), so
@@ -92,12 +101,19 @@ pub fn longest_run(x: &[f64], dt: f64, pred: impl Fn(f64) -> bool) -> f64 {
 
 /// Horizontal speed of the handle of partner k (recorded velocity).
 pub fn handle_speed(r: &Recording, k: usize) -> Vec<f64> {
-    r.handles[k].velocity.iter().map(|v| v[0].hypot(v[1])).collect()
+    r.handles[k]
+        .velocity
+        .iter()
+        .map(|v| v[0].hypot(v[1]))
+        .collect()
 }
 
 /// First sample time where partner k's truth phase is not Rest.
 pub fn onset(out: &TrialOutput, k: usize) -> f64 {
-    let i = out.truth.phase[k].iter().position(|p| *p != Phase::Rest).expect("partner acts");
+    let i = out.truth.phase[k]
+        .iter()
+        .position(|p| *p != Phase::Rest)
+        .expect("partner acts");
     out.recording.time[i]
 }
 

@@ -1,15 +1,23 @@
 //! Runs a few dyads and prints what the recorded signals show (for tuning).
-//! `cargo run -p sim --example probe [n_per_config]`
+//! `PROBE_N=4 cargo test -p sim --test probe -- --ignored --nocapture`
 use recording::{GoalConfig, Importance};
 use sim::{run_trial, TrialSpec};
 use std::time::Instant;
 
 fn cfg(i: Importance, g: Option<usize>) -> GoalConfig {
-    GoalConfig { importance: i, goal: g }
+    GoalConfig {
+        importance: i,
+        goal: g,
+    }
 }
 
-fn main() {
-    let n: u64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(4);
+#[test]
+#[ignore = "diagnostic printout, not a check"]
+fn probe() {
+    let n: u64 = std::env::var("PROBE_N")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(4);
     use Importance::*;
     let configs = [
         ("H1-H1", cfg(Hard, Some(1)), cfg(Hard, Some(1))),
@@ -34,7 +42,9 @@ fn main() {
             };
             let el = t0.elapsed().as_secs_f64() * 1e3;
             let r = &out.recording;
-            let stretch: Vec<f64> = (0..r.len()).map(|i| r.handles[1].force[i][1] - r.handles[0].force[i][1]).collect();
+            let stretch: Vec<f64> = (0..r.len())
+                .map(|i| r.handles[1].force[i][1] - r.handles[0].force[i][1])
+                .collect();
             let mut sorted = stretch.clone();
             sorted.sort_by(f64::total_cmp);
             let med = sorted[sorted.len() / 2];
@@ -42,10 +52,15 @@ fn main() {
             let i_end = r.len() - 1;
             let fz: Vec<f64> = (0..2).map(|k| r.handles[k].force[i_end][2]).collect();
             let min_p: Vec<f64> = (0..2)
-                .map(|k| (0..r.len()).map(|i| {
-                    let f = r.handles[k].force[i]; let v = r.handles[k].velocity[i];
-                    f[0]*v[0]+f[1]*v[1]+f[2]*v[2]
-                }).fold(0.0, f64::min))
+                .map(|k| {
+                    (0..r.len())
+                        .map(|i| {
+                            let f = r.handles[k].force[i];
+                            let v = r.handles[k].velocity[i];
+                            f[0] * v[0] + f[1] * v[1] + f[2] * v[2]
+                        })
+                        .fold(0.0, f64::min)
+                })
                 .collect();
             println!(
                 "{name} s{s}: T={:.2}s reached={:?} timeout={} conceded={:?} peak_stretch={:.1}N median={:.1} fz_end={:.1},{:.1} minP={:.2},{:.2} cpu={el:.1}ms",
