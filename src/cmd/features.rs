@@ -1,10 +1,63 @@
-//! `comanip features` (not implemented yet).
+//! `comanip features`: the sampled feature windows of a dataset as CSV
+//! (`trial,participant,split,label,<feature names...>`).
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use recognizer::pipeline::{sample_windows, Prepared, Use};
 
 /// Arguments of `comanip features`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Dataset directory.
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Feature set: 1, 2 or 3.
+    #[arg(long, default_value_t = 1)]
+    pub feature_set: u32,
+    /// Window length in samples.
+    #[arg(long, default_value_t = 60)]
+    pub window: usize,
+    /// Label source: pipeline or truth.
+    #[arg(long, default_value = "pipeline")]
+    pub labels: String,
+    /// Seed of the split and the sampling.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// CSV file to write.
+    #[arg(long)]
+    pub out: PathBuf,
+}
 
 /// Runs the command.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`comanip features` is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let params = super::train::params_from(args.feature_set, args.window, "none", &args.labels)?;
+    let trials = super::train::load_trials(&args.data)?;
+    let prep = Prepared::new(&trials, &params, args.seed)?;
+    let names = params.features.feature_names(prep.n_goals);
+    let mut s = String::from("trial,participant,split,label");
+    for n in &names {
+        s.push(',');
+        s.push_str(n);
+    }
+    s.push('\n');
+    let mut n_rows = 0;
+    for (test, usage, split) in [(false, Use::Train, "train"), (true, Use::Test, "test")] {
+        let pos = prep.positions(test);
+        let ws = sample_windows(&trials, &prep.instances, &pos, &params, args.seed, usage)?;
+        for i in 0..ws.len() {
+            let t = &trials[ws.trial[i] as usize];
+            let _ = write!(s, "{},{},{split},{}", t.meta.id, ws.partner[i] + 1, ws.y[i]);
+            for v in ws.row(i) {
+                let _ = write!(s, ",{v}");
+            }
+            s.push('\n');
+        }
+        n_rows += ws.len();
+    }
+    super::evaluate::write_atomic(&args.out, s.as_bytes())
+        .with_context(|| format!("cannot write {}", args.out.display()))?;
+    println!("wrote {n_rows} windows x {} features to {}", names.len(), args.out.display());
+    Ok(())
 }

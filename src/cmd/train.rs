@@ -1,10 +1,98 @@
-//! `comanip train` (not implemented yet).
+//! `comanip train`: annotate, sample, reduce and fit an intent recognizer on
+//! a dataset's training interactions; write a versioned model file.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use rayon::prelude::*;
+use recognizer::pipeline::{train, PipelineParams};
+use recognizer::reduce::ReduceSpec;
+use recognizer::{fit_model, FeatureSet, ModelFile, Trial};
 
 /// Arguments of `comanip train`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Dataset directory (manifest.json + one Parquet file per trial).
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Model family: adaboost, svm, forest or mlp.
+    #[arg(long)]
+    pub model: String,
+    /// Feature set of the paper's Table 1: 1, 2 or 3.
+    #[arg(long, default_value_t = 1)]
+    pub feature_set: u32,
+    /// Window length in samples (paper: 20, 40, 60, 80).
+    #[arg(long, default_value_t = 60)]
+    pub window: usize,
+    /// Dimensionality reduction: none, pca:K, lda or lda:K.
+    #[arg(long, default_value = "lda")]
+    pub reduce: String,
+    /// Label source: pipeline (the paper's annotation) or truth (simulator
+    /// ground truth).
+    #[arg(long, default_value = "pipeline")]
+    pub labels: String,
+    /// Seed of the split, the sampling and the fitting.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Model file to write (JSON).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Loads every trial of a dataset directory (tray signals dropped: the
+/// recognizer does not use them).
+pub fn load_trials(dir: &Path) -> anyhow::Result<Vec<Trial>> {
+    let ds = recording::dataset::Dataset::open(dir)
+        .with_context(|| format!("cannot open dataset {}", dir.display()))?;
+    let metas = ds.trials().to_vec();
+    anyhow::ensure!(!metas.is_empty(), "dataset {} has no trials", dir.display());
+    metas
+        .par_iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let (mut recording, truth) = ds
+                .load(i)
+                .with_context(|| format!("cannot load trial `{}` of {}", m.id, dir.display()))?;
+            recording.tray = None;
+            Ok(Trial {
+                meta: m.clone(),
+                recording,
+                truth,
+            })
+        })
+        .collect()
+}
+
+/// Pipeline parameters from the common command-line options.
+pub fn params_from(feature_set: u32, window: usize, reduce: &str, labels: &str) -> anyhow::Result<PipelineParams> {
+    let mut p = PipelineParams::default();
+    p.features.set = FeatureSet::from_number(feature_set)?;
+    p.features.window = window;
+    p.reduce = reduce.parse::<ReduceSpec>()?;
+    p.labels = labels.parse()?;
+    p.check()?;
+    Ok(p)
+}
 
 /// Runs the command.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`comanip train` is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let kind: classifiers::ModelKind = args.model.parse().map_err(|e: String| anyhow::anyhow!("--model: {e}"))?;
+    let params = params_from(args.feature_set, args.window, &args.reduce, &args.labels)?;
+    let trials = load_trials(&args.data)?;
+    let (pipe, prep) = train(&trials, &params, args.seed, |ts, rng| fit_model(kind, ts, rng))?;
+    let n_test = prep.is_test.iter().filter(|&&t| t).count();
+    ModelFile::new(pipe.clone(), classifiers::ModelParams::default())
+        .save(&args.out)
+        .with_context(|| format!("cannot write model {}", args.out.display()))?;
+    println!(
+        "trained {kind} on {} training interactions ({} held out), {} windows, {} features -> {} ({}); wrote {}",
+        trials.len() - n_test,
+        n_test,
+        pipe.n_train_windows,
+        pipe.feature_names.len(),
+        pipe.reducer.out_dim(),
+        params.reduce,
+        args.out.display()
+    );
+    Ok(())
 }

@@ -1,0 +1,74 @@
+//! The error type of the recognizer crate.
+
+use std::path::PathBuf;
+
+/// Errors of the recognizer: invalid parameters, recordings it cannot use,
+/// model files it refuses, and failures of the stages below it.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A parameter out of its valid range.
+    #[error("invalid parameter `{name}`: {message}")]
+    InvalidParam {
+        /// Parameter name as the user spells it (e.g. `window`, `--reduce`).
+        name: &'static str,
+        /// What was expected.
+        message: String,
+    },
+    /// A recording that the pipeline cannot use (inconsistent lengths, no
+    /// goals, non-finite samples...).
+    #[error("trial `{trial}`: {message}")]
+    BadRecording {
+        /// Trial identifier.
+        trial: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// Not enough data to train or evaluate (e.g. no labelled instance).
+    #[error("not enough data: {0}")]
+    NotEnoughData(String),
+    /// A model file that cannot be used: damaged, of another format or
+    /// comanip version, or inconsistent.
+    #[error("model file {path}: {message}")]
+    ModelFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// Fitting or validating a classifier failed.
+    #[error(transparent)]
+    Classifier(#[from] classifiers::Error),
+    /// Dimensionality reduction failed (PCA/LDA).
+    #[error("dimensionality reduction failed: {0}")]
+    Reduction(String),
+    /// An I/O error on a file.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// `Result` with this crate's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl Error {
+    /// An invalid-parameter error.
+    pub fn param(name: &'static str, message: impl Into<String>) -> Self {
+        Error::InvalidParam {
+            name,
+            message: message.into(),
+        }
+    }
+
+    /// A bad-recording error for `trial`.
+    pub fn recording(trial: &str, message: impl Into<String>) -> Self {
+        Error::BadRecording {
+            trial: trial.to_string(),
+            message: message.into(),
+        }
+    }
+}

@@ -1,0 +1,466 @@
+//! Features (paper section 3.1.3, Table 1).
+//!
+//! Per sample, partner k's *base signals* of the chosen feature set are
+//! computed from both handles and the goal positions ([`base_signals`]):
+//!
+//! | family | dim | set 1 | set 2 | set 3 |
+//! |---|---|---|---|---|
+//! | handle velocity `v_k` (x, y) | 2 | ✓ | | |
+//! | applied force `F_k` (x, y) | 2 | ✓ | | |
+//! | sum of forces `F_sum = F_1 + F_2` | 2 | ✓ | | |
+//! | stretch force `F_str = F_k - F_other` | 2 | ✓ | | |
+//! | raw power `P_k` | 1 | ✓ | | ✓ |
+//! | projected velocity `v_k^i` | N | ✓ | ✓ | ✓ |
+//! | projected force `F_k^i` | N | ✓ | ✓ | ✓ |
+//! | projected sum `F_sum^i` | N | ✓ | ✓ | |
+//! | projected stretch `F_str^i` | N | ✓ | ✓ | |
+//! | projected power `P_k^i` | N | ✓ | ✓ | ✓ |
+//!
+//! Projections use partner k's goal directions `u_k^i` (from its handle to
+//! goal i, horizontal). That gives 9 + 5N, 5N and 1 + 3N signals (24, 15, 10
+//! for N = 3). A window of `W` samples ending at sample `e` adds the first
+//! derivative of every signal (backward difference times the sample rate,
+//! so the window needs `W + 1` base rows) and takes min, max, mean and
+//! standard deviation (sample, `n - 1`) of each of the `2S` channels: 8S
+//! features (192, 120, 80).
+//!
+//! [`window_features`] is the one function both the offline (training,
+//! evaluation) and the online path call.
+//!
+//! Feature names are stable: `fs<set>.<signal>.<d0|d1>.<min|max|mean|std>`,
+//! e.g. `fs1.v_x.d0.mean`, `fs2.Fstr_g2.d1.std`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::power::{goal_unit, proj, DyadSample};
+use crate::{Error, Result};
+
+/// One of the paper's three feature sets (Table 1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum FeatureSet {
+    /// All signals: spatial-frame vectors and projections (9 + 5N).
+    #[serde(rename = "1")]
+    One,
+    /// Projected scalars only (5N): frame invariant.
+    #[serde(rename = "2")]
+    Two,
+    /// The participant's own scalars only (1 + 3N): frame invariant and
+    /// needs no sensing of the partner.
+    #[serde(rename = "3")]
+    Three,
+}
+
+impl FeatureSet {
+    /// Parses `1`, `2` or `3`.
+    pub fn from_number(n: u32) -> Result<FeatureSet> {
+        match n {
+            1 => Ok(FeatureSet::One),
+            2 => Ok(FeatureSet::Two),
+            3 => Ok(FeatureSet::Three),
+            _ => Err(Error::param(
+                "feature-set",
+                format!("unknown feature set {n}; expected 1, 2 or 3"),
+            )),
+        }
+    }
+
+    /// The set's number (1, 2, 3).
+    #[must_use]
+    pub fn number(self) -> u32 {
+        match self {
+            FeatureSet::One => 1,
+            FeatureSet::Two => 2,
+            FeatureSet::Three => 3,
+        }
+    }
+
+    /// Number of base signals for `n_goals` goals.
+    #[must_use]
+    pub fn n_signals(self, n_goals: usize) -> usize {
+        match self {
+            FeatureSet::One => 9 + 5 * n_goals,
+            FeatureSet::Two => 5 * n_goals,
+            FeatureSet::Three => 1 + 3 * n_goals,
+        }
+    }
+
+    /// Names of the base signals, in [`base_signals`] order.
+    #[must_use]
+    pub fn signal_names(self, n_goals: usize) -> Vec<String> {
+        let mut v: Vec<String> = Vec::new();
+        let proj = |v: &mut Vec<String>, fam: &str| {
+            for i in 1..=n_goals {
+                v.push(format!("{fam}_g{i}"));
+            }
+        };
+        match self {
+            FeatureSet::One => {
+                for s in ["v_x", "v_y", "F_x", "F_y", "Fsum_x", "Fsum_y", "Fstr_x", "Fstr_y", "P"] {
+                    v.push(s.to_string());
+                }
+                for fam in ["v", "F", "Fsum", "Fstr", "P"] {
+                    proj(&mut v, fam);
+                }
+            }
+            FeatureSet::Two => {
+                for fam in ["v", "F", "Fsum", "Fstr", "P"] {
+                    proj(&mut v, fam);
+                }
+            }
+            FeatureSet::Three => {
+                v.push("P".to_string());
+                for fam in ["v", "F", "P"] {
+                    proj(&mut v, fam);
+                }
+            }
+        }
+        v
+    }
+}
+
+impl std::fmt::Display for FeatureSet {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.number())
+    }
+}
+
+/// The statistics taken per channel, in feature order.
+pub const STATS: [&str; 4] = ["min", "max", "mean", "std"];
+
+/// Feature parameters (paper sections 3.1.3-3.1.4: set 1, window 60 samples
+/// = 0.3 s at 200 Hz, the paper's best).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FeatureParams {
+    /// Which feature set.
+    pub set: FeatureSet,
+    /// Window length in samples (paper: 20, 40, 60, 80; default 60).
+    pub window: usize,
+}
+
+impl Default for FeatureParams {
+    fn default() -> Self {
+        FeatureParams {
+            set: FeatureSet::One,
+            window: 60,
+        }
+    }
+}
+
+impl FeatureParams {
+    /// Validates: the window needs at least 2 samples for a standard
+    /// deviation.
+    pub fn check(&self) -> Result<()> {
+        if self.window < 2 {
+            return Err(Error::param(
+                "window",
+                format!("must be at least 2 samples, found {}", self.window),
+            ));
+        }
+        if self.window > 100_000 {
+            return Err(Error::param(
+                "window",
+                format!("must be at most 100000 samples, found {}", self.window),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Number of features for `n_goals` goals (8 per base signal).
+    #[must_use]
+    pub fn n_features(&self, n_goals: usize) -> usize {
+        8 * self.set.n_signals(n_goals)
+    }
+
+    /// Stable feature names, in [`window_features`] order.
+    #[must_use]
+    pub fn feature_names(&self, n_goals: usize) -> Vec<String> {
+        let set = self.set.number();
+        let mut out = Vec::with_capacity(self.n_features(n_goals));
+        for s in self.set.signal_names(n_goals) {
+            for d in ["d0", "d1"] {
+                for st in STATS {
+                    out.push(format!("fs{set}.{s}.{d}.{st}"));
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Writes partner `k`'s base signals of `set` at one sample into `out`
+/// (`out.len() == set.n_signals(goals.len())`). Allocation free.
+#[inline]
+pub fn base_signals(set: FeatureSet, k: usize, s: &DyadSample, goals: &[[f64; 2]], out: &mut [f64]) {
+    let me = &s[k];
+    let other = &s[1 - k];
+    let f = me.force;
+    let v = me.velocity;
+    let fsum = [f[0] + other.force[0], f[1] + other.force[1], 0.0];
+    let fstr = [f[0] - other.force[0], f[1] - other.force[1], 0.0];
+    let p = f[0] * v[0] + f[1] * v[1];
+    let n = goals.len();
+    let mut o = 0;
+    if set == FeatureSet::One {
+        out[..9].copy_from_slice(&[v[0], v[1], f[0], f[1], fsum[0], fsum[1], fstr[0], fstr[1], p]);
+        o = 9;
+    } else if set == FeatureSet::Three {
+        out[0] = p;
+        o = 1;
+    }
+    for (i, g) in goals.iter().enumerate() {
+        let u = goal_unit(&me.position, g);
+        let vi = proj(&v, &u);
+        let fi = proj(&f, &u);
+        match set {
+            FeatureSet::One | FeatureSet::Two => {
+                out[o + i] = vi;
+                out[o + n + i] = fi;
+                out[o + 2 * n + i] = proj(&fsum, &u);
+                out[o + 3 * n + i] = proj(&fstr, &u);
+                out[o + 4 * n + i] = fi * vi;
+            }
+            FeatureSet::Three => {
+                out[o + i] = vi;
+                out[o + n + i] = fi;
+                out[o + 2 * n + i] = fi * vi;
+            }
+        }
+    }
+}
+
+/// Scratch space for [`window_features`], sized once for `n_signals`.
+#[derive(Debug, Clone)]
+pub struct WindowScratch {
+    acc: Vec<f64>,
+}
+
+impl WindowScratch {
+    /// Scratch for `n_signals` base signals.
+    #[must_use]
+    pub fn new(n_signals: usize) -> Self {
+        WindowScratch {
+            acc: vec![0.0; 10 * n_signals],
+        }
+    }
+}
+
+/// The features of one window.
+///
+/// `rows` holds `window + 1` consecutive base-signal rows, row-major with
+/// `n_signals` columns, oldest first; the last `window` rows are the window,
+/// the first one is only used for the first derivative. `rate_hz` scales
+/// the derivative. Writes `8 * n_signals` features into `out` in
+/// [`FeatureParams::feature_names`] order. Allocation free.
+pub fn window_features(
+    rows: &[f64],
+    n_signals: usize,
+    rate_hz: f64,
+    scratch: &mut WindowScratch,
+    out: &mut [f64],
+) {
+    let s = n_signals;
+    debug_assert!(rows.len() >= 3 * s && rows.len() % s == 0);
+    debug_assert_eq!(out.len(), 8 * s);
+    let w = rows.len() / s - 1;
+    let acc = &mut scratch.acc[..10 * s];
+    let (mn0, rest) = acc.split_at_mut(s);
+    let (mx0, rest) = rest.split_at_mut(s);
+    let (sm0, rest) = rest.split_at_mut(s);
+    let (sq0, rest) = rest.split_at_mut(s);
+    let (mn1, rest) = rest.split_at_mut(s);
+    let (mx1, rest) = rest.split_at_mut(s);
+    let (sm1, rest) = rest.split_at_mut(s);
+    let (sq1, rest) = rest.split_at_mut(s);
+    let (sh0, sh1) = rest.split_at_mut(s);
+    // Shifted sums (shift = first value of the window) keep the variance
+    // accurate when the mean is large compared with the spread.
+    let r0 = &rows[..s];
+    let r1 = &rows[s..2 * s];
+    for j in 0..s {
+        let d = (r1[j] - r0[j]) * rate_hz;
+        sh0[j] = r1[j];
+        sh1[j] = d;
+        mn0[j] = r1[j];
+        mx0[j] = r1[j];
+        mn1[j] = d;
+        mx1[j] = d;
+        sm0[j] = 0.0;
+        sq0[j] = 0.0;
+        sm1[j] = 0.0;
+        sq1[j] = 0.0;
+    }
+    for t in 2..=w {
+        let prev = &rows[(t - 1) * s..t * s];
+        let cur = &rows[t * s..(t + 1) * s];
+        for j in 0..s {
+            let x = cur[j];
+            let d = (x - prev[j]) * rate_hz;
+            mn0[j] = mn0[j].min(x);
+            mx0[j] = mx0[j].max(x);
+            let a = x - sh0[j];
+            sm0[j] += a;
+            sq0[j] += a * a;
+            mn1[j] = mn1[j].min(d);
+            mx1[j] = mx1[j].max(d);
+            let b = d - sh1[j];
+            sm1[j] += b;
+            sq1[j] += b * b;
+        }
+    }
+    let n = w as f64;
+    for j in 0..s {
+        let o = &mut out[8 * j..8 * j + 8];
+        let m0 = sm0[j] / n;
+        let v0 = ((sq0[j] - sm0[j] * m0) / (n - 1.0)).max(0.0);
+        let m1 = sm1[j] / n;
+        let v1 = ((sq1[j] - sm1[j] * m1) / (n - 1.0)).max(0.0);
+        o[0] = mn0[j];
+        o[1] = mx0[j];
+        o[2] = sh0[j] + m0;
+        o[3] = v0.sqrt();
+        o[4] = mn1[j];
+        o[5] = mx1[j];
+        o[6] = sh1[j] + m1;
+        o[7] = v1.sqrt();
+    }
+}
+
+/// Partner `k`'s base signals of a whole recording, row-major
+/// (`rec.len()` rows of `set.n_signals(N)` columns).
+#[must_use]
+pub fn signal_matrix(rec: &recording::Recording, k: usize, set: FeatureSet) -> Vec<f64> {
+    let goals = crate::power::goal_positions(&rec.goals);
+    let s = set.n_signals(goals.len());
+    let mut m = vec![0.0; rec.len() * s];
+    for (i, row) in m.chunks_exact_mut(s).enumerate() {
+        base_signals(set, k, &crate::power::dyad_sample(rec, i), &goals, row);
+    }
+    m
+}
+
+/// Features of the window ending at sample `end` (inclusive) of a signal
+/// matrix; `None` when the window does not fit (`end < window`).
+pub fn features_at(
+    matrix: &[f64],
+    n_signals: usize,
+    window: usize,
+    end: usize,
+    rate_hz: f64,
+    scratch: &mut WindowScratch,
+    out: &mut [f64],
+) -> Option<()> {
+    if end < window || (end + 1) * n_signals > matrix.len() {
+        return None;
+    }
+    let rows = &matrix[(end - window) * n_signals..(end + 1) * n_signals];
+    window_features(rows, n_signals, rate_hz, scratch, out);
+    Some(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::power::HandleSample;
+
+    #[test]
+    fn feature_counts_match_table_1() {
+        for (set, base, deriv, stats) in [
+            (FeatureSet::One, 24, 48, 192),
+            (FeatureSet::Two, 15, 30, 120),
+            (FeatureSet::Three, 10, 20, 80),
+        ] {
+            assert_eq!(set.n_signals(3), base);
+            assert_eq!(2 * set.n_signals(3), deriv);
+            let p = FeatureParams { set, window: 60 };
+            assert_eq!(p.n_features(3), stats);
+            let names = p.feature_names(3);
+            assert_eq!(names.len(), stats);
+            let uniq: std::collections::HashSet<_> = names.iter().collect();
+            assert_eq!(uniq.len(), stats, "names are unique");
+        }
+        let names = FeatureParams::default().feature_names(3);
+        assert_eq!(names[0], "fs1.v_x.d0.min");
+        assert_eq!(names[2], "fs1.v_x.d0.mean");
+        assert!(names.contains(&"fs1.Fstr_g2.d1.std".to_string()));
+    }
+
+    #[test]
+    fn base_signals_on_known_sample() {
+        let s: DyadSample = [
+            HandleSample {
+                force: [2.0, 1.0, 10.3],
+                position: [0.0, 0.0, 0.8],
+                velocity: [0.5, 0.0, 0.0],
+            },
+            HandleSample {
+                force: [1.0, -1.0, 10.3],
+                position: [-1.0, 0.0, 0.8],
+                velocity: [0.5, 0.0, 0.0],
+            },
+        ];
+        let goals = [[2.0, 0.0], [0.0, 2.0]];
+        let mut out = vec![0.0; FeatureSet::One.n_signals(2)];
+        base_signals(FeatureSet::One, 0, &s, &goals, &mut out);
+        // v, F, Fsum, Fstr, P
+        assert_eq!(&out[..9], &[0.5, 0.0, 2.0, 1.0, 3.0, 0.0, 1.0, 2.0, 1.0]);
+        // projections on g1 (+x) and g2 (+y)
+        assert_eq!(&out[9..11], &[0.5, 0.0]); // v^i
+        assert_eq!(&out[11..13], &[2.0, 1.0]); // F^i
+        assert_eq!(&out[13..15], &[3.0, 0.0]); // Fsum^i
+        assert_eq!(&out[15..17], &[1.0, 2.0]); // Fstr^i
+        assert_eq!(&out[17..19], &[1.0, 0.0]); // P^i
+        let mut o3 = vec![0.0; FeatureSet::Three.n_signals(2)];
+        base_signals(FeatureSet::Three, 0, &s, &goals, &mut o3);
+        assert_eq!(o3, vec![1.0, 0.5, 0.0, 2.0, 1.0, 1.0, 0.0]);
+        // Partner 2's stretch is the opposite.
+        base_signals(FeatureSet::One, 1, &s, &goals, &mut out);
+        assert_eq!(&out[6..8], &[-1.0, -2.0]);
+    }
+
+    #[test]
+    fn window_stats_against_direct_computation() {
+        let s = 2;
+        let w = 5;
+        // rows: signal 0 = t², signal 1 = 100 + t (large mean)
+        let rows: Vec<f64> = (0..=w)
+            .flat_map(|t| [(t * t) as f64, 100.0 + t as f64])
+            .collect();
+        let mut out = vec![0.0; 8 * s];
+        window_features(&rows, s, 2.0, &mut WindowScratch::new(s), &mut out);
+        // signal 0 over t=1..5: 1,4,9,16,25
+        let x = [1.0, 4.0, 9.0, 16.0, 25.0];
+        let mean = 11.0;
+        let var = x.iter().map(|v: &f64| (v - mean).powi(2)).sum::<f64>() / 4.0;
+        assert_eq!(out[0], 1.0);
+        assert_eq!(out[1], 25.0);
+        assert!((out[2] - mean).abs() < 1e-12);
+        assert!((out[3] - var.sqrt()).abs() < 1e-12);
+        // derivative of t² at 200 Hz-like rate 2: (2t-1)*2 for t=1..5 -> 2,6,10,14,18
+        assert_eq!(out[4], 2.0);
+        assert_eq!(out[5], 18.0);
+        assert!((out[6] - 10.0).abs() < 1e-12);
+        let dvar: f64 = [2.0f64, 6.0, 10.0, 14.0, 18.0]
+            .iter()
+            .map(|d| (d - 10.0).powi(2))
+            .sum::<f64>()
+            / 4.0;
+        assert!((out[7] - dvar.sqrt()).abs() < 1e-12);
+        // signal 1: 101..105, derivative constant 2
+        assert_eq!(&out[8..10], &[101.0, 105.0]);
+        assert!((out[10] - 103.0).abs() < 1e-12);
+        assert!((out[11] - 2.5f64.sqrt()).abs() < 1e-12);
+        assert_eq!(&out[12..14], &[2.0, 2.0]);
+        assert!(out[15].abs() < 1e-12);
+    }
+
+    #[test]
+    fn window_below_two_is_refused() {
+        let p = FeatureParams {
+            window: 1,
+            ..FeatureParams::default()
+        };
+        assert!(matches!(p.check(), Err(Error::InvalidParam { name: "window", .. })));
+        assert!(FeatureSet::from_number(4).is_err());
+    }
+}

@@ -1,0 +1,125 @@
+//! The versioned model file: JSON with the file-format version, the comanip
+//! version that wrote it, every parameter, the seed, the training goals, the
+//! fitted scaler, reducer and classifier. A file of another format version
+//! or comanip version, or a damaged one, is refused with a clear error.
+//! Writes go to a temporary file in the same folder that is renamed into
+//! place.
+
+use std::io::Write;
+use std::path::Path;
+
+use classifiers::{AnyModel, ModelParams};
+use serde::{Deserialize, Serialize};
+
+use crate::pipeline::Pipeline;
+use crate::{Error, Result};
+
+/// Version of the model file format written by this crate.
+pub const MODEL_FORMAT_VERSION: u32 = 1;
+
+/// The comanip version compiled into this build.
+pub const COMANIP_VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The on-disk model file.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ModelFile {
+    /// [`MODEL_FORMAT_VERSION`] of the writer.
+    pub format_version: u32,
+    /// comanip version of the writer.
+    pub comanip_version: String,
+    /// The classifier's hyper-parameters used in training.
+    #[serde(default)]
+    pub model_params: ModelParams,
+    /// The trained recognizer.
+    pub pipeline: Pipeline<AnyModel>,
+}
+
+impl ModelFile {
+    /// Wraps a pipeline with the current versions.
+    #[must_use]
+    pub fn new(pipeline: Pipeline<AnyModel>, model_params: ModelParams) -> ModelFile {
+        ModelFile {
+            format_version: MODEL_FORMAT_VERSION,
+            comanip_version: COMANIP_VERSION.to_string(),
+            model_params,
+            pipeline,
+        }
+    }
+
+    /// Writes the file atomically (temp file + rename).
+    pub fn save(&self, path: &Path) -> Result<()> {
+        let io = |e: std::io::Error| Error::Io {
+            path: path.to_path_buf(),
+            source: e,
+        };
+        let json = serde_json::to_vec(self).map_err(|e| Error::ModelFile {
+            path: path.to_path_buf(),
+            message: format!("cannot serialise: {e}"),
+        })?;
+        let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("model");
+        let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+        let mut f = std::fs::File::create(&tmp).map_err(io)?;
+        f.write_all(&json).map_err(io)?;
+        f.sync_all().map_err(io)?;
+        drop(f);
+        std::fs::rename(&tmp, path).map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            io(e)
+        })
+    }
+
+    /// Reads and checks a model file.
+    pub fn load(path: &Path) -> Result<ModelFile> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+            path: path.to_path_buf(),
+            source: e,
+        })?;
+        Self::from_json(&text, path)
+    }
+
+    /// Parses and checks a model file's text (`path` names it in errors).
+    pub fn from_json(text: &str, path: &Path) -> Result<ModelFile> {
+        let err = |m: String| Error::ModelFile {
+            path: path.to_path_buf(),
+            message: m,
+        };
+        let v: serde_json::Value = serde_json::from_str(text).map_err(|e| {
+            err(format!(
+                "not a valid model file (damaged JSON at line {}, column {}: {e})",
+                e.line(),
+                e.column()
+            ))
+        })?;
+        let obj = v
+            .as_object()
+            .ok_or_else(|| err("not a model file: the top level is not a JSON object".into()))?;
+        let fv = obj
+            .get("format_version")
+            .and_then(|x| x.as_u64())
+            .ok_or_else(|| err("not a model file: no `format_version` field".into()))?;
+        if fv != u64::from(MODEL_FORMAT_VERSION) {
+            return Err(err(format!(
+                "model file format version {fv}, this build reads version {MODEL_FORMAT_VERSION}; retrain the model"
+            )));
+        }
+        let cv = obj
+            .get("comanip_version")
+            .and_then(|x| x.as_str())
+            .ok_or_else(|| err("not a model file: no `comanip_version` field".into()))?;
+        if cv != COMANIP_VERSION {
+            return Err(err(format!(
+                "written by comanip {cv}, this is comanip {COMANIP_VERSION}; retrain the model"
+            )));
+        }
+        let mf: ModelFile = serde_json::from_value(v).map_err(|e| err(format!("damaged model file: {e}")))?;
+        mf.pipeline
+            .check_consistency()
+            .map_err(|m| err(format!("inconsistent model file: {m}")))?;
+        mf.pipeline
+            .params
+            .check()
+            .map_err(|e| err(format!("invalid parameters in model file: {e}")))?;
+        Ok(mf)
+    }
+}

@@ -1,0 +1,621 @@
+//! The trained recognizer: feature parameters, scaler, reducer and a
+//! classifier, with the offline stages that build its training windows.
+//!
+//! ```text
+//! trials ─► split 85/15 by interaction ─► annotate (Alg. 1 + re-annotation)
+//!        ─► neighborhood sampling ─► window_features ─► Scaler ─► Reducer
+//!        ─► TrainSet ─► fit ─► Pipeline
+//! ```
+
+use classifiers::{Classifier, TrainSet};
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use recording::{Goal, Label};
+use serde::{Deserialize, Serialize};
+
+use crate::action_phase::ActionPhaseParams;
+use crate::annotate::{annotate, window_label, AnnotationParams, Instance, LabelSource};
+use crate::features::{features_at, signal_matrix, FeatureParams, WindowScratch};
+use crate::power::validate_recording;
+use crate::reduce::{ReduceSpec, Reducer, Scaler};
+use crate::sampling::{sample_instance, SamplingParams};
+use crate::trial::{derive_seed, Purpose, Trial};
+use crate::{Error, Result};
+
+/// Evaluation parameters (paper section 3.3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EvalParams {
+    /// Share of interactions held out for testing (paper: 15 %).
+    pub test_fraction: f64,
+    /// Majority-voting buffer, samples (paper: 25).
+    pub vote_buffer: usize,
+    /// A transition still counts when the voted prediction reaches the goal
+    /// this long after the action phase's end, s (the voting filter and the
+    /// window lag the signal; not in the paper: 0.25 s, one reaction time).
+    pub transition_slack_s: f64,
+    /// Negotiated-goal prediction looks this far past the action phase's
+    /// end for the dyad's final goal, s (not in the paper: 2 s).
+    pub negotiated_horizon_s: f64,
+}
+
+impl Default for EvalParams {
+    fn default() -> Self {
+        EvalParams {
+            test_fraction: 0.15,
+            vote_buffer: 25,
+            transition_slack_s: 0.25,
+            negotiated_horizon_s: 2.0,
+        }
+    }
+}
+
+/// All parameters of the recognizer, each stage's with the paper's values
+/// as `Default` (feature set 1, window 60, LDA, vote buffer 25).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PipelineParams {
+    /// Feature set and window.
+    pub features: FeatureParams,
+    /// Algorithm 1.
+    pub action_phase: ActionPhaseParams,
+    /// Annotation thresholds.
+    pub annotation: AnnotationParams,
+    /// Neighborhood sampling.
+    pub sampling: SamplingParams,
+    /// Dimensionality reduction (paper: LDA for all models).
+    pub reduce: ReduceSpec,
+    /// Label source.
+    pub labels: LabelSource,
+    /// Evaluation.
+    pub evaluation: EvalParams,
+}
+
+impl Default for PipelineParams {
+    fn default() -> Self {
+        PipelineParams {
+            features: FeatureParams::default(),
+            action_phase: ActionPhaseParams::default(),
+            annotation: AnnotationParams::default(),
+            sampling: SamplingParams::default(),
+            reduce: ReduceSpec::Lda(None),
+            labels: LabelSource::Pipeline,
+            evaluation: EvalParams::default(),
+        }
+    }
+}
+
+impl PipelineParams {
+    /// Validates every stage's parameters.
+    pub fn check(&self) -> Result<()> {
+        self.features.check()?;
+        self.action_phase.check()?;
+        self.annotation.check()?;
+        self.sampling.check()?;
+        let e = &self.evaluation;
+        if !(e.test_fraction > 0.0 && e.test_fraction < 1.0) {
+            return Err(Error::param(
+                "test_fraction",
+                format!("must be in (0, 1), found {}", e.test_fraction),
+            ));
+        }
+        if e.vote_buffer == 0 {
+            return Err(Error::param("vote_buffer", "must be at least 1"));
+        }
+        for (n, v) in [
+            ("transition_slack_s", e.transition_slack_s),
+            ("negotiated_horizon_s", e.negotiated_horizon_s),
+        ] {
+            if !(v >= 0.0 && v.is_finite()) {
+                return Err(Error::param(n, format!("must be >= 0, found {v}")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Checks that all trials are usable and share one goal count; returns it.
+pub fn check_trials(trials: &[Trial]) -> Result<usize> {
+    let first = trials
+        .first()
+        .ok_or_else(|| Error::NotEnoughData("no trials".into()))?;
+    let n = first.recording.n_goals();
+    let rate = first.recording.sample_rate_hz;
+    for t in trials {
+        validate_recording(&t.recording)?;
+        if (t.recording.sample_rate_hz - rate).abs() > 1e-9 * rate {
+            return Err(Error::recording(
+                &t.meta.id,
+                format!(
+                    "sample rate {} Hz, the first trial `{}` has {rate} Hz; windows need one rate",
+                    t.recording.sample_rate_hz, first.meta.id
+                ),
+            ));
+        }
+        if t.recording.n_goals() != n {
+            return Err(Error::recording(
+                &t.meta.id,
+                format!(
+                    "has {} goals, the first trial `{}` has {n}; one model needs one goal count",
+                    t.recording.n_goals(),
+                    first.meta.id
+                ),
+            ));
+        }
+        if let Some(tr) = &t.truth {
+            for k in 0..2 {
+                if tr.intent[k].len() != t.recording.len() {
+                    return Err(Error::recording(
+                        &t.meta.id,
+                        format!(
+                            "ground truth of partner {} has {} samples, the recording {}",
+                            k + 1,
+                            tr.intent[k].len(),
+                            t.recording.len()
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(n)
+}
+
+/// The 85/15 split by interaction: `is_test[i]` for `trials[i]`. Trials are
+/// ordered by (interaction index, id) before a seeded shuffle, so the split
+/// does not depend on load order. At least one trial goes to each side when
+/// there are two or more.
+#[must_use]
+pub fn split_trials(trials: &[Trial], test_fraction: f64, seed: u64) -> Vec<bool> {
+    let n = trials.len();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| {
+        let (ma, mb) = (&trials[a].meta, &trials[b].meta);
+        ma.index.cmp(&mb.index).then_with(|| ma.id.cmp(&mb.id))
+    });
+    let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, 0, Purpose::Split));
+    order.shuffle(&mut rng);
+    let mut n_test = (test_fraction * n as f64).round() as usize;
+    if n >= 2 {
+        n_test = n_test.clamp(1, n - 1);
+    } else {
+        n_test = 0;
+    }
+    let mut is_test = vec![false; n];
+    for &i in order.iter().take(n_test) {
+        is_test[i] = true;
+    }
+    is_test
+}
+
+/// Sampled windows with their features, row-major.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct WindowSet {
+    /// Features, `len() * n_features` values.
+    pub x: Vec<f64>,
+    /// Number of features.
+    pub n_features: usize,
+    /// Label of each window.
+    pub y: Vec<Label>,
+    /// Position of the window's trial in the trial slice.
+    pub trial: Vec<u32>,
+    /// Partner (0-based) of each window.
+    pub partner: Vec<u8>,
+    /// Last sample of each window.
+    pub end: Vec<usize>,
+}
+
+impl WindowSet {
+    /// Number of windows.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.y.len()
+    }
+
+    /// `true` without windows.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.y.is_empty()
+    }
+
+    /// Row `i`.
+    #[must_use]
+    pub fn row(&self, i: usize) -> &[f64] {
+        &self.x[i * self.n_features..(i + 1) * self.n_features]
+    }
+
+    fn append(&mut self, o: WindowSet) {
+        self.x.extend(o.x);
+        self.y.extend(o.y);
+        self.trial.extend(o.trial);
+        self.partner.extend(o.partner);
+        self.end.extend(o.end);
+    }
+}
+
+/// Which instances a sampling pass uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Use {
+    /// Training: annotated, not opposing, not weak.
+    Train,
+    /// Testing: every instance with an action phase and a label (opposing
+    /// and weak ones included).
+    Test,
+}
+
+/// Whether an instance takes part in a pass with this label source.
+#[must_use]
+pub fn instance_used(inst: &Instance, source: LabelSource, usage: Use) -> bool {
+    let labelled = inst.label.is_some() || source == LabelSource::Truth;
+    match usage {
+        Use::Train => inst.action.is_some() && labelled && !inst.opposing && !inst.weak,
+        Use::Test => inst.action.is_some() && labelled,
+    }
+}
+
+/// Annotates every trial (in parallel; order preserved).
+pub fn annotate_all(trials: &[Trial], params: &PipelineParams) -> Result<Vec<[Instance; 2]>> {
+    trials
+        .par_iter()
+        .map(|t| annotate(t, &params.action_phase, &params.annotation))
+        .collect()
+}
+
+/// Samples windows from the trials at positions `which` and computes their
+/// features. The RNG of each trial is seeded from (seed, interaction index,
+/// purpose), so the result does not depend on threads or on the other
+/// trials.
+pub fn sample_windows(
+    trials: &[Trial],
+    instances: &[[Instance; 2]],
+    which: &[usize],
+    params: &PipelineParams,
+    seed: u64,
+    usage: Use,
+) -> Result<WindowSet> {
+    let n_goals = check_trials(trials)?;
+    let fp = params.features;
+    let d = fp.n_features(n_goals);
+    let purpose = match usage {
+        Use::Train => Purpose::SampleTrain,
+        Use::Test => Purpose::SampleTest,
+    };
+    let parts: Vec<WindowSet> = which
+        .par_iter()
+        .map(|&ti| -> Result<WindowSet> {
+            let trial = &trials[ti];
+            let rec = &trial.recording;
+            let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, trial.meta.index as u64, purpose));
+            let mut ws = WindowSet {
+                n_features: d,
+                ..WindowSet::default()
+            };
+            let s = fp.set.n_signals(n_goals);
+            let mut scratch = WindowScratch::new(s);
+            let mut row = vec![0.0; d];
+            for inst in &instances[ti] {
+                if !instance_used(inst, params.labels, usage) {
+                    continue;
+                }
+                let action_label = inst.label.unwrap_or(Label::goal(1));
+                let pos = sample_instance(
+                    inst,
+                    action_label,
+                    fp.window,
+                    rec.sample_rate_hz,
+                    &params.sampling,
+                    &mut rng,
+                );
+                if pos.is_empty() {
+                    continue;
+                }
+                let m = signal_matrix(rec, inst.partner, fp.set);
+                for p in pos {
+                    let label = window_label(trial, inst, p.segment_label, p.end, params.labels)?;
+                    if features_at(&m, s, fp.window, p.end, rec.sample_rate_hz, &mut scratch, &mut row)
+                        .is_none()
+                    {
+                        continue;
+                    }
+                    ws.x.extend_from_slice(&row);
+                    ws.y.push(label);
+                    ws.trial.push(ti as u32);
+                    ws.partner.push(inst.partner as u8);
+                    ws.end.push(p.end);
+                }
+            }
+            Ok(ws)
+        })
+        .collect::<Result<_>>()?;
+    let mut out = WindowSet {
+        n_features: d,
+        ..WindowSet::default()
+    };
+    for p in parts {
+        out.append(p);
+    }
+    Ok(out)
+}
+
+/// A trained recognizer: everything needed to turn a window into an intent.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Pipeline<M> {
+    /// All stage parameters used in training.
+    pub params: PipelineParams,
+    /// The goals of the training environment (first training trial).
+    pub goals: Vec<Goal>,
+    /// Names of the input features, in order.
+    pub feature_names: Vec<String>,
+    /// Standardisation fitted on the training windows.
+    pub scaler: Scaler,
+    /// PCA / LDA / identity fitted on the standardised training windows.
+    pub reducer: Reducer,
+    /// The classifier, on reduced features.
+    pub model: M,
+    /// The training seed (split, sampling, fitting derive from it).
+    pub seed: u64,
+    /// Sample rate of the training recordings, Hz (windows are counted in
+    /// samples at this rate).
+    pub sample_rate_hz: f64,
+    /// Number of training windows.
+    pub n_train_windows: usize,
+}
+
+/// Reusable buffers for [`Pipeline::classify`].
+#[derive(Debug, Clone)]
+pub struct PredictScratch {
+    scaled: Vec<f64>,
+    reduced: Vec<f64>,
+    scores: Vec<f64>,
+}
+
+impl<M: Classifier> Pipeline<M> {
+    /// Number of goals the recognizer was trained for.
+    #[must_use]
+    pub fn n_goals(&self) -> usize {
+        self.goals.len()
+    }
+
+    /// Number of classes (idle + goals).
+    #[must_use]
+    pub fn n_classes(&self) -> usize {
+        self.goals.len() + 1
+    }
+
+    /// Buffers sized for this pipeline.
+    #[must_use]
+    pub fn scratch(&self) -> PredictScratch {
+        PredictScratch {
+            scaled: vec![0.0; self.scaler.mean.len()],
+            reduced: vec![0.0; self.reducer.out_dim()],
+            scores: vec![0.0; self.model.n_classes()],
+        }
+    }
+
+    /// Checks that scaler, reducer, model and names fit together.
+    pub fn check_consistency(&self) -> std::result::Result<(), String> {
+        let d = self.params.features.n_features(self.n_goals());
+        if self.goals.is_empty() {
+            return Err("no goals".into());
+        }
+        if self.feature_names.len() != d {
+            return Err(format!("{} feature names, expected {d}", self.feature_names.len()));
+        }
+        if self.scaler.mean.len() != d || self.scaler.std.len() != d {
+            return Err(format!("scaler has {} features, expected {d}", self.scaler.mean.len()));
+        }
+        if self.reducer.d != d {
+            return Err(format!("reducer takes {} features, expected {d}", self.reducer.d));
+        }
+        let k = self.reducer.k;
+        if self.reducer.spec != ReduceSpec::None
+            && (self.reducer.w.len() != k * d || self.reducer.mu.len() != d)
+        {
+            return Err("reducer matrix has the wrong shape".into());
+        }
+        if self.model.n_features() != k {
+            return Err(format!(
+                "model takes {} features, the reducer gives {k}",
+                self.model.n_features()
+            ));
+        }
+        if self.model.n_classes() != self.n_classes() {
+            return Err(format!(
+                "model has {} classes, expected {} (idle + {} goals)",
+                self.model.n_classes(),
+                self.n_classes(),
+                self.n_goals()
+            ));
+        }
+        Ok(())
+    }
+
+    /// Standardises and reduces one window's features (in `scratch`).
+    pub fn transform<'s>(&self, features: &[f64], scratch: &'s mut PredictScratch) -> &'s [f64] {
+        self.scaler.apply(features, &mut scratch.scaled);
+        self.reducer.apply(&scratch.scaled, &mut scratch.reduced);
+        &scratch.reduced
+    }
+
+    /// The intent of one window's features. Allocation free.
+    pub fn classify(&self, features: &[f64], scratch: &mut PredictScratch) -> Label {
+        self.scaler.apply(features, &mut scratch.scaled);
+        self.reducer.apply(&scratch.scaled, &mut scratch.reduced);
+        self.model.scores(&scratch.reduced, &mut scratch.scores);
+        Label(classifiers_argmax(&scratch.scores) as u8)
+    }
+
+    /// Per-sample raw predictions of both partners over a whole recording
+    /// (`None` until a window fits).
+    pub fn predict_stream(&self, rec: &recording::Recording) -> Result<[Vec<Option<Label>>; 2]> {
+        validate_recording(rec)?;
+        if (rec.sample_rate_hz - self.sample_rate_hz).abs() > 1e-9 * self.sample_rate_hz {
+            return Err(Error::recording(
+                &rec.trial_id,
+                format!(
+                    "sample rate {} Hz, the model was trained at {} Hz",
+                    rec.sample_rate_hz, self.sample_rate_hz
+                ),
+            ));
+        }
+        if rec.n_goals() != self.n_goals() {
+            return Err(Error::recording(
+                &rec.trial_id,
+                format!("has {} goals, the model was trained for {}", rec.n_goals(), self.n_goals()),
+            ));
+        }
+        let fp = self.params.features;
+        let s = fp.set.n_signals(self.n_goals());
+        let mut scratch = WindowScratch::new(s);
+        let mut ps = self.scratch();
+        let mut row = vec![0.0; fp.n_features(self.n_goals())];
+        let mut out: [Vec<Option<Label>>; 2] = [Vec::new(), Vec::new()];
+        for (k, o) in out.iter_mut().enumerate() {
+            let m = signal_matrix(rec, k, fp.set);
+            *o = (0..rec.len())
+                .map(|e| {
+                    features_at(&m, s, fp.window, e, rec.sample_rate_hz, &mut scratch, &mut row)
+                        .map(|()| self.classify(&row, &mut ps))
+                })
+                .collect();
+        }
+        Ok(out)
+    }
+
+    /// Predictions on a window set.
+    #[must_use]
+    pub fn predict_windows(&self, ws: &WindowSet) -> Vec<Label> {
+        let mut ps = self.scratch();
+        (0..ws.len()).map(|i| self.classify(ws.row(i), &mut ps)).collect()
+    }
+}
+
+fn classifiers_argmax(v: &[f64]) -> usize {
+    let mut best = 0;
+    for (i, &s) in v.iter().enumerate() {
+        if s > v[best] {
+            best = i;
+        }
+    }
+    best
+}
+
+/// Fits scaler, reducer and classifier on a training window set.
+pub fn fit_pipeline<M, F>(
+    windows: &WindowSet,
+    goals: Vec<Goal>,
+    sample_rate_hz: f64,
+    params: &PipelineParams,
+    seed: u64,
+    fit: F,
+) -> Result<Pipeline<M>>
+where
+    M: Classifier,
+    F: FnOnce(&TrainSet, &mut ChaCha8Rng) -> Result<M>,
+{
+    params.check()?;
+    let n_goals = goals.len();
+    let d = params.features.n_features(n_goals);
+    if windows.is_empty() {
+        return Err(Error::NotEnoughData("no training windows were sampled".into()));
+    }
+    if windows.n_features != d {
+        return Err(Error::param(
+            "features",
+            format!("windows have {} features, expected {d}", windows.n_features),
+        ));
+    }
+    let n_classes = n_goals + 1;
+    let y: Vec<usize> = windows.y.iter().map(|l| l.class()).collect();
+    let scaler = Scaler::fit(&windows.x, d);
+    let mut xs = vec![0.0; windows.x.len()];
+    for (src, dst) in windows.x.chunks_exact(d).zip(xs.chunks_exact_mut(d)) {
+        scaler.apply(src, dst);
+    }
+    let reducer = Reducer::fit(params.reduce, &xs, d, &y, n_classes)?;
+    let k = reducer.out_dim();
+    let mut xr = vec![0.0; windows.len() * k];
+    for (src, dst) in xs.chunks_exact(d).zip(xr.chunks_exact_mut(k)) {
+        reducer.apply(src, dst);
+    }
+    let groups: Vec<u32> = windows.trial.clone();
+    let ts = TrainSet::new(xr, k, y, n_classes, groups)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, 0, Purpose::Fit));
+    let model = fit(&ts, &mut rng)?;
+    let p = Pipeline {
+        params: *params,
+        feature_names: params.features.feature_names(n_goals),
+        goals,
+        scaler,
+        reducer,
+        model,
+        seed,
+        sample_rate_hz,
+        n_train_windows: windows.len(),
+    };
+    p.check_consistency().map_err(Error::NotEnoughData)?;
+    Ok(p)
+}
+
+/// Everything training produces besides the model: the split and the
+/// annotations, reused by evaluation.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    /// Goal count of the trials.
+    pub n_goals: usize,
+    /// `is_test[i]` for trial i.
+    pub is_test: Vec<bool>,
+    /// Annotations per trial.
+    pub instances: Vec<[Instance; 2]>,
+}
+
+impl Prepared {
+    /// Validates the trials, splits them and annotates them.
+    pub fn new(trials: &[Trial], params: &PipelineParams, seed: u64) -> Result<Prepared> {
+        params.check()?;
+        let n_goals = check_trials(trials)?;
+        if trials.len() < 2 {
+            return Err(Error::NotEnoughData(format!(
+                "{} trial(s); a train/test split needs at least 2",
+                trials.len()
+            )));
+        }
+        if params.labels == LabelSource::Truth {
+            if let Some(t) = trials.iter().find(|t| t.truth.is_none()) {
+                return Err(Error::recording(
+                    &t.meta.id,
+                    "--labels truth needs ground truth, and this trial has none",
+                ));
+            }
+        }
+        let is_test = split_trials(trials, params.evaluation.test_fraction, seed);
+        let instances = annotate_all(trials, params)?;
+        Ok(Prepared {
+            n_goals,
+            is_test,
+            instances,
+        })
+    }
+
+    /// Positions of the training (`false`) or test (`true`) trials.
+    #[must_use]
+    pub fn positions(&self, test: bool) -> Vec<usize> {
+        (0..self.is_test.len()).filter(|&i| self.is_test[i] == test).collect()
+    }
+}
+
+/// Splits, annotates, samples and fits: the whole training path.
+pub fn train<M, F>(trials: &[Trial], params: &PipelineParams, seed: u64, fit: F) -> Result<(Pipeline<M>, Prepared)>
+where
+    M: Classifier,
+    F: FnOnce(&TrainSet, &mut ChaCha8Rng) -> Result<M>,
+{
+    let prep = Prepared::new(trials, params, seed)?;
+    let train_pos = prep.positions(false);
+    let ws = sample_windows(trials, &prep.instances, &train_pos, params, seed, Use::Train)?;
+    let first = &trials[train_pos[0]].recording;
+    let p = fit_pipeline(&ws, first.goals.clone(), first.sample_rate_hz, params, seed, fit)?;
+    Ok((p, prep))
+}

@@ -1,0 +1,442 @@
+//! Standardisation and dimensionality reduction (paper section 4: PCA and
+//! LDA before the classifier), fitted on training windows only and stored as
+//! plain matrices so that the online path is a matrix-vector product.
+//!
+//! PCA comes from `linfa-reduction` (its `explained_variance_ratio` is
+//! normalised over the kept components only, so we do not report it as a
+//! share of the total). LDA (Fisher) is written here on nalgebra, since no
+//! well-kept Rust crate offers it: within-class scatter `S_w` and
+//! between-class scatter `S_b`, the generalised symmetric eigenproblem
+//! `S_b w = λ S_w w` solved through the Cholesky factor `S_w = L Lᵀ`
+//! (`M = L⁻¹ S_b L⁻ᵀ`, symmetric), at most `C - 1` components. A small ridge
+//! (1e-6 of the mean diagonal) keeps `S_w` positive definite when features
+//! are collinear. Components are scaled to unit pooled within-class
+//! variance.
+
+use linfa::traits::Fit;
+use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
+
+use crate::{Error, Result};
+
+/// Which reduction, as given on the command line: `none`, `pca:K`, `lda`
+/// or `lda:K`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReduceSpec {
+    /// Standardised features as they are.
+    None,
+    /// The first K principal components.
+    Pca(usize),
+    /// Fisher LDA with at most K (default and maximum `C - 1`) components.
+    Lda(Option<usize>),
+}
+
+impl std::str::FromStr for ReduceSpec {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        let bad = || {
+            Error::param(
+                "reduce",
+                format!("bad reduction `{s}`; expected `none`, `pca:K` or `lda[:K]` with K >= 1"),
+            )
+        };
+        let s = s.trim();
+        if s == "none" {
+            return Ok(ReduceSpec::None);
+        }
+        if s == "lda" {
+            return Ok(ReduceSpec::Lda(None));
+        }
+        let (kind, k) = s.split_once(':').ok_or_else(bad)?;
+        let k: usize = k.trim().parse().map_err(|_| bad())?;
+        if k == 0 {
+            return Err(bad());
+        }
+        match kind {
+            "pca" => Ok(ReduceSpec::Pca(k)),
+            "lda" => Ok(ReduceSpec::Lda(Some(k))),
+            _ => Err(bad()),
+        }
+    }
+}
+
+impl std::fmt::Display for ReduceSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ReduceSpec::None => f.write_str("none"),
+            ReduceSpec::Pca(k) => write!(f, "pca:{k}"),
+            ReduceSpec::Lda(None) => f.write_str("lda"),
+            ReduceSpec::Lda(Some(k)) => write!(f, "lda:{k}"),
+        }
+    }
+}
+
+/// Per-feature standardisation `(x - mean) / std`; a constant feature gets
+/// std 1.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Scaler {
+    /// Mean per feature.
+    pub mean: Vec<f64>,
+    /// Standard deviation per feature (never 0).
+    pub std: Vec<f64>,
+}
+
+impl Scaler {
+    /// Fits on row-major `x` with `d` columns.
+    #[must_use]
+    pub fn fit(x: &[f64], d: usize) -> Scaler {
+        let n = (x.len() / d).max(1) as f64;
+        let mut mean = vec![0.0; d];
+        for row in x.chunks_exact(d) {
+            for (m, v) in mean.iter_mut().zip(row) {
+                *m += v;
+            }
+        }
+        mean.iter_mut().for_each(|m| *m /= n);
+        let mut var = vec![0.0; d];
+        for row in x.chunks_exact(d) {
+            for ((s, v), m) in var.iter_mut().zip(row).zip(&mean) {
+                *s += (v - m) * (v - m);
+            }
+        }
+        let std = var
+            .iter()
+            .map(|s| {
+                let sd = (s / (n - 1.0).max(1.0)).sqrt();
+                if sd > 1e-12 && sd.is_finite() {
+                    sd
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        Scaler { mean, std }
+    }
+
+    /// Standardises one row into `out`.
+    #[inline]
+    pub fn apply(&self, x: &[f64], out: &mut [f64]) {
+        for (((o, v), m), s) in out.iter_mut().zip(x).zip(&self.mean).zip(&self.std) {
+            *o = (v - m) / s;
+        }
+    }
+}
+
+/// A fitted linear reduction `y = W (x - mu)` (row-major `W`, `k x d`), or
+/// the identity.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Reducer {
+    /// What was asked for.
+    pub spec: ReduceSpec,
+    /// Input dimension.
+    pub d: usize,
+    /// Output dimension (d for `none`).
+    pub k: usize,
+    /// Centre subtracted before projection (length d; empty for `none`).
+    pub mu: Vec<f64>,
+    /// Row-major projection, `k * d` values (empty for `none`).
+    pub w: Vec<f64>,
+    /// Eigenvalues (LDA) or explained variances (PCA) of the kept
+    /// components; empty for `none`.
+    pub values: Vec<f64>,
+}
+
+impl Reducer {
+    /// Fits the reduction on standardised row-major `x` (`d` columns) with
+    /// classes `y` in `0..n_classes`.
+    pub fn fit(spec: ReduceSpec, x: &[f64], d: usize, y: &[usize], n_classes: usize) -> Result<Reducer> {
+        let n = y.len();
+        match spec {
+            ReduceSpec::None => Ok(Reducer {
+                spec,
+                d,
+                k: d,
+                mu: Vec::new(),
+                w: Vec::new(),
+                values: Vec::new(),
+            }),
+            ReduceSpec::Pca(k) => {
+                if k > d {
+                    return Err(Error::param(
+                        "reduce",
+                        format!("pca:{k} asks for more components than the {d} features"),
+                    ));
+                }
+                if n < 2 {
+                    return Err(Error::NotEnoughData("PCA needs at least 2 windows".into()));
+                }
+                let arr = ndarray::Array2::from_shape_vec((n, d), x.to_vec())
+                    .map_err(|e| Error::Reduction(e.to_string()))?;
+                let ds = linfa::DatasetBase::from(arr);
+                let pca = linfa_reduction::Pca::params(k)
+                    .fit(&ds)
+                    .map_err(|e| Error::Reduction(e.to_string()))?;
+                let comp = pca.components();
+                let w: Vec<f64> = comp.iter().copied().collect();
+                let values = pca.singular_values().iter().map(|s| s * s / (n as f64 - 1.0)).collect();
+                Ok(Reducer {
+                    spec,
+                    d,
+                    k: comp.nrows(),
+                    mu: pca.mean().to_vec(),
+                    w,
+                    values,
+                })
+            }
+            ReduceSpec::Lda(k) => {
+                let (w, mu, values) = fit_lda(x, d, y, n_classes, k)?;
+                Ok(Reducer {
+                    spec,
+                    d,
+                    k: values.len(),
+                    mu,
+                    w,
+                    values,
+                })
+            }
+        }
+    }
+
+    /// Output dimension.
+    #[must_use]
+    pub fn out_dim(&self) -> usize {
+        self.k
+    }
+
+    /// Projects one (standardised) row into `out` (`out.len() == k`).
+    #[inline]
+    pub fn apply(&self, x: &[f64], out: &mut [f64]) {
+        if self.spec == ReduceSpec::None {
+            out.copy_from_slice(x);
+            return;
+        }
+        for (r, o) in out.iter_mut().enumerate() {
+            let row = &self.w[r * self.d..(r + 1) * self.d];
+            let mut acc = 0.0;
+            for ((wv, xv), m) in row.iter().zip(x).zip(&self.mu) {
+                acc += wv * (xv - m);
+            }
+            *o = acc;
+        }
+    }
+}
+
+/// Fisher LDA: returns (row-major W `k x d`, overall mean, eigenvalues).
+pub fn fit_lda(
+    x: &[f64],
+    d: usize,
+    y: &[usize],
+    n_classes: usize,
+    k: Option<usize>,
+) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+    let n = y.len();
+    let mut counts = vec![0usize; n_classes];
+    for &c in y {
+        counts[c] += 1;
+    }
+    let present = counts.iter().filter(|&&c| c > 0).count();
+    if present < 2 {
+        return Err(Error::NotEnoughData(format!(
+            "LDA needs at least 2 classes with windows, found {present}"
+        )));
+    }
+    let max_k = present - 1;
+    let k = k.unwrap_or(max_k);
+    if k > max_k {
+        return Err(Error::param(
+            "reduce",
+            format!("lda:{k} asks for more than C - 1 = {max_k} components"),
+        ));
+    }
+    let mut mu = vec![0.0; d];
+    let mut class_mu = vec![vec![0.0; d]; n_classes];
+    for (row, &c) in x.chunks_exact(d).zip(y) {
+        for j in 0..d {
+            mu[j] += row[j];
+            class_mu[c][j] += row[j];
+        }
+    }
+    mu.iter_mut().for_each(|m| *m /= n as f64);
+    for (c, m) in class_mu.iter_mut().enumerate() {
+        if counts[c] > 0 {
+            m.iter_mut().for_each(|v| *v /= counts[c] as f64);
+        }
+    }
+    let mut sw = DMatrix::<f64>::zeros(d, d);
+    let mut diff = vec![0.0; d];
+    for (row, &c) in x.chunks_exact(d).zip(y) {
+        for j in 0..d {
+            diff[j] = row[j] - class_mu[c][j];
+        }
+        for a in 0..d {
+            let da = diff[a];
+            if da == 0.0 {
+                continue;
+            }
+            for b in a..d {
+                sw[(a, b)] += da * diff[b];
+            }
+        }
+    }
+    for a in 0..d {
+        for b in 0..a {
+            sw[(a, b)] = sw[(b, a)];
+        }
+    }
+    let mut sb = DMatrix::<f64>::zeros(d, d);
+    for c in 0..n_classes {
+        if counts[c] == 0 {
+            continue;
+        }
+        let dm: Vec<f64> = (0..d).map(|j| class_mu[c][j] - mu[j]).collect();
+        for a in 0..d {
+            for b in 0..d {
+                sb[(a, b)] += counts[c] as f64 * dm[a] * dm[b];
+            }
+        }
+    }
+    let ridge = 1e-6 * (sw.trace() / d as f64).max(1e-12);
+    for a in 0..d {
+        sw[(a, a)] += ridge;
+    }
+    let chol = sw
+        .clone()
+        .cholesky()
+        .ok_or_else(|| Error::Reduction("within-class scatter is not positive definite".into()))?;
+    let l = chol.l();
+    // M = L^-1 Sb L^-T
+    let linv_sb = l
+        .solve_lower_triangular(&sb)
+        .ok_or_else(|| Error::Reduction("singular Cholesky factor".into()))?;
+    let m = l
+        .solve_lower_triangular(&linv_sb.transpose())
+        .ok_or_else(|| Error::Reduction("singular Cholesky factor".into()))?;
+    let m = (&m + m.transpose()) * 0.5;
+    let eig = m.symmetric_eigen();
+    let mut order: Vec<usize> = (0..d).collect();
+    order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
+    // w = L^-T v, scaled to unit pooled within-class variance.
+    let lt = l.transpose();
+    let dof = (n as f64 - present as f64).max(1.0);
+    let mut w = Vec::with_capacity(k * d);
+    let mut values = Vec::with_capacity(k);
+    for &i in order.iter().take(k) {
+        let v = eig.eigenvectors.column(i).into_owned();
+        let wi = lt
+            .solve_upper_triangular(&v)
+            .ok_or_else(|| Error::Reduction("singular Cholesky factor".into()))?;
+        // wᵀ S_w w = vᵀ v = 1, so the pooled variance is 1/dof.
+        let s = dof.sqrt();
+        // Fix the sign so that the largest-magnitude weight is positive
+        // (deterministic output across platforms).
+        let big = wi.iter().copied().fold(0.0f64, |a, b| if b.abs() > a.abs() { b } else { a });
+        let sign = if big < 0.0 { -1.0 } else { 1.0 };
+        w.extend(wi.iter().map(|v| v * s * sign));
+        values.push(eig.eigenvalues[i]);
+    }
+    Ok((w, mu, values))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+    use rand_distr::{Distribution, Normal};
+
+    #[test]
+    fn reduce_spec_parses_and_refuses() {
+        assert_eq!("none".parse::<ReduceSpec>().unwrap(), ReduceSpec::None);
+        assert_eq!("pca:4".parse::<ReduceSpec>().unwrap(), ReduceSpec::Pca(4));
+        assert_eq!("lda".parse::<ReduceSpec>().unwrap(), ReduceSpec::Lda(None));
+        assert_eq!("lda:2".parse::<ReduceSpec>().unwrap(), ReduceSpec::Lda(Some(2)));
+        for bad in ["pca", "pca:0", "pca:x", "ica:3", "", "lda:-1"] {
+            assert!(matches!(
+                bad.parse::<ReduceSpec>(),
+                Err(Error::InvalidParam { name: "reduce", .. })
+            ));
+        }
+    }
+
+    /// Three Gaussian classes in 5-D, separated along a direction that is
+    /// not an axis, with large nuisance variance on another axis.
+    fn gaussians(n_per: usize, seed: u64) -> (Vec<f64>, Vec<usize>) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let noise = Normal::new(0.0, 1.0).unwrap();
+        let mut x = Vec::new();
+        let mut y = Vec::new();
+        for c in 0..3usize {
+            for _ in 0..n_per {
+                let t = c as f64 * 4.0;
+                x.extend_from_slice(&[
+                    t + 0.5 * noise.sample(&mut rng),
+                    t + 0.5 * noise.sample(&mut rng),
+                    20.0 * noise.sample(&mut rng),
+                    noise.sample(&mut rng),
+                    noise.sample(&mut rng),
+                ]);
+                y.push(c);
+            }
+        }
+        (x, y)
+    }
+
+    #[test]
+    fn lda_separates_gaussians_and_ignores_nuisance_variance() {
+        let (x, y) = gaussians(200, 3);
+        let r = Reducer::fit(ReduceSpec::Lda(None), &x, 5, &y, 3).unwrap();
+        assert_eq!(r.k, 2);
+        assert!(r.values[0] > 10.0 * r.values[1].max(1e-9));
+        // First component: no weight on the nuisance axis.
+        let w0 = &r.w[..5];
+        assert!(w0[2].abs() < 0.05 * w0[0].abs().max(w0[1].abs()), "{w0:?}");
+        // Nearest class mean on the first component classifies almost all.
+        let mut proj = vec![0.0; 2];
+        let mut z = vec![Vec::new(); 3];
+        for (row, &c) in x.chunks_exact(5).zip(&y) {
+            r.apply(row, &mut proj);
+            z[c].push(proj[0]);
+        }
+        let means: Vec<f64> = z.iter().map(|v| v.iter().sum::<f64>() / v.len() as f64).collect();
+        let mut ok = 0;
+        for (c, zs) in z.iter().enumerate() {
+            for v in zs {
+                let best = (0..3)
+                    .min_by(|&a, &b| (v - means[a]).abs().total_cmp(&(v - means[b]).abs()))
+                    .unwrap();
+                ok += usize::from(best == c);
+            }
+        }
+        assert!(ok as f64 / 600.0 > 0.97, "accuracy {}", ok as f64 / 600.0);
+        // Unit within-class variance on the first component.
+        let var: f64 = z
+            .iter()
+            .zip(&means)
+            .map(|(zs, m)| zs.iter().map(|v| (v - m).powi(2)).sum::<f64>())
+            .sum::<f64>()
+            / (600.0 - 3.0);
+        assert!((var - 1.0).abs() < 1e-6, "within variance {var}");
+        assert!(Reducer::fit(ReduceSpec::Lda(Some(3)), &x, 5, &y, 3).is_err());
+    }
+
+    #[test]
+    fn pca_keeps_the_large_variance_axis() {
+        let (x, y) = gaussians(100, 4);
+        let r = Reducer::fit(ReduceSpec::Pca(1), &x, 5, &y, 3).unwrap();
+        assert_eq!(r.k, 1);
+        assert!(r.w[2].abs() > 0.99, "{:?}", &r.w[..5]);
+        assert!(Reducer::fit(ReduceSpec::Pca(6), &x, 5, &y, 3).is_err());
+    }
+
+    #[test]
+    fn scaler_standardises() {
+        let x = vec![1.0, 5.0, 3.0, 5.0, 5.0, 5.0];
+        let s = Scaler::fit(&x, 2);
+        assert_eq!(s.mean, vec![3.0, 5.0]);
+        assert_eq!(s.std, vec![2.0, 1.0]);
+        let mut o = [0.0; 2];
+        s.apply(&[5.0, 7.0], &mut o);
+        assert_eq!(o, [1.0, 2.0]);
+    }
+}

@@ -1,0 +1,52 @@
+//! The online recognizer gives the same voted intents, sample by sample, as
+//! the offline path (signal matrix + window features + voting) on the same
+//! stream.
+
+mod common;
+
+use proptest::prelude::*;
+use recognizer::features::FeatureSet;
+use recognizer::pipeline::{train, PipelineParams};
+use recognizer::power::dyad_sample;
+use recognizer::reduce::ReduceSpec;
+use recognizer::vote::vote_sequence;
+use recognizer::OnlineRecognizer;
+
+fn check(set: FeatureSet, window: usize, reduce: ReduceSpec, goal: usize, seed: u64) {
+    let trials = common::study(8, seed);
+    let mut params = PipelineParams::default();
+    params.features.set = set;
+    params.features.window = window;
+    params.reduce = reduce;
+    let (pipe, _) = train(&trials, &params, seed, common::NearestCentroid::fit).unwrap();
+    let probe = common::synthetic_trial(99, goal, [0.2, 0.3], seed + 7);
+    let rec = &probe.recording;
+    let raw = pipe.predict_stream(rec).unwrap();
+    let nc = pipe.n_classes();
+    let offline = [
+        vote_sequence(&raw[0], params.evaluation.vote_buffer, nc),
+        vote_sequence(&raw[1], params.evaluation.vote_buffer, nc),
+    ];
+    let mut online = OnlineRecognizer::new(&pipe, &rec.goals, rec.sample_rate_hz).unwrap();
+    for i in 0..rec.len() {
+        let v = online.push(&dyad_sample(rec, i));
+        assert_eq!(online.last_raw()[0], if i >= window { raw[0][i] } else { None });
+        assert_eq!(v, [offline[0][i], offline[1][i]], "sample {i}");
+    }
+    // The recognizer is not trivially constant: it leaves idle.
+    assert!(offline[0].iter().any(|l| !l.is_idle()));
+}
+
+#[test]
+fn online_equals_offline_for_the_paper_default() {
+    check(FeatureSet::One, 60, ReduceSpec::Lda(None), 3, 1);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
+    #[test]
+    fn online_equals_offline(set in 1u32..=3, window in 2usize..90, red in 0usize..3, goal in 1usize..=3, seed in 0u64..1000) {
+        let reduce = match red { 0 => ReduceSpec::None, 1 => ReduceSpec::Pca(3), _ => ReduceSpec::Lda(None) };
+        check(FeatureSet::from_number(set).unwrap(), window, reduce, goal, seed);
+    }
+}
