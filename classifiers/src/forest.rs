@@ -138,9 +138,9 @@ impl ForestValidParams {
     pub fn fit(&self, data: &TrainSet, rng: &mut ChaCha8Rng) -> Result<ForestModel> {
         data.validate()?;
         let k = data.n_classes;
-        if k < 2 {
+        if !(2..=64).contains(&k) {
             return Err(Error::InvalidData(format!(
-                "a forest needs at least 2 classes, got {k}"
+                "a forest needs 2..=64 classes, got {k}"
             )));
         }
         let n = data.len();
@@ -234,6 +234,32 @@ impl ForestModel {
     #[must_use]
     pub fn oob_error(&self) -> Option<f64> {
         self.oob_error
+    }
+
+    /// Checks the consistency of a model read from a file (every tree valid
+    /// and of the forest's shape).
+    pub fn validate(&self) -> Result<()> {
+        if self.trees.is_empty() || !(2..=64).contains(&self.n_classes) {
+            return Err(Error::InvalidData(format!(
+                "forest: {} trees, {} classes (expected >= 1 tree, 2..=64 classes)",
+                self.trees.len(),
+                self.n_classes
+            )));
+        }
+        for (t, tree) in self.trees.iter().enumerate() {
+            tree.validate()
+                .map_err(|e| Error::InvalidData(format!("forest tree {t}: {e}")))?;
+            if tree.n_classes() != self.n_classes || tree.n_features() != self.n_features {
+                return Err(Error::InvalidData(format!(
+                    "forest tree {t}: {} classes x {} features, forest has {} x {}",
+                    tree.n_classes(),
+                    tree.n_features(),
+                    self.n_classes,
+                    self.n_features
+                )));
+            }
+        }
+        Ok(())
     }
 
     /// Fraction of training samples that at least one tree left out.
