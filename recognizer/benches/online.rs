@@ -16,22 +16,27 @@ use std::hint::black_box;
 fn bench(c: &mut Criterion) {
     let trials = common::study(30, 1);
     let params = PipelineParams::default();
-    let (pipe, _) = train(&trials, &params, 1, |ts, rng| fit_model(ModelKind::Adaboost, ts, rng))
-        .expect("AdaBoost training on the fixture study");
+    let (pipe, _) = train(&trials, &params, 1, |ts, rng| {
+        fit_model(ModelKind::Adaboost, ts, rng)
+    })
+    .expect("AdaBoost training on the fixture study");
     let rec = &trials[0].recording;
     let samples: Vec<_> = (0..rec.len()).map(|i| dyad_sample(rec, i)).collect();
-    let mut online = OnlineRecognizer::new(&pipe, &rec.goals, rec.sample_rate_hz).unwrap();
+    let mut online = OnlineRecognizer::new(&pipe, &rec.goals).unwrap();
     // fill the window first
     for s in &samples[..100] {
         online.push(s);
     }
     let mut i = 0;
-    c.bench_function("online push (adaboost, fs1, w60, lda), both partners", |b| {
-        b.iter(|| {
-            i = (i + 1) % samples.len();
-            black_box(online.push(black_box(&samples[i])))
-        })
-    });
+    c.bench_function(
+        "online push (adaboost, fs1, w60, lda), both partners",
+        |b| {
+            b.iter(|| {
+                i = (i + 1) % samples.len();
+                black_box(online.push(black_box(&samples[i])))
+            })
+        },
+    );
 
     let s = FeatureSet::One.n_signals(3);
     let rows: Vec<f64> = (0..61 * s).map(|i| (i as f64 * 0.37).sin()).collect();
@@ -39,7 +44,13 @@ fn bench(c: &mut Criterion) {
     let mut out = vec![0.0; 8 * s];
     c.bench_function("window_features fs1 w60 (one partner)", |b| {
         b.iter(|| {
-            recognizer::features::window_features(black_box(&rows), s, 200.0, &mut scratch, &mut out);
+            recognizer::features::window_features(
+                black_box(&rows),
+                s,
+                200.0,
+                &mut scratch,
+                &mut out,
+            );
             black_box(out[0])
         })
     });

@@ -67,10 +67,16 @@ impl ActionPhaseParams {
     /// Validates the parameters.
     pub fn check(&self) -> Result<()> {
         if !(self.tau > 0.0 && self.tau < 1.0) {
-            return Err(Error::param("tau", format!("must be in (0, 1), found {}", self.tau)));
+            return Err(Error::param(
+                "tau",
+                format!("must be in (0, 1), found {}", self.tau),
+            ));
         }
         if !(self.delta_t >= 0.0 && self.delta_t.is_finite()) {
-            return Err(Error::param("delta_t", format!("must be >= 0 s, found {}", self.delta_t)));
+            return Err(Error::param(
+                "delta_t",
+                format!("must be >= 0 s, found {}", self.delta_t),
+            ));
         }
         if !(0.0..=1.0).contains(&self.min_peak_fraction) {
             return Err(Error::param(
@@ -85,7 +91,10 @@ impl ActionPhaseParams {
             ));
         }
         if !(self.frame_s > 0.0 && self.frame_s.is_finite()) {
-            return Err(Error::param("frame_s", format!("must be > 0 s, found {}", self.frame_s)));
+            return Err(Error::param(
+                "frame_s",
+                format!("must be > 0 s, found {}", self.frame_s),
+            ));
         }
         Ok(())
     }
@@ -175,7 +184,10 @@ pub fn signal_period(
     let raw = find_peaks(p, lo, hi);
     let min_dist = (params.delta_t * rate_hz).round() as usize;
     let merged = merge_peaks(p, &raw, min_dist);
-    let largest = merged.iter().map(|&i| p[i]).fold(f64::NEG_INFINITY, f64::max);
+    let largest = merged
+        .iter()
+        .map(|&i| p[i])
+        .fold(f64::NEG_INFINITY, f64::max);
     let floor = (params.min_peak_fraction * largest).max(params.min_peak_abs);
     let peak = *merged.iter().find(|&&i| p[i] >= floor)?;
     let value = p[peak];

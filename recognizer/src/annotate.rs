@@ -20,7 +20,7 @@
 //!   - *follower*: no assigned goal; labelled with the dominant projected
 //!     goal when it is clear, otherwise left unlabelled (out of training and
 //!     of the goal metrics).
-//! * **Opposing**: raw power `P_k < 0` while the stretch force exceeds
+//! * **Opposing**: raw power `P_k < -opposing_power_w` (0.1 W) while the stretch force exceeds
 //!   `stretch_conflict_n` (5 N, paper 3.1.1) for a contiguous run of at
 //!   least `opposing_min_s`, searched over the action phase extended by
 //!   `opposing_extend_s` (the drag that ends the first exchange).
@@ -74,6 +74,9 @@ pub struct AnnotationParams {
     /// Minimum contiguous duration of negative power under conflict that
     /// flags an opposing instance, s.
     pub opposing_min_s: f64,
+    /// Raw power counts as negative below minus this, W (keeps sensor noise
+    /// around zero power from flagging a partner standing still).
+    pub opposing_power_w: f64,
     /// The opposing search extends this far past the action phase, s.
     pub opposing_extend_s: f64,
     /// Peak raw power below which an instance is weak, W.
@@ -88,6 +91,7 @@ impl Default for AnnotationParams {
         AnnotationParams {
             stretch_conflict_n: 5.0,
             opposing_min_s: 0.1,
+            opposing_power_w: 0.1,
             opposing_extend_s: 0.5,
             weak_power_w: 0.5,
             reannotate_ratio: 1.5,
@@ -101,11 +105,15 @@ impl AnnotationParams {
         for (name, v) in [
             ("stretch_conflict_n", self.stretch_conflict_n),
             ("opposing_min_s", self.opposing_min_s),
+            ("opposing_power_w", self.opposing_power_w),
             ("opposing_extend_s", self.opposing_extend_s),
             ("weak_power_w", self.weak_power_w),
         ] {
             if !(v >= 0.0 && v.is_finite()) {
-                return Err(Error::param(name, format!("must be finite and >= 0, found {v}")));
+                return Err(Error::param(
+                    name,
+                    format!("must be finite and >= 0, found {v}"),
+                ));
             }
         }
         if !(self.reannotate_ratio >= 1.0 && self.reannotate_ratio.is_finite()) {
@@ -190,7 +198,11 @@ pub fn annotate(
         let mut inst = Instance {
             partner: k,
             importance: cfg.importance,
-            assigned: if cfg.importance == Importance::Follower { None } else { cfg.goal },
+            assigned: if cfg.importance == Importance::Follower {
+                None
+            } else {
+                cfg.goal
+            },
             beep,
             action: None,
             label: None,
@@ -206,7 +218,10 @@ pub fn annotate(
         inst.action = Some(a);
         let raw = &power.raw[k];
         let span = a.start..=a.end;
-        inst.peak_power = raw[span.clone()].iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        inst.peak_power = raw[span.clone()]
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
         inst.weak = inst.peak_power < params.weak_power_w;
         // Dominant projected goal.
         let means: Vec<f64> = power.projected[k]
@@ -244,10 +259,12 @@ pub fn annotate(
             .index_at(a.tf + params.opposing_extend_s)
             .min(rec.len().saturating_sub(1))
             .max(a.end);
-        let need = (params.opposing_min_s * rec.sample_rate_hz).round().max(1.0) as usize;
+        let need = (params.opposing_min_s * rec.sample_rate_hz)
+            .round()
+            .max(1.0) as usize;
         let mut run = 0usize;
         for t in a.start..=hi {
-            if raw[t] < 0.0 && stretch[t] > params.stretch_conflict_n {
+            if raw[t] < -params.opposing_power_w && stretch[t] > params.stretch_conflict_n {
                 run += 1;
                 if run >= need {
                     inst.opposing = true;

@@ -62,8 +62,16 @@ impl Confusion {
         let tp = self.counts[c][c] as f64;
         let support: u64 = self.counts[c].iter().sum();
         let predicted: u64 = self.counts.iter().map(|r| r[c]).sum();
-        let precision = if predicted > 0 { tp / predicted as f64 } else { 0.0 };
-        let recall = if support > 0 { tp / support as f64 } else { 0.0 };
+        let precision = if predicted > 0 {
+            tp / predicted as f64
+        } else {
+            0.0
+        };
+        let recall = if support > 0 {
+            tp / support as f64
+        } else {
+            0.0
+        };
         let f1 = if precision + recall > 0.0 {
             2.0 * precision * recall / (precision + recall)
         } else {
@@ -114,7 +122,11 @@ pub struct Rate {
 impl Rate {
     fn new(hits: u64, total: u64) -> Rate {
         Rate {
-            rate: if total > 0 { hits as f64 / total as f64 } else { 0.0 },
+            rate: if total > 0 {
+                hits as f64 / total as f64
+            } else {
+                0.0
+            },
             hits,
             total,
         }
@@ -181,7 +193,11 @@ pub struct InstanceCounts {
 }
 
 /// Evaluates a pipeline on the test interactions of `prep`.
-pub fn evaluate<M: Classifier>(pipe: &Pipeline<M>, trials: &[Trial], prep: &Prepared) -> Result<Metrics> {
+pub fn evaluate<M: Classifier>(
+    pipe: &Pipeline<M>,
+    trials: &[Trial],
+    prep: &Prepared,
+) -> Result<Metrics> {
     let params = &pipe.params;
     let test = prep.positions(true);
     let ws = sample_windows(trials, &prep.instances, &test, params, pipe.seed, Use::Test)?;
@@ -222,7 +238,9 @@ pub fn evaluate<M: Classifier>(pipe: &Pipeline<M>, trials: &[Trial], prep: &Prep
             match target {
                 Some(g) if !g.is_idle() => {
                     trans.1 += 1;
-                    let hi = rec.index_at(a.tf + ep.transition_slack_s).min(rec.len() - 1);
+                    let hi = rec
+                        .index_at(a.tf + ep.transition_slack_s)
+                        .min(rec.len() - 1);
                     if let Some(t) = (a.start..=hi).find(|&t| voted[t] == g) {
                         trans.0 += 1;
                         delays.push(rec.time[t] - a.t0);
@@ -233,7 +251,9 @@ pub fn evaluate<M: Classifier>(pipe: &Pipeline<M>, trials: &[Trial], prep: &Prep
             if inst.opposing {
                 if let Some(fg) = trial.meta.outcome.reached_goal {
                     nego.1 += 1;
-                    let hi = rec.index_at(a.tf + ep.negotiated_horizon_s).min(rec.len() - 1);
+                    let hi = rec
+                        .index_at(a.tf + ep.negotiated_horizon_s)
+                        .min(rec.len() - 1);
                     if (a.start..=hi).any(|t| voted[t] == Label::goal(fg)) {
                         nego.0 += 1;
                     }
@@ -243,8 +263,16 @@ pub fn evaluate<M: Classifier>(pipe: &Pipeline<M>, trials: &[Trial], prep: &Prep
     }
     delays.sort_by(f64::total_cmp);
     let delay_s = Delay {
-        mean: if delays.is_empty() { 0.0 } else { delays.iter().sum::<f64>() / delays.len() as f64 },
-        median: if delays.is_empty() { 0.0 } else { delays[delays.len() / 2] },
+        mean: if delays.is_empty() {
+            0.0
+        } else {
+            delays.iter().sum::<f64>() / delays.len() as f64
+        },
+        median: if delays.is_empty() {
+            0.0
+        } else {
+            delays[delays.len() / 2]
+        },
         n: delays.len() as u64,
     };
     Ok(Metrics {
@@ -270,7 +298,10 @@ fn majority_goal(labels: &[Label]) -> Option<Label> {
             counts[l.class().min(63)] += 1;
         }
     }
-    let (best, n) = counts.iter().enumerate().max_by_key(|&(i, &c)| (c, std::cmp::Reverse(i)))?;
+    let (best, n) = counts
+        .iter()
+        .enumerate()
+        .max_by_key(|&(i, &c)| (c, std::cmp::Reverse(i)))?;
     (*n > 0).then_some(Label(best as u8))
 }
 
@@ -285,7 +316,11 @@ impl Metrics {
             "test interactions: {}   test windows: {}   training windows: {}",
             self.n_test_trials, self.n_test_windows, self.n_train_windows
         );
-        let _ = writeln!(s, "\n{:<8} {:>9} {:>9} {:>9} {:>8}", "class", "precision", "recall", "f1", "support");
+        let _ = writeln!(
+            s,
+            "\n{:<8} {:>9} {:>9} {:>9} {:>8}",
+            "class", "precision", "recall", "f1", "support"
+        );
         for l in &self.confusion.labels {
             let c = &self.per_class[l];
             let _ = writeln!(
@@ -294,7 +329,11 @@ impl Metrics {
                 l, c.precision, c.recall, c.f1, c.support
             );
         }
-        let _ = writeln!(s, "\nmacro-F1 (goals): {:.4}   accuracy: {:.4}", self.macro_f1_goals, self.accuracy);
+        let _ = writeln!(
+            s,
+            "\nmacro-F1 (goals): {:.4}   accuracy: {:.4}",
+            self.macro_f1_goals, self.accuracy
+        );
         let _ = write!(s, "\nconfusion (rows: true, columns: predicted)\n{:<8}", "");
         for l in &self.confusion.labels {
             let _ = write!(s, " {l:>7}");

@@ -19,7 +19,12 @@ pub fn fit_model(kind: ModelKind, ts: &TrainSet, rng: &mut ChaCha8Rng) -> Result
 }
 
 /// Fits a classifier of `kind` with explicit hyper-parameters.
-pub fn fit_model_with(kind: ModelKind, params: &ModelParams, ts: &TrainSet, rng: &mut ChaCha8Rng) -> Result<AnyModel> {
+pub fn fit_model_with(
+    kind: ModelKind,
+    params: &ModelParams,
+    ts: &TrainSet,
+    rng: &mut ChaCha8Rng,
+) -> Result<AnyModel> {
     Ok(classifiers::fit(kind, params, ts, rng)?)
 }
 
@@ -49,7 +54,11 @@ pub struct ExperimentResult {
 
 /// Trains on the training interactions and evaluates on the test ones with
 /// `base` parameters overridden by `cfg`.
-pub fn run_experiment(trials: &[Trial], base: &PipelineParams, cfg: &ExperimentConfig) -> Result<ExperimentResult> {
+pub fn run_experiment(
+    trials: &[Trial],
+    base: &PipelineParams,
+    cfg: &ExperimentConfig,
+) -> Result<ExperimentResult> {
     run_experiment_with(trials, base, cfg, |ts, rng| fit_model(cfg.model, ts, rng)).map(|(r, _)| r)
 }
 

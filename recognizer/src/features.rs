@@ -95,7 +95,9 @@ impl FeatureSet {
         };
         match self {
             FeatureSet::One => {
-                for s in ["v_x", "v_y", "F_x", "F_y", "Fsum_x", "Fsum_y", "Fstr_x", "Fstr_y", "P"] {
+                for s in [
+                    "v_x", "v_y", "F_x", "F_y", "Fsum_x", "Fsum_y", "Fstr_x", "Fstr_y", "P",
+                ] {
                     v.push(s.to_string());
                 }
                 for fam in ["v", "F", "Fsum", "Fstr", "P"] {
@@ -191,7 +193,13 @@ impl FeatureParams {
 /// Writes partner `k`'s base signals of `set` at one sample into `out`
 /// (`out.len() == set.n_signals(goals.len())`). Allocation free.
 #[inline]
-pub fn base_signals(set: FeatureSet, k: usize, s: &DyadSample, goals: &[[f64; 2]], out: &mut [f64]) {
+pub fn base_signals(
+    set: FeatureSet,
+    k: usize,
+    s: &DyadSample,
+    goals: &[[f64; 2]],
+    out: &mut [f64],
+) {
     let me = &s[k];
     let other = &s[1 - k];
     let f = me.force;
@@ -202,7 +210,9 @@ pub fn base_signals(set: FeatureSet, k: usize, s: &DyadSample, goals: &[[f64; 2]
     let n = goals.len();
     let mut o = 0;
     if set == FeatureSet::One {
-        out[..9].copy_from_slice(&[v[0], v[1], f[0], f[1], fsum[0], fsum[1], fstr[0], fstr[1], p]);
+        out[..9].copy_from_slice(&[
+            v[0], v[1], f[0], f[1], fsum[0], fsum[1], fstr[0], fstr[1], p,
+        ]);
         o = 9;
     } else if set == FeatureSet::Three {
         out[0] = p;
@@ -460,7 +470,10 @@ mod tests {
             window: 1,
             ..FeatureParams::default()
         };
-        assert!(matches!(p.check(), Err(Error::InvalidParam { name: "window", .. })));
+        assert!(matches!(
+            p.check(),
+            Err(Error::InvalidParam { name: "window", .. })
+        ));
         assert!(FeatureSet::from_number(4).is_err());
     }
 }

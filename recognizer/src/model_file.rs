@@ -56,7 +56,10 @@ impl ModelFile {
             path: path.to_path_buf(),
             message: format!("cannot serialise: {e}"),
         })?;
-        let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let dir = path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
         let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("model");
         let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
         let mut f = std::fs::File::create(&tmp).map_err(io)?;
@@ -112,7 +115,12 @@ impl ModelFile {
                 "written by comanip {cv}, this is comanip {COMANIP_VERSION}; retrain the model"
             )));
         }
-        let mf: ModelFile = serde_json::from_value(v).map_err(|e| err(format!("damaged model file: {e}")))?;
+        let mf: ModelFile =
+            serde_json::from_value(v).map_err(|e| err(format!("damaged model file: {e}")))?;
+        mf.pipeline
+            .model
+            .validate()
+            .map_err(|e| err(format!("damaged classifier in model file: {e}")))?;
         mf.pipeline
             .check_consistency()
             .map_err(|m| err(format!("inconsistent model file: {m}")))?;

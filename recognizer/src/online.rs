@@ -42,19 +42,28 @@ pub struct OnlineRecognizer<'a, M> {
 
 impl<'a, M: Classifier> OnlineRecognizer<'a, M> {
     /// A recognizer for an environment with `goals` (the same count as the
-    /// pipeline was trained for; positions may differ), at the training
-    /// sample rate `rate_hz`.
-    pub fn new(pipe: &'a Pipeline<M>, goals: &[Goal], rate_hz: f64) -> Result<Self> {
+    /// pipeline was trained for; positions may differ). Samples must come at
+    /// the training sample rate ([`Pipeline::sample_rate_hz`]).
+    pub fn new(pipe: &'a Pipeline<M>, goals: &[Goal]) -> Result<Self> {
+        let rate_hz = pipe.sample_rate_hz;
         if goals.len() != pipe.n_goals() {
             return Err(Error::param(
                 "goals",
-                format!("{} goals given, the model was trained for {}", goals.len(), pipe.n_goals()),
+                format!(
+                    "{} goals given, the model was trained for {}",
+                    goals.len(),
+                    pipe.n_goals()
+                ),
             ));
         }
         if !(rate_hz > 0.0 && rate_hz.is_finite()) {
-            return Err(Error::param("rate_hz", format!("must be > 0, found {rate_hz}")));
+            return Err(Error::param(
+                "rate_hz",
+                format!("must be > 0, found {rate_hz}"),
+            ));
         }
-        pipe.check_consistency().map_err(|m| Error::param("model", m))?;
+        pipe.check_consistency()
+            .map_err(|m| Error::param("model", m))?;
         let fp = pipe.params.features;
         let s = fp.set.n_signals(goals.len());
         let cap = fp.window + 1;

@@ -287,7 +287,8 @@ pub fn sample_windows(
         .map(|&ti| -> Result<WindowSet> {
             let trial = &trials[ti];
             let rec = &trial.recording;
-            let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, trial.meta.index as u64, purpose));
+            let mut rng =
+                ChaCha8Rng::seed_from_u64(derive_seed(seed, trial.meta.index as u64, purpose));
             let mut ws = WindowSet {
                 n_features: d,
                 ..WindowSet::default()
@@ -314,8 +315,16 @@ pub fn sample_windows(
                 let m = signal_matrix(rec, inst.partner, fp.set);
                 for p in pos {
                     let label = window_label(trial, inst, p.segment_label, p.end, params.labels)?;
-                    if features_at(&m, s, fp.window, p.end, rec.sample_rate_hz, &mut scratch, &mut row)
-                        .is_none()
+                    if features_at(
+                        &m,
+                        s,
+                        fp.window,
+                        p.end,
+                        rec.sample_rate_hz,
+                        &mut scratch,
+                        &mut row,
+                    )
+                    .is_none()
                     {
                         continue;
                     }
@@ -401,13 +410,22 @@ impl<M: Classifier> Pipeline<M> {
             return Err("no goals".into());
         }
         if self.feature_names.len() != d {
-            return Err(format!("{} feature names, expected {d}", self.feature_names.len()));
+            return Err(format!(
+                "{} feature names, expected {d}",
+                self.feature_names.len()
+            ));
         }
         if self.scaler.mean.len() != d || self.scaler.std.len() != d {
-            return Err(format!("scaler has {} features, expected {d}", self.scaler.mean.len()));
+            return Err(format!(
+                "scaler has {} features, expected {d}",
+                self.scaler.mean.len()
+            ));
         }
         if self.reducer.d != d {
-            return Err(format!("reducer takes {} features, expected {d}", self.reducer.d));
+            return Err(format!(
+                "reducer takes {} features, expected {d}",
+                self.reducer.d
+            ));
         }
         let k = self.reducer.k;
         if self.reducer.spec != ReduceSpec::None
@@ -463,7 +481,11 @@ impl<M: Classifier> Pipeline<M> {
         if rec.n_goals() != self.n_goals() {
             return Err(Error::recording(
                 &rec.trial_id,
-                format!("has {} goals, the model was trained for {}", rec.n_goals(), self.n_goals()),
+                format!(
+                    "has {} goals, the model was trained for {}",
+                    rec.n_goals(),
+                    self.n_goals()
+                ),
             ));
         }
         let fp = self.params.features;
@@ -476,8 +498,16 @@ impl<M: Classifier> Pipeline<M> {
             let m = signal_matrix(rec, k, fp.set);
             *o = (0..rec.len())
                 .map(|e| {
-                    features_at(&m, s, fp.window, e, rec.sample_rate_hz, &mut scratch, &mut row)
-                        .map(|()| self.classify(&row, &mut ps))
+                    features_at(
+                        &m,
+                        s,
+                        fp.window,
+                        e,
+                        rec.sample_rate_hz,
+                        &mut scratch,
+                        &mut row,
+                    )
+                    .map(|()| self.classify(&row, &mut ps))
                 })
                 .collect();
         }
@@ -488,7 +518,9 @@ impl<M: Classifier> Pipeline<M> {
     #[must_use]
     pub fn predict_windows(&self, ws: &WindowSet) -> Vec<Label> {
         let mut ps = self.scratch();
-        (0..ws.len()).map(|i| self.classify(ws.row(i), &mut ps)).collect()
+        (0..ws.len())
+            .map(|i| self.classify(ws.row(i), &mut ps))
+            .collect()
     }
 }
 
@@ -519,7 +551,9 @@ where
     let n_goals = goals.len();
     let d = params.features.n_features(n_goals);
     if windows.is_empty() {
-        return Err(Error::NotEnoughData("no training windows were sampled".into()));
+        return Err(Error::NotEnoughData(
+            "no training windows were sampled".into(),
+        ));
     }
     if windows.n_features != d {
         return Err(Error::param(
@@ -602,20 +636,41 @@ impl Prepared {
     /// Positions of the training (`false`) or test (`true`) trials.
     #[must_use]
     pub fn positions(&self, test: bool) -> Vec<usize> {
-        (0..self.is_test.len()).filter(|&i| self.is_test[i] == test).collect()
+        (0..self.is_test.len())
+            .filter(|&i| self.is_test[i] == test)
+            .collect()
     }
 }
 
 /// Splits, annotates, samples and fits: the whole training path.
-pub fn train<M, F>(trials: &[Trial], params: &PipelineParams, seed: u64, fit: F) -> Result<(Pipeline<M>, Prepared)>
+pub fn train<M, F>(
+    trials: &[Trial],
+    params: &PipelineParams,
+    seed: u64,
+    fit: F,
+) -> Result<(Pipeline<M>, Prepared)>
 where
     M: Classifier,
     F: FnOnce(&TrainSet, &mut ChaCha8Rng) -> Result<M>,
 {
     let prep = Prepared::new(trials, params, seed)?;
     let train_pos = prep.positions(false);
-    let ws = sample_windows(trials, &prep.instances, &train_pos, params, seed, Use::Train)?;
+    let ws = sample_windows(
+        trials,
+        &prep.instances,
+        &train_pos,
+        params,
+        seed,
+        Use::Train,
+    )?;
     let first = &trials[train_pos[0]].recording;
-    let p = fit_pipeline(&ws, first.goals.clone(), first.sample_rate_hz, params, seed, fit)?;
+    let p = fit_pipeline(
+        &ws,
+        first.goals.clone(),
+        first.sample_rate_hz,
+        params,
+        seed,
+        fit,
+    )?;
     Ok((p, prep))
 }

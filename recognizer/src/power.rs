@@ -47,15 +47,25 @@ pub fn validate_recording(rec: &Recording) -> Result<()> {
     let n = rec.time.len();
     let bad = |m: String| Err(Error::recording(&rec.trial_id, m));
     if !(rec.sample_rate_hz.is_finite() && rec.sample_rate_hz > 0.0) {
-        return bad(format!("sample_rate_hz must be > 0, found {}", rec.sample_rate_hz));
+        return bad(format!(
+            "sample_rate_hz must be > 0, found {}",
+            rec.sample_rate_hz
+        ));
     }
     if rec.goals.is_empty() {
         return bad("the recording has no goals".into());
     }
     if rec.goals.len() > 62 {
-        return bad(format!("at most 62 goals are supported, found {}", rec.goals.len()));
+        return bad(format!(
+            "at most 62 goals are supported, found {}",
+            rec.goals.len()
+        ));
     }
-    if let Some(g) = rec.goals.iter().find(|g| !g.position.iter().all(|v| v.is_finite())) {
+    if let Some(g) = rec
+        .goals
+        .iter()
+        .find(|g| !g.position.iter().all(|v| v.is_finite()))
+    {
         return bad(format!("goal `{}` has a non-finite position", g.name));
     }
     for (k, h) in rec.handles.iter().enumerate() {
@@ -71,9 +81,16 @@ pub fn validate_recording(rec: &Recording) -> Result<()> {
                 ));
             }
         }
-        for (name, sig) in [("force", &h.force), ("position", &h.position), ("velocity", &h.velocity)] {
+        for (name, sig) in [
+            ("force", &h.force),
+            ("position", &h.position),
+            ("velocity", &h.velocity),
+        ] {
             if let Some(i) = sig.iter().position(|v| !v.iter().all(|x| x.is_finite())) {
-                return bad(format!("handle {} {name} is not finite at sample {i}", k + 1));
+                return bad(format!(
+                    "handle {} {name} is not finite at sample {i}",
+                    k + 1
+                ));
             }
         }
     }
@@ -144,7 +161,9 @@ impl PowerSignals {
         let n = rec.len();
         let per = |k: usize| {
             let h = &rec.handles[k];
-            let raw: Vec<f64> = (0..n).map(|t| raw_power(&h.force[t], &h.velocity[t])).collect();
+            let raw: Vec<f64> = (0..n)
+                .map(|t| raw_power(&h.force[t], &h.velocity[t]))
+                .collect();
             let projected: Vec<Vec<f64>> = goals
                 .iter()
                 .map(|g| {

@@ -176,7 +176,10 @@ mod tests {
         };
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let w = sample_instance(&inst(), Label(2), 60, 200.0, &p, &mut rng);
-        let idle: Vec<_> = w.iter().filter(|x| x.segment_label == Label::IDLE).collect();
+        let idle: Vec<_> = w
+            .iter()
+            .filter(|x| x.segment_label == Label::IDLE)
+            .collect();
         let act: Vec<_> = w.iter().filter(|x| x.segment_label == Label(2)).collect();
         assert!(idle.len() > 1900 && act.len() > 1900);
         assert!(idle.iter().all(|x| (200..400).contains(&x.end)));
@@ -191,8 +194,22 @@ mod tests {
     #[test]
     fn sampling_is_seeded() {
         let p = SamplingParams::default();
-        let a = sample_instance(&inst(), Label(2), 60, 200.0, &p, &mut ChaCha8Rng::seed_from_u64(5));
-        let b = sample_instance(&inst(), Label(2), 60, 200.0, &p, &mut ChaCha8Rng::seed_from_u64(5));
+        let a = sample_instance(
+            &inst(),
+            Label(2),
+            60,
+            200.0,
+            &p,
+            &mut ChaCha8Rng::seed_from_u64(5),
+        );
+        let b = sample_instance(
+            &inst(),
+            Label(2),
+            60,
+            200.0,
+            &p,
+            &mut ChaCha8Rng::seed_from_u64(5),
+        );
         assert_eq!(a, b);
         assert_eq!(a.len(), 11);
     }

@@ -27,10 +27,13 @@ fn check(set: FeatureSet, window: usize, reduce: ReduceSpec, goal: usize, seed: 
         vote_sequence(&raw[0], params.evaluation.vote_buffer, nc),
         vote_sequence(&raw[1], params.evaluation.vote_buffer, nc),
     ];
-    let mut online = OnlineRecognizer::new(&pipe, &rec.goals, rec.sample_rate_hz).unwrap();
+    let mut online = OnlineRecognizer::new(&pipe, &rec.goals).unwrap();
     for i in 0..rec.len() {
         let v = online.push(&dyad_sample(rec, i));
-        assert_eq!(online.last_raw()[0], if i >= window { raw[0][i] } else { None });
+        assert_eq!(
+            online.last_raw()[0],
+            if i >= window { raw[0][i] } else { None }
+        );
         assert_eq!(v, [offline[0][i], offline[1][i]], "sample {i}");
     }
     // The recognizer is not trivially constant: it leaves idle.

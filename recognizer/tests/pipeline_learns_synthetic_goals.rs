@@ -21,10 +21,22 @@ fn annotation_finds_the_push_of_each_partner() {
         // the push starts at beep + reaction = 1.0 + r; the rising moment
         // (10 % of the power hump) lies shortly after it, the peak within the
         // 0.6 s force hump
-        assert!(a.t0 >= 1.0 + r && a.t0 < 1.0 + r + 0.3, "partner {k}: t0 = {}", a.t0);
-        assert!(a.tf > a.t0 && a.tf < 1.0 + r + 1.0, "partner {k}: tf = {}", a.tf);
+        assert!(
+            a.t0 >= 1.0 + r && a.t0 < 1.0 + r + 0.3,
+            "partner {k}: t0 = {}",
+            a.t0
+        );
+        assert!(
+            a.tf > a.t0 && a.tf < 1.0 + r + 1.0,
+            "partner {k}: tf = {}",
+            a.tf
+        );
         assert_eq!(inst[k].label, Some(Label(3)));
-        assert!(!inst[k].opposing && !inst[k].weak && !inst[k].reannotated);
+        assert!(
+            !inst[k].opposing && !inst[k].weak && !inst[k].reannotated,
+            "{:?}",
+            inst[k]
+        );
         assert_eq!(inst[k].dominant_goal, Some(3));
     }
 }
@@ -40,8 +52,18 @@ fn split_is_by_interaction_and_seeded() {
     let mut rev = trials.clone();
     rev.reverse();
     let b = split_trials(&rev, 0.15, 3);
-    let ids_a: Vec<_> = trials.iter().zip(&a).filter(|(_, &t)| t).map(|(t, _)| t.meta.id.clone()).collect();
-    let mut ids_b: Vec<_> = rev.iter().zip(&b).filter(|(_, &t)| t).map(|(t, _)| t.meta.id.clone()).collect();
+    let ids_a: Vec<_> = trials
+        .iter()
+        .zip(&a)
+        .filter(|(_, &t)| t)
+        .map(|(t, _)| t.meta.id.clone())
+        .collect();
+    let mut ids_b: Vec<_> = rev
+        .iter()
+        .zip(&b)
+        .filter(|(_, &t)| t)
+        .map(|(t, _)| t.meta.id.clone())
+        .collect();
     ids_b.sort();
     assert_eq!(ids_a, ids_b);
 }
@@ -58,8 +80,12 @@ fn windows_never_straddle_the_split_and_sampling_is_deterministic() {
     let again = sample_windows(&trials, &prep.instances, &tr, &p, 9, Use::Train).unwrap();
     assert_eq!(ws, again);
     // One thread gives the same bytes.
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-    let one = pool.install(|| sample_windows(&trials, &prep.instances, &tr, &p, 9, Use::Train).unwrap());
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let one =
+        pool.install(|| sample_windows(&trials, &prep.instances, &tr, &p, 9, Use::Train).unwrap());
     assert_eq!(ws, one);
 }
 
@@ -71,11 +97,23 @@ fn lda_and_nearest_centroid_learn_the_goals() {
     assert_eq!(pipe.reducer.out_dim(), 3);
     let m = evaluate(&pipe, &trials, &prep).unwrap();
     assert_eq!(m.n_test_trials, 6);
-    assert!(m.macro_f1_goals > 0.6, "macro F1 {}\n{}", m.macro_f1_goals, m.table());
+    assert!(
+        m.macro_f1_goals > 0.6,
+        "macro F1 {}\n{}",
+        m.macro_f1_goals,
+        m.table()
+    );
     assert!(m.transition_rate.rate > 0.8, "{}", m.table());
     assert!(m.delay_s.n > 0 && m.delay_s.mean >= 0.0 && m.delay_s.mean < 1.0);
     let json = serde_json::to_value(&m).unwrap();
-    for key in ["macro_f1_goals", "per_class", "confusion", "transition_rate", "negotiated_goal", "delay_s"] {
+    for key in [
+        "macro_f1_goals",
+        "per_class",
+        "confusion",
+        "transition_rate",
+        "negotiated_goal",
+        "delay_s",
+    ] {
         assert!(json.get(key).is_some(), "key {key}");
     }
     assert!(json["per_class"]["g2"]["f1"].is_number());
@@ -91,7 +129,10 @@ fn truth_labels_need_ground_truth() {
     assert!(Prepared::new(&trials, &p, 0).is_ok());
     trials[2].truth = None;
     let e = Prepared::new(&trials, &p, 0).unwrap_err();
-    assert!(e.to_string().contains("t0002") && e.to_string().contains("ground truth"), "{e}");
+    assert!(
+        e.to_string().contains("t0002") && e.to_string().contains("ground truth"),
+        "{e}"
+    );
 }
 
 fn adaboost_model_file() -> ModelFile {
@@ -130,7 +171,10 @@ fn model_file_round_trips_and_refuses_bad_files() {
     let bad = dir.path().join("bad.json");
     std::fs::write(&bad, &text[..text.len() / 2]).unwrap();
     let e = ModelFile::load(&bad).unwrap_err();
-    assert!(matches!(e, Error::ModelFile { .. }) && e.to_string().contains("damaged"), "{e}");
+    assert!(
+        matches!(e, Error::ModelFile { .. }) && e.to_string().contains("damaged"),
+        "{e}"
+    );
     // other format version
     let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
     v["format_version"] = 99.into();
@@ -150,7 +194,10 @@ fn model_file_round_trips_and_refuses_bad_files() {
     let e = ModelFile::load(&bad).unwrap_err();
     assert!(e.to_string().contains("inconsistent"), "{e}");
     // missing file
-    assert!(matches!(ModelFile::load(&dir.path().join("none.json")), Err(Error::Io { .. })));
+    assert!(matches!(
+        ModelFile::load(&dir.path().join("none.json")),
+        Err(Error::Io { .. })
+    ));
 }
 
 #[test]
@@ -158,11 +205,17 @@ fn bad_parameters_get_their_error() {
     use recognizer::reduce::ReduceSpec;
     assert!(matches!(
         recognizer::FeatureSet::from_number(0),
-        Err(Error::InvalidParam { name: "feature-set", .. })
+        Err(Error::InvalidParam {
+            name: "feature-set",
+            ..
+        })
     ));
     let mut p = PipelineParams::default();
     p.features.window = 1;
-    assert!(matches!(p.check(), Err(Error::InvalidParam { name: "window", .. })));
+    assert!(matches!(
+        p.check(),
+        Err(Error::InvalidParam { name: "window", .. })
+    ));
     assert!("pca:k".parse::<ReduceSpec>().is_err());
     // more PCA components than features
     let trials = common::study(6, 6);
@@ -175,6 +228,15 @@ fn bad_parameters_get_their_error() {
     // a recording with broken lengths
     let mut trials = common::study(4, 7);
     trials[1].recording.handles[1].velocity.pop();
-    let e = train(&trials, &PipelineParams::default(), 0, common::NearestCentroid::fit).unwrap_err();
-    assert!(e.to_string().contains("t0001") && e.to_string().contains("velocity"), "{e}");
+    let e = train(
+        &trials,
+        &PipelineParams::default(),
+        0,
+        common::NearestCentroid::fit,
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string().contains("t0001") && e.to_string().contains("velocity"),
+        "{e}"
+    );
 }

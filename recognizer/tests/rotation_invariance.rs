@@ -34,7 +34,16 @@ fn features(rec: &Recording, set: FeatureSet, k: usize, end: usize) -> Vec<f64> 
     let s = set.n_signals(rec.n_goals());
     let m = signal_matrix(rec, k, set);
     let mut out = vec![0.0; p.n_features(rec.n_goals())];
-    features_at(&m, s, 40, end, rec.sample_rate_hz, &mut WindowScratch::new(s), &mut out).unwrap();
+    features_at(
+        &m,
+        s,
+        40,
+        end,
+        rec.sample_rate_hz,
+        &mut WindowScratch::new(s),
+        &mut out,
+    )
+    .unwrap();
     out
 }
 

@@ -33,7 +33,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     print!("{}", m.table());
     if let Some(path) = &args.json {
         let json = serde_json::to_string_pretty(&m)?;
-        write_atomic(path, json.as_bytes()).with_context(|| format!("cannot write {}", path.display()))?;
+        write_atomic(path, json.as_bytes())
+            .with_context(|| format!("cannot write {}", path.display()))?;
     }
     Ok(())
 }

@@ -58,6 +58,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     super::evaluate::write_atomic(&args.out, s.as_bytes())
         .with_context(|| format!("cannot write {}", args.out.display()))?;
-    println!("wrote {n_rows} windows x {} features to {}", names.len(), args.out.display());
+    println!(
+        "wrote {n_rows} windows x {} features to {}",
+        names.len(),
+        args.out.display()
+    );
     Ok(())
 }

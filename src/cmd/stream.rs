@@ -36,8 +36,14 @@ pub fn parse_goals(s: &str) -> anyhow::Result<Vec<Goal>> {
             if v.len() != 2 {
                 bail!("--goals: goal {} is `{p}`, expected `x,y`", i + 1);
             }
-            let x: f64 = v[0].trim().parse().with_context(|| format!("--goals: goal {} x `{}`", i + 1, v[0]))?;
-            let y: f64 = v[1].trim().parse().with_context(|| format!("--goals: goal {} y `{}`", i + 1, v[1]))?;
+            let x: f64 = v[0]
+                .trim()
+                .parse()
+                .with_context(|| format!("--goals: goal {} x `{}`", i + 1, v[0]))?;
+            let y: f64 = v[1]
+                .trim()
+                .parse()
+                .with_context(|| format!("--goals: goal {} y `{}`", i + 1, v[1]))?;
             Ok(Goal {
                 name: format!("g{}", i + 1),
                 position: [x, y],
@@ -57,7 +63,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(g) => parse_goals(g)?,
         None => pipe.goals.clone(),
     };
-    let mut rec = OnlineRecognizer::new(&pipe, &goals, pipe.sample_rate_hz)?;
+    let mut rec = OnlineRecognizer::new(&pipe, &goals)?;
     let stdin = std::io::stdin();
     let mut lines = stdin.lock().lines();
     let header = match lines.next() {
@@ -100,15 +106,27 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         for (c, f) in fields.iter().enumerate() {
             let v: f64 = f.trim().parse().map_err(|_| {
-                anyhow::anyhow!("stdin line {lineno}, column `{}`: `{f}` is not a number", cols[c])
+                anyhow::anyhow!(
+                    "stdin line {lineno}, column `{}`: `{f}` is not a number",
+                    cols[c]
+                )
             })?;
             if !v.is_finite() {
-                bail!("stdin line {lineno}, column `{}`: `{f}` is not finite", cols[c]);
+                bail!(
+                    "stdin line {lineno}, column `{}`: `{f}` is not finite",
+                    cols[c]
+                );
             }
             vals[c] = v;
         }
         let h = |k: usize| {
-            let g = |si: usize| [vals[idx[k][si][0]], vals[idx[k][si][1]], vals[idx[k][si][2]]];
+            let g = |si: usize| {
+                [
+                    vals[idx[k][si][0]],
+                    vals[idx[k][si][1]],
+                    vals[idx[k][si][2]],
+                ]
+            };
             HandleSample {
                 force: g(0),
                 position: g(1),
@@ -119,7 +137,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let voted = rec.push(&sample);
         for k in 0..2 {
             if last[k] != Some(voted[k]) {
-                writeln!(out, "t={}, partner={}, intent={}", vals[t_col], k + 1, voted[k])?;
+                writeln!(
+                    out,
+                    "t={}, partner={}, intent={}",
+                    vals[t_col],
+                    k + 1,
+                    voted[k]
+                )?;
                 last[k] = Some(voted[k]);
             }
         }

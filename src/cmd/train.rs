@@ -64,7 +64,12 @@ pub fn load_trials(dir: &Path) -> anyhow::Result<Vec<Trial>> {
 }
 
 /// Pipeline parameters from the common command-line options.
-pub fn params_from(feature_set: u32, window: usize, reduce: &str, labels: &str) -> anyhow::Result<PipelineParams> {
+pub fn params_from(
+    feature_set: u32,
+    window: usize,
+    reduce: &str,
+    labels: &str,
+) -> anyhow::Result<PipelineParams> {
     let mut p = PipelineParams::default();
     p.features.set = FeatureSet::from_number(feature_set)?;
     p.features.window = window;
@@ -76,10 +81,15 @@ pub fn params_from(feature_set: u32, window: usize, reduce: &str, labels: &str) 
 
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let kind: classifiers::ModelKind = args.model.parse().map_err(|e: String| anyhow::anyhow!("--model: {e}"))?;
+    let kind: classifiers::ModelKind = args
+        .model
+        .parse()
+        .map_err(|e: String| anyhow::anyhow!("--model: {e}"))?;
     let params = params_from(args.feature_set, args.window, &args.reduce, &args.labels)?;
     let trials = load_trials(&args.data)?;
-    let (pipe, prep) = train(&trials, &params, args.seed, |ts, rng| fit_model(kind, ts, rng))?;
+    let (pipe, prep) = train(&trials, &params, args.seed, |ts, rng| {
+        fit_model(kind, ts, rng)
+    })?;
     let n_test = prep.is_test.iter().filter(|&&t| t).count();
     ModelFile::new(pipe.clone(), classifiers::ModelParams::default())
         .save(&args.out)

@@ -9,7 +9,10 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use recognizer::Trial;
-use recording::{Goal, GoalConfig, GroundTruth, HandleSignals, Importance, Label, Outcome, Phase, Recording, TrialMeta};
+use recording::{
+    Goal, GoalConfig, GroundTruth, HandleSignals, Importance, Label, Outcome, Phase, Recording,
+    TrialMeta,
+};
 use serde::{Deserialize, Serialize};
 
 /// The paper's layout: 3 goals 2.4 m away, 40° apart, g2 straight ahead (+x).
@@ -50,11 +53,16 @@ pub fn synthetic_trial(index: usize, goal: usize, reaction: [f64; 2], seed: u64)
         for &t in &time {
             let s = t - t_on;
             // force hump (0.6 s wide) and the speed it builds
-            let hump = if (0.0..0.6).contains(&s) { (std::f64::consts::PI * s / 0.6).sin().powi(2) } else { 0.0 };
+            let hump = if (0.0..0.6).contains(&s) {
+                (std::f64::consts::PI * s / 0.6).sin().powi(2)
+            } else {
+                0.0
+            };
             let speed = if s <= 0.0 {
                 0.0
             } else if s < 0.6 {
-                0.5 * (s / 0.6 - (2.0 * std::f64::consts::PI * s / 0.6).sin() / (2.0 * std::f64::consts::PI))
+                0.5 * (s / 0.6
+                    - (2.0 * std::f64::consts::PI * s / 0.6).sin() / (2.0 * std::f64::consts::PI))
             } else {
                 0.5
             };
@@ -65,14 +73,26 @@ pub fn synthetic_trial(index: usize, goal: usize, reaction: [f64; 2], seed: u64)
                 fmag * dir[1] + noise.sample(&mut rng),
                 10.3 + noise.sample(&mut rng),
             ];
-            let v = [speed * dir[0] + 0.01 * noise.sample(&mut rng), speed * dir[1] + 0.01 * noise.sample(&mut rng), 0.0];
+            let v = [
+                speed * dir[0] + 0.01 * noise.sample(&mut rng),
+                speed * dir[1] + 0.01 * noise.sample(&mut rng),
+                0.0,
+            ];
             pos[0] += v[0] / rate;
             pos[1] += v[1] / rate;
             handles[k].force.push(f);
             handles[k].velocity.push(v);
             handles[k].position.push([pos[0], pos[1], 0.8]);
-            intent[k].push(if s >= 0.0 { Label::goal(goal) } else { Label::IDLE });
-            phase[k].push(if s >= 0.0 { Phase::Negotiate } else { Phase::Rest });
+            intent[k].push(if s >= 0.0 {
+                Label::goal(goal)
+            } else {
+                Label::IDLE
+            });
+            phase[k].push(if s >= 0.0 {
+                Phase::Negotiate
+            } else {
+                Phase::Rest
+            });
         }
     }
     let id = format!("t{index:04}");
@@ -164,7 +184,11 @@ impl Classifier for NearestCentroid {
     fn scores(&self, x: &[f64], out: &mut [f64]) {
         for (o, c) in out.iter_mut().zip(&self.centroids) {
             let d2: f64 = c.iter().zip(x).map(|(a, b)| (a - b) * (a - b)).sum();
-            *o = if d2.is_finite() { -d2 } else { f64::NEG_INFINITY };
+            *o = if d2.is_finite() {
+                -d2
+            } else {
+                f64::NEG_INFINITY
+            };
         }
     }
 }

@@ -1,0 +1,70 @@
+//! End to end with the built binary: simulate a small study, train AdaBoost
+//! (feature set 1, window 60, LDA), evaluate on the held-out interactions,
+//! and export features. AdaBoost must beat chance (1/3 for three goals) by a
+//! wide margin.
+
+use std::process::Command;
+
+fn run(args: &[&str]) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_comanip"))
+        .args(args)
+        .output()
+        .expect("run comanip");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "comanip {args:?} failed:\n{stderr}");
+    String::from_utf8_lossy(&out.stdout).to_string()
+}
+
+#[test]
+fn simulate_train_evaluate_beats_chance() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    let model = dir.path().join("model.json");
+    let json = dir.path().join("metrics.json");
+    let csv = dir.path().join("features.csv");
+    let (d, m, j, c) = (
+        data.to_str().unwrap(),
+        model.to_str().unwrap(),
+        json.to_str().unwrap(),
+        csv.to_str().unwrap(),
+    );
+    run(&["simulate", "--trials", "80", "--seed", "3", "--out", d]);
+    run(&[
+        "train", "--data", d, "--model", "adaboost", "--seed", "1", "--out", m,
+    ]);
+    let table = run(&["evaluate", "--data", d, "--model", m, "--json", j]);
+    assert!(table.contains("macro-F1"), "{table}");
+    let metrics: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let f1 = metrics["macro_f1_goals"].as_f64().unwrap();
+    assert!(
+        f1 > 0.55,
+        "macro-F1 of the goals {f1} is not far above chance (0.33)\n{table}"
+    );
+    for key in [
+        "per_class",
+        "confusion",
+        "transition_rate",
+        "negotiated_goal",
+        "delay_s",
+    ] {
+        assert!(metrics.get(key).is_some(), "missing key {key}");
+    }
+    assert!(
+        metrics["per_class"]["idle"]["f1"].as_f64().unwrap() > 0.8,
+        "{table}"
+    );
+
+    run(&["features", "--data", d, "--window", "40", "--out", c]);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    assert!(
+        header.starts_with("trial,participant,split,label,fs1.v_x.d0.min"),
+        "{header}"
+    );
+    assert_eq!(header.split(',').count(), 4 + 192);
+    let rows: Vec<&str> = lines.collect();
+    assert!(rows.iter().any(|r| r.split(',').nth(2) == Some("test")));
+    assert!(rows.iter().any(|r| r.split(',').nth(3) == Some("idle")));
+}
