@@ -35,6 +35,8 @@ pub mod sampling;
 mod trial;
 pub mod vote;
 
+/// The classifiers crate, re-exported so that front ends need one dependency.
+pub use classifiers;
 pub use error::{Error, Result};
 pub use eval::Metrics;
 pub use experiment::{fit_model, run_experiment, ExperimentConfig, ExperimentResult};

@@ -81,7 +81,7 @@ pub fn params_from(
 
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let kind: classifiers::ModelKind = args
+    let kind: recognizer::classifiers::ModelKind = args
         .model
         .parse()
         .map_err(|e: String| anyhow::anyhow!("--model: {e}"))?;
@@ -91,7 +91,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         fit_model(kind, ts, rng)
     })?;
     let n_test = prep.is_test.iter().filter(|&&t| t).count();
-    ModelFile::new(pipe.clone(), classifiers::ModelParams::default())
+    ModelFile::new(pipe.clone(), recognizer::classifiers::ModelParams::default())
         .save(&args.out)
         .with_context(|| format!("cannot write model {}", args.out.display()))?;
     println!(
