@@ -82,7 +82,9 @@ impl std::str::FromStr for ModelKind {
         ModelKind::ALL
             .into_iter()
             .find(|k| k.name() == s)
-            .ok_or_else(|| format!("unknown model `{s}`; expected one of adaboost, svm, forest, mlp"))
+            .ok_or_else(|| {
+                format!("unknown model `{s}`; expected one of adaboost, svm, forest, mlp")
+            })
     }
 }
 
@@ -115,6 +117,18 @@ impl AnyModel {
             AnyModel::Svm(_) => ModelKind::Svm,
             AnyModel::Forest(_) => ModelKind::Forest,
             AnyModel::Mlp(_) => ModelKind::Mlp,
+        }
+    }
+
+    /// Checks the internal consistency of a model read from a file (call it
+    /// after deserialising: a corrupt file must give an error, not a panic
+    /// at prediction time).
+    pub fn validate(&self) -> crate::Result<()> {
+        match self {
+            AnyModel::Adaboost(m) => m.validate(),
+            AnyModel::Forest(m) => m.validate(),
+            // SVM and MLP: their own `validate` once they land.
+            AnyModel::Svm(_) | AnyModel::Mlp(_) => Ok(()),
         }
     }
 
