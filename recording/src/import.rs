@@ -44,7 +44,11 @@ use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 pub use filter::VelocityFilterParams;
 pub use mapping::{Beep, ForceFrame, Mapping, MappingFile, ResolvedMeta};
 
-use crate::{Error, HandleSignals, Outcome, Recording, Result, TraySignals, TrialMeta};
+use crate::dataset::DatasetWriter;
+use crate::{
+    DatasetManifest, Error, HandleSignals, Outcome, Recording, Result, TraySignals, TrialMeta,
+    FORMAT_VERSION,
+};
 use table::{BeepColumn, Wanted};
 
 /// One imported trial.
@@ -56,13 +60,36 @@ pub struct ImportedTrial {
     pub recording: Recording,
 }
 
-/// The trial id of a CSV path: its file stem.
+/// The trial id of a CSV path: its file stem, which must be a valid dataset
+/// trial id (ASCII letters, digits, `_`, `-`, `.`; not starting with `.`,
+/// as `dataset` requires).
 fn stem_of(path: &Path) -> Result<String> {
-    path.file_stem()
+    let stem = path
+        .file_stem()
         .and_then(|s| s.to_str())
         .filter(|s| !s.is_empty())
-        .map(str::to_string)
-        .ok_or_else(|| Error::format(path, "cannot take a trial id from this file name (no UTF-8 stem)"))
+        .ok_or_else(|| {
+            Error::format(
+                path,
+                "cannot take a trial id from this file name (no UTF-8 stem)",
+            )
+        })?;
+    let bad = stem
+        .chars()
+        .find(|c| !(c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.')));
+    if let Some(c) = bad {
+        return Err(Error::format(
+            path,
+            format!("the file stem `{stem}` is the trial id and may not contain `{c}` (allowed: ASCII letters, digits, `_`, `-`, `.`); rename the file"),
+        ));
+    }
+    if stem.starts_with('.') {
+        return Err(Error::format(
+            path,
+            format!("the file stem `{stem}` (the trial id) may not start with `.`"),
+        ));
+    }
+    Ok(stem.to_string())
 }
 
 fn vec3_cols(key: &str, names: &[String; 3]) -> [Wanted; 3] {
@@ -96,7 +123,10 @@ pub fn import_csv(mapping: &Mapping, path: &Path, index: usize) -> Result<Import
     for (k, p) in f.partner.iter().enumerate() {
         base[k] = wanted.len();
         wanted.extend(vec3_cols(&format!("[[partner]] {} force", k + 1), &p.force));
-        wanted.extend(vec3_cols(&format!("[[partner]] {} position", k + 1), &p.position));
+        wanted.extend(vec3_cols(
+            &format!("[[partner]] {} position", k + 1),
+            &p.position,
+        ));
         if let Some(v) = &p.velocity {
             vel_col[k] = Some(wanted.len());
             wanted.extend(vec3_cols(&format!("[[partner]] {} velocity", k + 1), v));
@@ -143,7 +173,10 @@ pub fn import_csv(mapping: &Mapping, path: &Path, index: usize) -> Result<Import
     if n < 3 {
         return Err(Error::format(
             path,
-            format!("only {n} data row(s) (to line {}); a trial needs at least 3", table.lines[n - 1]),
+            format!(
+                "only {n} data row(s) (to line {}); a trial needs at least 3",
+                table.lines[n - 1]
+            ),
         ));
     }
 
@@ -154,7 +187,11 @@ pub fn import_csv(mapping: &Mapping, path: &Path, index: usize) -> Result<Import
     let tcol = &f.time.column;
     for i in 1..n {
         if t[i] <= t[i - 1] {
-            let what = if t[i] == t[i - 1] { "repeats" } else { "goes backwards" };
+            let what = if t[i] == t[i - 1] {
+                "repeats"
+            } else {
+                "goes backwards"
+            };
             return Err(Error::format(
                 path,
                 format!(
@@ -206,7 +243,9 @@ pub fn import_csv(mapping: &Mapping, path: &Path, index: usize) -> Result<Import
     // -- signals to SI, world frame
     let col3 = |b: usize, factor: f64| -> Vec<Vector3<f64>> {
         (0..n)
-            .map(|i| Vector3::new(table.cols[b][i], table.cols[b + 1][i], table.cols[b + 2][i]) * factor)
+            .map(|i| {
+                Vector3::new(table.cols[b][i], table.cols[b + 1][i], table.cols[b + 2][i]) * factor
+            })
             .collect()
     };
     let frame = mapping.frame_rotation;
@@ -278,8 +317,10 @@ pub fn import_csv(mapping: &Mapping, path: &Path, index: usize) -> Result<Import
         slots[k][1] = push3(&mut chans, &pos);
         slots[k][2] = match vel_col[k] {
             Some(b) => {
-                let vel: Vec<Vector3<f64>> =
-                    col3(b, f.units.velocity.factor()).into_iter().map(|v| frame * v).collect();
+                let vel: Vec<Vector3<f64>> = col3(b, f.units.velocity.factor())
+                    .into_iter()
+                    .map(|v| frame * v)
+                    .collect();
                 push3(&mut chans, &vel)
             }
             None => usize::MAX,
@@ -319,9 +360,14 @@ pub fn import_csv(mapping: &Mapping, path: &Path, index: usize) -> Result<Import
         ));
     }
     let grid: Vec<f64> = (0..n_out).map(|k| k as f64 / fs_out).collect();
-    let out: Vec<Vec<f64>> = chans.iter().map(|c| filter::resample_linear(&t, c, &grid)).collect();
+    let out: Vec<Vec<f64>> = chans
+        .iter()
+        .map(|c| filter::resample_linear(&t, c, &grid))
+        .collect();
     let v3 = |c: usize| -> Vec<[f64; 3]> {
-        (0..n_out).map(|i| [out[c][i], out[c + 1][i], out[c + 2][i]]).collect()
+        (0..n_out)
+            .map(|i| [out[c][i], out[c + 1][i], out[c + 2][i]])
+            .collect()
     };
     let mk_handle = |k: usize| {
         let [fs, ps, vs] = slots[k];
@@ -331,7 +377,9 @@ pub fn import_csv(mapping: &Mapping, path: &Path, index: usize) -> Result<Import
             let comps: Vec<Vec<f64>> = (0..3)
                 .map(|a| filter::mocap_velocity(&grid, &out[ps + a], fs_out, &f.velocity_filter))
                 .collect();
-            (0..n_out).map(|i| [comps[0][i], comps[1][i], comps[2][i]]).collect()
+            (0..n_out)
+                .map(|i| [comps[0][i], comps[1][i], comps[2][i]])
+                .collect()
         } else {
             v3(vs)
         };
@@ -344,7 +392,12 @@ pub fn import_csv(mapping: &Mapping, path: &Path, index: usize) -> Result<Import
     let tray = tray_slot.map(|at| {
         let orientation = (0..n_out)
             .map(|i| {
-                let q = [out[at + 3][i], out[at + 4][i], out[at + 5][i], out[at + 6][i]];
+                let q = [
+                    out[at + 3][i],
+                    out[at + 4][i],
+                    out[at + 5][i],
+                    out[at + 6][i],
+                ];
                 let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
                 q.map(|v| v / norm)
             })
@@ -362,7 +415,9 @@ pub fn import_csv(mapping: &Mapping, path: &Path, index: usize) -> Result<Import
         (Some(b), _) => b,
         (None, Beep::Fixed(b)) => *b,
         (None, Beep::Flag { .. } | Beep::Marker { .. }) => {
-            let row = table.beep_row.expect("read() fails when the beep column has no beep");
+            let row = table
+                .beep_row
+                .expect("read() fails when the beep column has no beep");
             t[row]
         }
         (None, Beep::PerTrial) => unreachable!("checked above"),
@@ -452,7 +507,9 @@ where
             }
             Err(e) => {
                 let line = match &e {
-                    Error::Format { path: p, .. } if p != path => format!("{} (trial {}): {e}", path.display(), index),
+                    Error::Format { path: p, .. } if p != path => {
+                        format!("{} (trial {}): {e}", path.display(), index)
+                    }
                     _ => e.to_string(),
                 };
                 report.failures.push(line);
@@ -461,9 +518,10 @@ where
     }
     let stems: Vec<&str> = seen.iter().map(|(s, _)| s.as_str()).collect();
     for s in mapping.unused_trial_entries(&stems) {
-        report
-            .warnings
-            .push(format!("{}: [[trial]] file = `{s}` matches none of the CSV files imported", mapping.path.display()));
+        report.warnings.push(format!(
+            "{}: [[trial]] file = `{s}` matches none of the CSV files imported",
+            mapping.path.display()
+        ));
     }
     Ok(report)
 }
@@ -479,7 +537,11 @@ pub fn csv_files_in(dir: &Path) -> Result<Vec<PathBuf>> {
     for entry in rd {
         let entry = entry.map_err(|e| Error::io(dir, e))?;
         let p = entry.path();
-        if p.is_file() && p.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("csv")) {
+        if p.is_file()
+            && p.extension()
+                .and_then(|e| e.to_str())
+                .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+        {
             files.push(p);
         }
     }
@@ -488,4 +550,68 @@ pub fn csv_files_in(dir: &Path) -> Result<Vec<PathBuf>> {
         return Err(Error::format(dir, "no .csv file in this folder"));
     }
     Ok(files)
+}
+
+/// Options of [`import_to_dataset`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ImportOptions {
+    /// Replace an existing dataset directory.
+    pub force: bool,
+    /// Import the good files and list the bad ones, instead of writing
+    /// nothing when any file is bad.
+    pub skip_bad: bool,
+}
+
+/// What [`import_to_dataset`] wrote.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImportSummary {
+    /// The manifest written.
+    pub manifest: DatasetManifest,
+    /// Imported ids, bad files (only with `skip_bad`), warnings.
+    pub report: BatchReport,
+}
+
+/// Imports the CSV files `paths` into the dataset directory `out` through
+/// [`DatasetWriter`] (`source = "import"`, `study` = the mapping's text, no
+/// ground truth). Trials are written as they are read, into the writer's
+/// temporary folder, which is renamed into place only at the end.
+///
+/// # Errors
+/// [`Error::Batch`] listing every bad file when any is bad (and nothing is
+/// written) unless `skip_bad`; with `skip_bad`, only when no file is good.
+/// The writer's errors (output folder not empty without `force`, not
+/// writable).
+pub fn import_to_dataset(
+    mapping: &Mapping,
+    paths: &[PathBuf],
+    out: &Path,
+    options: ImportOptions,
+) -> Result<ImportSummary> {
+    if paths.is_empty() {
+        return Err(Error::format(out, "no CSV file to import"));
+    }
+    let writer = DatasetWriter::create(out, options.force)?;
+    let mut trials = Vec::with_capacity(paths.len());
+    let report = import_batch(mapping, paths, |t| {
+        writer.write_trial(&t.meta, &t.recording, None)?;
+        trials.push(t.meta);
+        Ok(())
+    })?;
+    if (!report.failures.is_empty() && !options.skip_bad) || trials.is_empty() {
+        drop(writer); // removes the temporary folder: nothing is written
+        return Err(Error::Batch {
+            total: paths.len(),
+            failures: report.failures,
+        });
+    }
+    let manifest = writer.finish(DatasetManifest {
+        format_version: FORMAT_VERSION,
+        comanip_version: env!("CARGO_PKG_VERSION").to_string(),
+        source: "import".to_string(),
+        seed: None,
+        study: Some(mapping.text.clone()),
+        sample_rate_hz: mapping.file.output.sample_rate_hz,
+        trials,
+    })?;
+    Ok(ImportSummary { manifest, report })
 }

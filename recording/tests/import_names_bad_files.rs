@@ -7,7 +7,9 @@ use recording::import::{import_batch, import_csv, Mapping};
 use recording::Error;
 
 fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(name)
 }
 
 fn mapping() -> Mapping {
@@ -40,7 +42,10 @@ fn the_good_small_fixture_imports() {
 fn missing_column_names_the_mapping_key_and_column() {
     let (path, msg) = error_of("missing_column.csv");
     assert_eq!(path, fixture("missing_column.csv"));
-    assert_has(&msg, &["line 1", "`H2z`", "[[partner]] 2 position[2]", "header has"]);
+    assert_has(
+        &msg,
+        &["line 1", "`H2z`", "[[partner]] 2 position[2]", "header has"],
+    );
 }
 
 #[test]
@@ -65,7 +70,10 @@ fn time_going_backwards_names_the_line() {
 #[test]
 fn a_gap_names_the_line_and_the_threshold() {
     let (_, msg) = error_of("gap.csv");
-    assert_has(&msg, &["line 8", "column `time_ms`", "gap", "max_gap_periods = 3"]);
+    assert_has(
+        &msg,
+        &["line 8", "column `time_ms`", "gap", "max_gap_periods = 3"],
+    );
 }
 
 #[test]
@@ -97,7 +105,10 @@ fn unknown_goal_in_trial_metadata_names_mapping_line() {
         .position(|l| l.contains("\"g7\""))
         .unwrap()
         + 1;
-    assert_has(&msg, &[&format!("line {line}"), "`g7`", "bad_goal", "g1, g2, g3"]);
+    assert_has(
+        &msg,
+        &[&format!("line {line}"), "`g7`", "bad_goal", "g1, g2, g3"],
+    );
 }
 
 #[test]
@@ -116,23 +127,48 @@ fn a_batch_lists_every_bad_trial() {
     assert_eq!(report.imported, ["good_small"]);
     assert_eq!(report.failures.len(), 2, "{:?}", report.failures);
     assert!(report.failures[0].contains("gap.csv") && report.failures[0].contains("line 8"));
-    assert!(report.failures[1].contains("text_in_number.csv") && report.failures[1].contains("line 5"));
+    assert!(
+        report.failures[1].contains("text_in_number.csv") && report.failures[1].contains("line 5")
+    );
     // `bad_goal` has a [[trial]] entry but was not imported: a warning.
-    assert!(report.warnings.iter().any(|w| w.contains("bad_goal")), "{:?}", report.warnings);
+    assert!(
+        report.warnings.iter().any(|w| w.contains("bad_goal")),
+        "{:?}",
+        report.warnings
+    );
 }
 
 #[test]
 fn mapping_errors_name_line_and_key() {
     let e = Mapping::from_toml("[time]\ncolumn = \"t\"\ncolum = 3\n", "m.toml").unwrap_err();
     let msg = e.to_string();
-    assert!(msg.contains("m.toml") && msg.contains("line 3") && msg.contains("colum"), "{msg}");
+    assert!(
+        msg.contains("m.toml") && msg.contains("line 3") && msg.contains("colum"),
+        "{msg}"
+    );
     let text = std::fs::read_to_string(fixture("mapping.toml")).unwrap();
     let bad = text.replace("unit = \"ms\"", "unit = \"hours\"");
     let msg = Mapping::from_toml(&bad, "m.toml").unwrap_err().to_string();
-    assert!(msg.contains("line 5") && msg.contains("hours") && msg.contains("\"ms\""), "{msg}");
-    let bad = text.replacen("[[partner]]\nforce = [\"F2x\"", "[[partnr]]\nforce = [\"F2x\"", 1);
-    assert!(Mapping::from_toml(&bad, "m.toml").unwrap_err().to_string().contains("partnr"));
-    let bad = text.replace("[beep]\ncolumn = \"beep\"", "[frame]\naxes = [\"x\", \"x\", \"z\"]");
+    assert!(
+        msg.contains("line 5") && msg.contains("hours") && msg.contains("\"ms\""),
+        "{msg}"
+    );
+    let bad = text.replacen(
+        "[[partner]]\nforce = [\"F2x\"",
+        "[[partnr]]\nforce = [\"F2x\"",
+        1,
+    );
+    assert!(Mapping::from_toml(&bad, "m.toml")
+        .unwrap_err()
+        .to_string()
+        .contains("partnr"));
+    let bad = text.replace(
+        "[beep]\ncolumn = \"beep\"",
+        "[frame]\naxes = [\"x\", \"x\", \"z\"]",
+    );
     let msg = Mapping::from_toml(&bad, "m.toml").unwrap_err().to_string();
-    assert!(msg.contains("[frame] axes") && msg.contains("orthonormal"), "{msg}");
+    assert!(
+        msg.contains("[frame] axes") && msg.contains("orthonormal"),
+        "{msg}"
+    );
 }

@@ -63,7 +63,8 @@ fn write_csv(path: &Path) {
 }
 
 fn fixture_mapping() -> Mapping {
-    Mapping::from_file(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/mapping.toml")).unwrap()
+    Mapping::from_file(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/mapping.toml"))
+        .unwrap()
 }
 
 #[test]
@@ -85,15 +86,20 @@ fn sine_ramp_and_tone_come_out_right_at_200_hz() {
     assert_eq!(trial.meta.n_samples, 801);
     assert_eq!(trial.meta.dyad, "d01");
     assert!(!trial.meta.has_truth);
-    assert!((rec.beep_time - 1.25).abs() < 1e-9, "beep {}", rec.beep_time);
+    assert!(
+        (rec.beep_time - 1.25).abs() < 1e-9,
+        "beep {}",
+        rec.beep_time
+    );
     assert_eq!(trial.meta.beep_time, rec.beep_time);
     assert_eq!(rec.goals.len(), 3);
 
     let h1 = &rec.handles[0];
     let h2 = &rec.handles[1];
-    // Sine amplitude and phase: fit a*sin + b*cos at 2 Hz on the output.
+    // Sine amplitude and phase: project on sin and cos at 2 Hz over a whole
+    // number of periods (3 s = 6 periods, 600 samples).
     let (mut s, mut c) = (0.0, 0.0);
-    let interior = 40..rec.len() - 40;
+    let interior = 100..700;
     let m = interior.len() as f64;
     for i in interior.clone() {
         let t = rec.time[i];
@@ -105,21 +111,37 @@ fn sine_ramp_and_tone_come_out_right_at_200_hz() {
     let amp = a.hypot(b);
     let phase = b.atan2(a);
     assert!((amp - 5.0).abs() < 0.01, "amplitude {amp}");
-    assert!((phase - 0.3).abs() < 2e-3, "phase {phase} rad (0.3 expected; no filter delay)");
+    assert!(
+        (phase - 0.3).abs() < 2e-3,
+        "phase {phase} rad (0.3 expected; no filter delay)"
+    );
     // Sample by sample, everywhere including the ends.
     for i in 0..rec.len() {
         let t = rec.time[i];
-        assert!((h1.force[i][0] - f1x(t)).abs() < 0.02, "F1x at {t}: {}", h1.force[i][0]);
+        assert!(
+            (h1.force[i][0] - f1x(t)).abs() < 0.02,
+            "F1x at {t}: {}",
+            h1.force[i][0]
+        );
         assert!((h1.force[i][2] - 10.3).abs() < 1e-9);
         // 150 Hz tone removed: partner 2's z force is the 1 Hz sine alone.
-        assert!((h2.force[i][2] - f2z(t)).abs() < 0.02, "F2z at {t}: {} vs {}", h2.force[i][2], f2z(t));
+        assert!(
+            (h2.force[i][2] - f2z(t)).abs() < 0.02,
+            "F2z at {t}: {} vs {}",
+            h2.force[i][2],
+            f2z(t)
+        );
     }
     // mm -> m, and the ramp's derived velocity is its slope (0.25 m/s).
     for i in 0..rec.len() {
         let t = rec.time[i];
         assert!((h1.position[i][0] - h1x_mm(t) * 1e-3).abs() < 1e-6);
         assert!((h1.position[i][1] + 0.3).abs() < 1e-9);
-        assert!((h1.velocity[i][0] - 0.25).abs() < 1e-6, "v1x at {t}: {}", h1.velocity[i][0]);
+        assert!(
+            (h1.velocity[i][0] - 0.25).abs() < 1e-6,
+            "v1x at {t}: {}",
+            h1.velocity[i][0]
+        );
         assert!(h1.velocity[i][1].abs() < 1e-9 && h1.velocity[i][2].abs() < 1e-9);
     }
     // The slow sine's velocity: derivative 30 mm * 2π * 0.5 Hz cos(...),
@@ -195,15 +217,30 @@ reached_goal = "right"
         let t = rec.time[i];
         // partner 1 force in the [frame]: world = (a, -c, b)
         let f = h1.force[i];
-        assert!((f[0] - lbf).abs() < 1e-9 && (f[1] + 3.0 * lbf).abs() < 1e-9 && (f[2] - 2.0 * lbf).abs() < 1e-9);
+        assert!(
+            (f[0] - lbf).abs() < 1e-9
+                && (f[1] + 3.0 * lbf).abs() < 1e-9
+                && (f[2] - 2.0 * lbf).abs() < 1e-9
+        );
         let p = h1.position[i];
         assert!((p[0] - (0.5 + 0.01 * (1.0 + t))).abs() < 1e-9, "{p:?}");
-        assert!((p[1] + 0.03).abs() < 1e-9 && (p[2] - 0.02).abs() < 1e-9, "{p:?}");
+        assert!(
+            (p[1] + 0.03).abs() < 1e-9 && (p[2] - 0.02).abs() < 1e-9,
+            "{p:?}"
+        );
         let v = h1.velocity[i];
-        assert!((v[0] - 0.01).abs() < 1e-12 && (v[1] + 0.03).abs() < 1e-12 && (v[2] - 0.02).abs() < 1e-12);
+        assert!(
+            (v[0] - 0.01).abs() < 1e-12
+                && (v[1] + 0.03).abs() < 1e-12
+                && (v[2] - 0.02).abs() < 1e-12
+        );
         // partner 2's own sensor frame: negated
         let g = h2.force[i];
-        assert!((g[0] + lbf).abs() < 1e-9 && (g[1] + 2.0 * lbf).abs() < 1e-9 && (g[2] + 3.0 * lbf).abs() < 1e-9);
+        assert!(
+            (g[0] + lbf).abs() < 1e-9
+                && (g[1] + 2.0 * lbf).abs() < 1e-9
+                && (g[2] + 3.0 * lbf).abs() < 1e-9
+        );
         // derived velocity of a constant position is zero
         assert!(h2.velocity[i].iter().all(|v| v.abs() < 1e-9));
     }

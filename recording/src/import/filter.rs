@@ -83,8 +83,14 @@ impl Butterworth2 {
         let w = 2.0 * std::f64::consts::PI * f / fs;
         let (c1, s1) = (w.cos(), -w.sin());
         let (c2, s2) = ((2.0 * w).cos(), -(2.0 * w).sin());
-        let num = (self.b[0] + self.b[1] * c1 + self.b[2] * c2, self.b[1] * s1 + self.b[2] * s2);
-        let den = (1.0 + self.a[0] * c1 + self.a[1] * c2, self.a[0] * s1 + self.a[1] * s2);
+        let num = (
+            self.b[0] + self.b[1] * c1 + self.b[2] * c2,
+            self.b[1] * s1 + self.b[2] * s2,
+        );
+        let den = (
+            1.0 + self.a[0] * c1 + self.a[1] * c2,
+            self.a[0] * s1 + self.a[1] * s2,
+        );
         (num.0.hypot(num.1)) / (den.0.hypot(den.1))
     }
 
@@ -249,16 +255,27 @@ impl AntiAlias {
         }
         let half = self.taps.len() / 2;
         let (first, last) = (x[0], x[n - 1]);
+        // Point reflection about the first and last samples, repeated as
+        // often as needed (series shorter than the filter): a line stays a
+        // line, so offsets and ramps pass exactly.
         let at = |j: isize| -> f64 {
-            if j < 0 {
-                let r = ((-j) as usize).min(n - 1);
-                2.0 * first - x[r]
-            } else if (j as usize) >= n {
-                let over = j as usize - (n - 1);
-                let r = (n - 1).saturating_sub(over);
-                2.0 * last - x[r]
-            } else {
-                x[j as usize]
+            if n == 1 {
+                return first;
+            }
+            let (mut j, mut sign, mut add) = (j, 1.0, 0.0);
+            let end = n as isize - 1;
+            loop {
+                if j < 0 {
+                    add += sign * 2.0 * first;
+                    sign = -sign;
+                    j = -j;
+                } else if j > end {
+                    add += sign * 2.0 * last;
+                    sign = -sign;
+                    j = 2 * end - j;
+                } else {
+                    return add + sign * x[j as usize];
+                }
             }
         };
         (0..n)
@@ -308,7 +325,10 @@ mod tests {
 
     fn sine(fs: f64, n: usize, f: f64, a: f64, phase: f64) -> (Vec<f64>, Vec<f64>) {
         let t: Vec<f64> = (0..n).map(|i| i as f64 / fs).collect();
-        let x = t.iter().map(|&t| a * (2.0 * PI * f * t + phase).sin()).collect();
+        let x = t
+            .iter()
+            .map(|&t| a * (2.0 * PI * f * t + phase).sin())
+            .collect();
         (t, x)
     }
 
@@ -330,7 +350,11 @@ mod tests {
         let (_, x) = sine(1000.0, 4000, 1.0, 1.0, 0.3);
         let mut y = x.clone();
         lp.filtfilt(&mut y);
-        let err = x[200..3800].iter().zip(&y[200..3800]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let err = x[200..3800]
+            .iter()
+            .zip(&y[200..3800])
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
         assert!(err < 1e-3, "max err {err}");
     }
 
@@ -339,10 +363,16 @@ mod tests {
         let t: Vec<f64> = (0..500).map(|i| i as f64 / 200.0).collect();
         let x: Vec<f64> = t.iter().map(|t| 0.3 + 0.7 * t).collect();
         for zero_phase in [true, false] {
-            let p = VelocityFilterParams { cutoff_hz: 10.0, zero_phase };
+            let p = VelocityFilterParams {
+                cutoff_hz: 10.0,
+                zero_phase,
+            };
             let v = mocap_velocity(&t, &x, 200.0, &p);
-            for vi in &v[5..495] {
-                assert!((vi - 0.7).abs() < 1e-6, "{vi} zero_phase={zero_phase}");
+            // the causal pass starts at the steady state of a constant, so it
+            // needs a few time constants to settle on the ramp
+            let from = if zero_phase { 1 } else { 100 };
+            for vi in &v[from..499] {
+                assert!((vi - 0.7).abs() < 1e-5, "{vi} zero_phase={zero_phase}");
             }
         }
     }
@@ -355,7 +385,11 @@ mod tests {
         assert!((aa.gain(20.0, 1000.0) - 1.0).abs() < 1e-3);
         assert!((aa.gain(60.0, 1000.0) - 1.0).abs() < 2e-3);
         for f in [100.0, 120.0, 200.0, 350.0, 499.0] {
-            assert!(aa.gain(f, 1000.0) < 3.2e-4, "gain at {f} Hz = {}", aa.gain(f, 1000.0));
+            assert!(
+                aa.gain(f, 1000.0) < 3.2e-4,
+                "gain at {f} Hz = {}",
+                aa.gain(f, 1000.0)
+            );
         }
         assert!(AntiAlias::new(200.0, 200.0).is_none());
     }

@@ -435,7 +435,10 @@ impl Mapping {
             Error::format(path, format!("line {l}: {m}"))
         };
         if file.csv.delimiter as u32 > 127 {
-            return Err(bad(format!("[csv] delimiter `{}` is not an ASCII character", file.csv.delimiter)));
+            return Err(bad(format!(
+                "[csv] delimiter `{}` is not an ASCII character",
+                file.csv.delimiter
+            )));
         }
         if file.csv.comment.is_some_and(|c| c as u32 > 127) {
             return Err(bad("[csv] comment must be an ASCII character".into()));
@@ -445,7 +448,9 @@ impl Mapping {
         }
         if let Some(r) = file.time.source_rate_hz {
             if !(r.is_finite() && r > 0.0) {
-                return Err(bad(format!("[time] source_rate_hz = {r}: expected a positive number of Hz")));
+                return Err(bad(format!(
+                    "[time] source_rate_hz = {r}: expected a positive number of Hz"
+                )));
             }
         }
         if !(file.time.max_gap_periods.is_finite() && file.time.max_gap_periods > 1.0) {
@@ -456,7 +461,9 @@ impl Mapping {
         }
         let fs = file.output.sample_rate_hz;
         if !(fs.is_finite() && fs > 0.0) {
-            return Err(bad(format!("[output] sample_rate_hz = {fs}: expected a positive number of Hz")));
+            return Err(bad(format!(
+                "[output] sample_rate_hz = {fs}: expected a positive number of Hz"
+            )));
         }
         let vf = &file.velocity_filter;
         if !(vf.cutoff_hz.is_finite() && vf.cutoff_hz > 0.0) {
@@ -508,7 +515,10 @@ impl Mapping {
             }
         }
         if file.goal.len() < 2 {
-            return Err(bad(format!("expected at least two [[goal]] tables, found {}", file.goal.len())));
+            return Err(bad(format!(
+                "expected at least two [[goal]] tables, found {}",
+                file.goal.len()
+            )));
         }
         let mut goals = Vec::with_capacity(file.goal.len());
         for (i, g) in file.goal.iter().enumerate() {
@@ -516,10 +526,17 @@ impl Mapping {
                 return Err(bad(format!("[[goal]] {}: name is empty", i + 1)));
             }
             if goals.iter().any(|o: &Goal| o.name == g.name) {
-                return Err(bad(format!("[[goal]] {}: name `{}` is used twice", i + 1, g.name)));
+                return Err(bad(format!(
+                    "[[goal]] {}: name `{}` is used twice",
+                    i + 1,
+                    g.name
+                )));
             }
             if g.position.iter().any(|v| !v.is_finite()) {
-                return Err(bad(format!("[[goal]] `{}`: position is not finite", g.name)));
+                return Err(bad(format!(
+                    "[[goal]] `{}`: position is not finite",
+                    g.name
+                )));
             }
             goals.push(Goal {
                 name: g.name.clone(),
@@ -529,36 +546,45 @@ impl Mapping {
         let beep = match &file.beep {
             None => Beep::PerTrial,
             Some(b) => match (b.time, &b.column) {
-                (Some(_), Some(_)) => return Err(bad("[beep]: give `time` or `column`, not both".into())),
-                (None, None) => return Err(bad("[beep]: give `time` (seconds) or `column`".into())),
+                (Some(_), Some(_)) => {
+                    return Err(bad("[beep]: give `time` or `column`, not both".into()))
+                }
+                (None, None) => {
+                    return Err(bad("[beep]: give `time` (seconds) or `column`".into()))
+                }
                 (Some(t), None) => {
                     if b.threshold.is_some() || b.marker.is_some() {
-                        return Err(bad("[beep]: `threshold` and `marker` go with `column`, not `time`".into()));
+                        return Err(bad(
+                            "[beep]: `threshold` and `marker` go with `column`, not `time`".into(),
+                        ));
                     }
                     if !(t.is_finite() && t >= 0.0) {
                         return Err(bad(format!("[beep] time = {t}: expected seconds >= 0")));
                     }
                     Beep::Fixed(t)
                 }
-                (None, Some(c)) => match (&b.marker, b.threshold) {
-                    (Some(_), Some(_)) => {
-                        return Err(bad("[beep]: give `threshold` (numeric flag) or `marker` (text), not both".into()))
-                    }
-                    (Some(m), None) => Beep::Marker {
-                        column: c.clone(),
-                        marker: m.trim().to_string(),
-                    },
-                    (None, th) => {
-                        let threshold = th.unwrap_or(0.5);
-                        if !threshold.is_finite() {
-                            return Err(bad("[beep] threshold is not finite".into()));
-                        }
-                        Beep::Flag {
+                (None, Some(c)) => {
+                    match (&b.marker, b.threshold) {
+                        (Some(_), Some(_)) => return Err(bad(
+                            "[beep]: give `threshold` (numeric flag) or `marker` (text), not both"
+                                .into(),
+                        )),
+                        (Some(m), None) => Beep::Marker {
                             column: c.clone(),
-                            threshold,
+                            marker: m.trim().to_string(),
+                        },
+                        (None, th) => {
+                            let threshold = th.unwrap_or(0.5);
+                            if !threshold.is_finite() {
+                                return Err(bad("[beep] threshold is not finite".into()));
+                            }
+                            Beep::Flag {
+                                column: c.clone(),
+                                threshold,
+                            }
                         }
                     }
-                },
+                }
             },
         };
         let mut trial_by_stem = HashMap::new();
@@ -567,12 +593,21 @@ impl Mapping {
                 let (l0, _) = line_col(text, file.trial[prev].file.span().start);
                 return Err(at(
                     t.file.span(),
-                    format!("[[trial]] file = `{}` is listed twice (first at line {l0})", t.file.get_ref()),
+                    format!(
+                        "[[trial]] file = `{}` is listed twice (first at line {l0})",
+                        t.file.get_ref()
+                    ),
                 ));
             }
             if let Some(b) = t.beep_time {
                 if !(b.is_finite() && b >= 0.0) {
-                    return Err(at(t.file.span(), format!("[[trial]] `{}`: beep_time = {b}: expected seconds >= 0", t.file.get_ref())));
+                    return Err(at(
+                        t.file.span(),
+                        format!(
+                            "[[trial]] `{}`: beep_time = {b}: expected seconds >= 0",
+                            t.file.get_ref()
+                        ),
+                    ));
                 }
             }
         }
@@ -612,7 +647,12 @@ impl Mapping {
             .collect()
     }
 
-    fn goal_index(&self, name: &Spanned<String>, what: &str, stem: &str) -> std::result::Result<usize, String> {
+    fn goal_index(
+        &self,
+        name: &Spanned<String>,
+        what: &str,
+        stem: &str,
+    ) -> std::result::Result<usize, String> {
         match self.goals.iter().position(|g| &g.name == name.get_ref()) {
             Some(i) => Ok(i + 1),
             None => {
@@ -683,7 +723,10 @@ impl Mapping {
                 goal,
             };
         }
-        let reached_goal = match entry.and_then(|e| e.reached_goal.as_ref()).or(d.reached_goal.as_ref()) {
+        let reached_goal = match entry
+            .and_then(|e| e.reached_goal.as_ref())
+            .or(d.reached_goal.as_ref())
+        {
             Some(g) => Some(self.goal_index(g, "reached_goal", stem)?),
             None => None,
         };

@@ -29,12 +29,7 @@ pub(crate) struct Table {
     pub beep_row: Option<usize>,
 }
 
-fn header_index(
-    path: &Path,
-    header: &csv::StringRecord,
-    key: &str,
-    name: &str,
-) -> Result<usize> {
+fn header_index(path: &Path, header: &csv::StringRecord, key: &str, name: &str) -> Result<usize> {
     let hits: Vec<usize> = header
         .iter()
         .enumerate()
@@ -98,7 +93,10 @@ pub(crate) fn read(
         .from_reader(std::io::BufReader::new(file));
     let header = rdr.headers().map_err(|e| csv_error(path, &e))?.clone();
     if header.is_empty() || (header.len() == 1 && header[0].is_empty()) {
-        return Err(Error::format(path, "file is empty: expected a header line naming the columns, then data rows"));
+        return Err(Error::format(
+            path,
+            "file is empty: expected a header line naming the columns, then data rows",
+        ));
     }
     let idx: Vec<usize> = wanted
         .iter()
@@ -126,7 +124,12 @@ pub(crate) fn read(
             let v = parse_number(text).map_err(|what| {
                 Error::format(
                     path,
-                    format!("line {line}, column `{}` (column {}, mapping key `{}`): {what}", w.name, i + 1, w.key),
+                    format!(
+                        "line {line}, column `{}` (column {}, mapping key `{}`): {what}",
+                        w.name,
+                        i + 1,
+                        w.key
+                    ),
                 )
             })?;
             col.push(v);
@@ -156,7 +159,10 @@ pub(crate) fn read(
         lines.push(line);
     }
     if lines.is_empty() {
-        return Err(Error::format(path, "line 1: the file has a header but no data rows"));
+        return Err(Error::format(
+            path,
+            "line 1: the file has a header but no data rows",
+        ));
     }
     if let (Some(b), None) = (beep, beep_row) {
         let msg = match b {

@@ -65,11 +65,14 @@ impl<Q: Quantity> Unit<Q> {
     /// The unit called `name`, if `Q` knows it.
     #[must_use]
     pub fn named(name: &str) -> Option<Self> {
-        Q::NAMES.iter().find(|(n, _)| *n == name).map(|&(n, f)| Self {
-            factor: f,
-            name: Some(n),
-            _q: PhantomData,
-        })
+        Q::NAMES
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|&(n, f)| Self {
+                factor: f,
+                name: Some(n),
+                _q: PhantomData,
+            })
     }
 
     /// A unit given by its factor to SI; `None` unless finite and positive.
@@ -125,11 +128,13 @@ impl<'de, Q: Quantity> Visitor<'de> for UnitVisitor<Q> {
     }
 
     fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
-        Unit::named(v).ok_or_else(|| E::custom(format!("unknown unit `{v}`, expected {}", Self::expected())))
+        Unit::named(v)
+            .ok_or_else(|| E::custom(format!("unknown unit `{v}`, expected {}", Self::expected())))
     }
 
     fn visit_f64<E: de::Error>(self, v: f64) -> Result<Self::Value, E> {
-        Unit::from_factor(v).ok_or_else(|| E::custom(format!("unit factor {v} is not a positive number")))
+        Unit::from_factor(v)
+            .ok_or_else(|| E::custom(format!("unit factor {v} is not a positive number")))
     }
 
     fn visit_i64<E: de::Error>(self, v: i64) -> Result<Self::Value, E> {
@@ -162,8 +167,14 @@ mod tests {
         assert!((t.f.factor() - 4.448_221_615_260_5).abs() < 1e-12);
         let t: T = toml::from_str("f = 2").unwrap();
         assert_eq!(t.f.factor(), 2.0);
-        let e = toml::from_str::<T>("f = \"pound\"").err().unwrap().to_string();
-        assert!(e.contains("unknown unit `pound`") && e.contains("\"kgf\""), "{e}");
+        let e = toml::from_str::<T>("f = \"pound\"")
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            e.contains("unknown unit `pound`") && e.contains("\"kgf\""),
+            "{e}"
+        );
         assert!(toml::from_str::<T>("f = -1.0").is_err());
     }
 }
