@@ -6,7 +6,7 @@
 //! only, not biases) with our L-BFGS ([`lbfgs`]) from a Glorot-uniform
 //! initialisation drawn from the passed RNG. `a1`, `a2` (and optionally λ)
 //! are chosen by Bayesian optimisation ([`crate::bayesopt`]) of the grouped
-//! 5-fold cross-validated misclassification rate, as in the paper.
+//! 5-fold cross-validated loss `1 − macro-F1`, as in the paper.
 //!
 //! The loss and gradient are evaluated on fixed chunks of 1024 samples in
 //! parallel (rayon) with nalgebra's matrix products (matrixmultiply inside);
@@ -23,6 +23,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::bayesopt::{self, BayesOptParams, Dim};
+use crate::cv::grouped_stratified_kfold;
 use crate::{Classifier, Error, Result, TrainSet};
 
 /// Largest layer width the allocation-free scorer supports.
@@ -120,7 +121,7 @@ impl MlpParams {
     }
 
     /// Validates the parameters.
-    pub fn check(self) -> Result<MlpValidParams> {
+    pub fn check(&self) -> Result<MlpValidParams> {
         for (name, v) in [("a1", self.a1), ("a2", self.a2)] {
             if !(2.0 / 3.0 - 1e-12..=2.0 + 1e-12).contains(&v) {
                 return Err(Error::InvalidParam {
@@ -175,7 +176,7 @@ impl MlpParams {
                 });
             }
         }
-        Ok(MlpValidParams(self))
+        Ok(MlpValidParams(self.clone()))
     }
 }
 
@@ -208,7 +209,7 @@ impl MlpValidParams {
                 lambda_lo,
                 lambda_hi,
             } => {
-                let folds = bayesopt::grouped_folds(data, p.folds, rng)?;
+                let folds = grouped_stratified_kfold(&data.groups, &data.y, p.folds, rng)?;
                 let mut space = vec![Dim::linear(2.0 / 3.0, 2.0), Dim::linear(2.0 / 3.0, 2.0)];
                 if tune_lambda {
                     space.push(Dim::log(lambda_lo, lambda_hi));
@@ -228,7 +229,7 @@ impl MlpValidParams {
                         let lambda = if tune_lambda { v[2] } else { p.lambda };
                         let seed = seeds[k.min(n_evals - 1)];
                         k += 1;
-                        bayesopt::cv_error(data, &folds, |t| {
+                        bayesopt::cv_loss(data, &folds, |t| {
                             use rand::SeedableRng;
                             fit_net(
                                 t,
