@@ -27,7 +27,12 @@ import subprocess
 import sys
 import time
 
-import numpy as np
+# One BLAS/OpenMP thread: the comparison is single-model, and oversubscribed
+# BLAS threads on a shared 2-core machine only add noise.
+for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_v, "1")
+
+import numpy as np  # noqa: E402
 
 
 def read_windows(path):
@@ -59,7 +64,7 @@ def synthetic(path, n_trials=400, n_goals=3, seed=7):
     rng = np.random.default_rng(seed)
     n_sig = 6
     feats = [f"s{s}_{st}" for s in range(n_sig) for st in ("min", "max", "mean", "std")]
-    dirs = rng.normal(size=(n_goals + 1, n_sig))
+    dirs = 0.45 * rng.normal(size=(n_goals + 1, n_sig))
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["trial", "participant", "split", "label"] + feats)
@@ -111,6 +116,7 @@ def main():
     ap.add_argument("--synthetic", action="store_true", help="write a synthetic windows CSV and exit")
     ap.add_argument("--out", default="bench/out", help="folder for the reduced matrices")
     ap.add_argument("--no-rust", action="store_true", help="skip running ours")
+    ap.add_argument("--tuned", action="store_true", help="also fit ours with the default (tuned) parameters")
     ap.add_argument("--mlp-a", type=float, nargs=2, default=[2.0, 2.0], help="a1 a2 of the MLP shape rule")
     ap.add_argument("--alpha", type=float, default=1e-4, help="scikit-learn MLP alpha (ours: lambda = alpha / n_train)")
     args = ap.parse_args()
@@ -161,9 +167,15 @@ def main():
         rows.append(("sklearn", name, fit, f1, one))
     if not args.no_rust:
         cmd = ["cargo", "run", "--release", "-q", "-p", "classifiers", "--example", "fit_csv", "--",
-               ftr, fte, "--svm-scale", repr(1.0 / np.sqrt(gamma)), "--svm-c", "1",
-               "--mlp-a", repr(args.mlp_a[0]), repr(args.mlp_a[1]), "--mlp-lambda", repr(args.alpha / len(ytr))]
-        out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+               ftr, fte, "--svm-scale", repr(float(1.0 / np.sqrt(gamma))), "--svm-c", "1",
+               "--mlp-a", repr(args.mlp_a[0]), repr(args.mlp_a[1]), "--mlp-lambda", repr(float(args.alpha / len(ytr)))]
+        if args.tuned:
+            cmd.append("--tuned")
+        res = subprocess.run(cmd, capture_output=True, text=True)
+        if res.returncode != 0:
+            sys.exit(f"fit_csv failed:\n{res.stderr}")
+        sys.stderr.write(res.stderr)
+        out = res.stdout
         for line in out.splitlines():
             r = json.loads(line)
             rows.append(("comanip", r["model"], r["fit_s"], r["macro_f1_goals"], r["predict_one_s"]))

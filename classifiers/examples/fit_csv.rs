@@ -1,4 +1,5 @@
-//! Fits our SVM-ECOC and MLP on reduced train/test matrices written by
+//! Fits our SVM-ECOC, MLP and random forest (100 trees, scikit-learn's
+//! defaults) on reduced train/test matrices written by
 //! `bench/sklearn_compare.py` (header `group,label,z0,...`) and prints one
 //! JSON line per model: fit time, macro-F1 over the goal classes (labels
 //! starting with `g`) and the mean time to score one window.
@@ -11,6 +12,7 @@
 use std::collections::BTreeMap;
 use std::time::Instant;
 
+use classifiers::forest::ForestParams;
 use classifiers::mlp::MlpParams;
 use classifiers::svm::{KernelScale, SvmParams};
 use classifiers::{Classifier, TrainSet};
@@ -237,6 +239,20 @@ fn run() -> Result<(), String> {
         "mlp: widths {:?}, train loss {:.4}",
         mlp.widths(),
         mlp.train_loss()
+    );
+
+    let t = Instant::now();
+    let forest = ForestParams::default()
+        .check()
+        .and_then(|p| p.fit(&data, &mut rng))
+        .map_err(|e| e.to_string())?;
+    report(
+        "forest",
+        t.elapsed().as_secs_f64(),
+        &forest,
+        &test,
+        &y_test,
+        &classes,
     );
 
     if tuned {

@@ -458,7 +458,8 @@ impl MlpModel {
     pub fn validate(&self) -> Result<()> {
         let ok = self.widths.iter().all(|&v| (1..=MAX_WIDTH).contains(&v))
             && self.widths[3] >= 2
-            && offsets(&self.widths).1 == self.theta.len();
+            && offsets(&self.widths).1 == self.theta.len()
+            && self.theta.iter().all(|v| v.is_finite());
         if ok {
             Ok(())
         } else {
@@ -488,11 +489,23 @@ impl Classifier for MlpModel {
     }
     /// Softmax class probabilities.
     fn scores(&self, x: &[f64], out: &mut [f64]) {
+        // Small networks (the paper's, after LDA) use small stack buffers:
+        // zeroing two MAX_WIDTH arrays would cost more than the network.
+        if self.widths[1].max(self.widths[2]) <= 64 {
+            self.forward::<64>(x, out);
+        } else {
+            self.forward::<MAX_WIDTH>(x, out);
+        }
+    }
+}
+
+impl MlpModel {
+    fn forward<const W: usize>(&self, x: &[f64], out: &mut [f64]) {
         let w = &self.widths;
         let (o, _) = offsets(w);
         let t = &self.theta;
-        let mut h1 = [0.0f64; MAX_WIDTH];
-        let mut h2 = [0.0f64; MAX_WIDTH];
+        let mut h1 = [0.0f64; W];
+        let mut h2 = [0.0f64; W];
         let h1 = &mut h1[..w[1]];
         let h2 = &mut h2[..w[2]];
         layer(&t[o[0]..o[1]], &t[o[1]..o[1] + w[1]], x, h1);

@@ -504,13 +504,30 @@ impl SvmModel {
 
     /// Writes the raw learner scores `s_l(x)` into `out` (`n_learners` long).
     pub fn learner_scores(&self, x: &[f64], out: &mut [f64]) {
+        const BLOCK: usize = 8;
         let nl = self.rho.len();
         let d = self.n_features;
         out.iter_mut().zip(&self.rho).for_each(|(o, r)| *o = -r);
-        for (row, c) in self.sv.chunks_exact(d).zip(self.coef.chunks_exact(nl)) {
-            let k = smo::rbf(row, x, self.gamma);
-            for (o, &a) in out.iter_mut().zip(c) {
-                *o += a * k;
+        // Kernel values in blocks of 8 support vectors so that the exp
+        // polynomial runs as a vector loop.
+        let mut k = [0.0f64; BLOCK];
+        for (rows, coefs) in self.sv.chunks(BLOCK * d).zip(self.coef.chunks(BLOCK * nl)) {
+            let m = rows.len() / d;
+            for (kj, row) in k.iter_mut().zip(rows.chunks_exact(d)) {
+                let mut s = 0.0;
+                for (u, v) in row.iter().zip(x) {
+                    let t = u - v;
+                    s += t * t;
+                }
+                *kj = -self.gamma * s;
+            }
+            for kj in k.iter_mut().take(m) {
+                *kj = smo::exp_neg(*kj);
+            }
+            for (&kj, c) in k.iter().zip(coefs.chunks_exact(nl)) {
+                for (o, &a) in out.iter_mut().zip(c) {
+                    *o += a * kj;
+                }
             }
         }
     }
@@ -524,7 +541,15 @@ impl SvmModel {
             && self.sv.len().is_multiple_of(self.n_features)
             && self.coef.len() == self.n_support() * nl
             && self.code.len() == self.n_classes * nl
-            && self.gamma.is_finite();
+            && self.code.iter().all(|c| (-1..=1).contains(c))
+            && self.gamma.is_finite()
+            && self.gamma > 0.0
+            && self
+                .sv
+                .iter()
+                .chain(&self.coef)
+                .chain(&self.rho)
+                .all(|v| v.is_finite());
         if ok {
             Ok(())
         } else {

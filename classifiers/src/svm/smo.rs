@@ -66,6 +66,42 @@ struct RbfQ {
     qd: Vec<f64>,
 }
 
+/// `exp(x)` for `x ≤ 0` (0 below −708), relative error < 1e-14.
+///
+/// Range reduction `x = k ln 2 + r`, `|r| ≤ ln 2 / 2`, degree-12 Taylor
+/// polynomial, `2^k` assembled from bits. Branch-free and written with
+/// float/integer operations the compiler can vectorise, unlike the libm
+/// call: the Gaussian kernel's `exp` dominates SMO column fills and SVM
+/// scoring.
+#[inline(always)]
+pub(crate) fn exp_neg(x: f64) -> f64 {
+    const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52: rounds to integer
+    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000); // fdlibm ln2_hi
+    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76); // fdlibm ln2_lo
+    let x = x.max(-708.0);
+    let t = x * std::f64::consts::LOG2_E + MAGIC;
+    let k = t - MAGIC;
+    let r = (x - k * LN2_HI) - k * LN2_LO;
+    // Σ r^i / i!, i = 0..=12, Horner.
+    let mut p = 1.0 / 479_001_600.0;
+    p = p * r + 1.0 / 39_916_800.0;
+    p = p * r + 1.0 / 3_628_800.0;
+    p = p * r + 1.0 / 362_880.0;
+    p = p * r + 1.0 / 40_320.0;
+    p = p * r + 1.0 / 5_040.0;
+    p = p * r + 1.0 / 720.0;
+    p = p * r + 1.0 / 120.0;
+    p = p * r + 1.0 / 24.0;
+    p = p * r + 1.0 / 6.0;
+    p = p * r + 0.5;
+    p = p * r + 1.0;
+    p = p * r + 1.0;
+    // Low mantissa bits of t hold k (two's complement): 2^k = (k + 1023) << 52.
+    let scale = f64::from_bits((t.to_bits() << 52).wrapping_add(1023u64 << 52));
+    p * scale
+}
+
+/// Gaussian kernel `exp(−γ‖a − b‖²)`.
 #[inline]
 pub(crate) fn rbf(a: &[f64], b: &[f64], gamma: f64) -> f64 {
     let mut s = 0.0;
@@ -73,7 +109,7 @@ pub(crate) fn rbf(a: &[f64], b: &[f64], gamma: f64) -> f64 {
         let t = u - v;
         s += t * t;
     }
-    (-gamma * s).exp()
+    exp_neg(-gamma * s)
 }
 
 /// Column `i` of Q, rows `0..len`, through the cache.
@@ -529,6 +565,19 @@ impl Solver {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn exp_neg_matches_std() {
+        let mut worst = 0.0f64;
+        for i in 0..200_000 {
+            let x = -(i as f64) * 708.0 / 200_000.0;
+            let (a, b) = (exp_neg(x), x.exp());
+            worst = worst.max((a - b).abs() / b);
+        }
+        assert!(worst < 1e-14, "worst relative error {worst}");
+        assert_eq!(exp_neg(0.0), 1.0);
+        assert!(exp_neg(-1e6) < 1e-300 && exp_neg(-1e6) >= 0.0);
+    }
 
     fn settings(c: f64) -> SmoSettings {
         SmoSettings {
