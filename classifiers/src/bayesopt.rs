@@ -1,6 +1,6 @@
 //! Gaussian-process expected-improvement optimisation of hyper-parameters
 //! (Snoek, Larochelle & Adams 2012, cited in paper section 3.2.3), and the
-//! grouped cross-validated error it minimises.
+//! grouped cross-validated loss it minimises.
 //!
 //! Written by hand: no well-kept Rust crate offers GP-based Bayesian
 //! optimisation. The loop: inputs are mapped to the unit box (log axes first
@@ -11,6 +11,9 @@
 //! evaluates the point of largest expected improvement, found over random
 //! candidates (uniform + around the best points) and refined by a
 //! compass search. Everything random comes from the passed RNG.
+//!
+//! [`cv_loss`] is the objective the SVM and MLP tunings minimise: the
+//! grouped k-fold cross-validated `1 − macro-F1`.
 
 use nalgebra::{DMatrix, DVector};
 use rand::seq::SliceRandom;
@@ -20,6 +23,7 @@ use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::cv::{macro_f1, Folds};
 use crate::{Classifier, Error, Result, TrainSet};
 
 /// One axis of the search box.
@@ -99,7 +103,7 @@ impl Default for BayesOptParams {
 
 impl BayesOptParams {
     /// Validates the settings.
-    pub fn check(self) -> Result<BayesOptValidParams> {
+    pub fn check(&self) -> Result<BayesOptValidParams> {
         if self.n_evals == 0 || self.n_init == 0 || self.n_init > self.n_evals {
             return Err(Error::InvalidParam {
                 name: "n_init",
@@ -121,7 +125,7 @@ impl BayesOptParams {
                 message: format!("must be finite and ≥ 0, got {}", self.xi),
             });
         }
-        Ok(BayesOptValidParams(self))
+        Ok(BayesOptValidParams(self.clone()))
     }
 }
 
@@ -393,98 +397,34 @@ fn next_point(
     best_u
 }
 
-/// Test-index lists of a grouped, class-stratified `k`-fold split: every
-/// group (interaction) lies in exactly one fold, and groups are assigned
-/// greedily (largest first, ties in random order) to the fold that keeps the
-/// per-class counts closest to their targets.
-pub fn grouped_folds(data: &TrainSet, k: usize, rng: &mut ChaCha8Rng) -> Result<Vec<Vec<usize>>> {
-    let nc = data.n_classes;
-    let mut ids: Vec<u32> = data.groups.clone();
-    ids.sort_unstable();
-    ids.dedup();
-    if ids.len() < k {
-        return Err(Error::InvalidData(format!(
-            "{} groups cannot fill {k} cross-validation folds",
-            ids.len()
-        )));
-    }
-    let gi = |g: u32| ids.binary_search(&g).expect("group listed");
-    let mut counts = vec![vec![0usize; nc]; ids.len()];
-    for (&g, &y) in data.groups.iter().zip(&data.y) {
-        counts[gi(g)][y] += 1;
-    }
-    let mut order: Vec<usize> = (0..ids.len()).collect();
-    order.shuffle(rng);
-    order.sort_by_key(|&g| std::cmp::Reverse(counts[g].iter().sum::<usize>()));
-    let mut total = vec![0usize; nc];
-    for c in &counts {
-        for (t, v) in total.iter_mut().zip(c) {
-            *t += v;
-        }
-    }
-    let target: Vec<f64> = total.iter().map(|&t| t as f64 / k as f64).collect();
-    let mut fold_counts = vec![vec![0usize; nc]; k];
-    let mut fold_of = vec![0usize; ids.len()];
-    for &g in &order {
-        let cost = |f: usize| -> f64 {
-            (0..nc)
-                .map(|c| {
-                    let before = fold_counts[f][c] as f64 - target[c];
-                    let after = before + counts[g][c] as f64;
-                    after * after - before * before
-                })
-                .sum::<f64>()
-        };
-        let f = (0..k).fold(0, |b, f| if cost(f) < cost(b) { f } else { b });
-        fold_of[g] = f;
-        for c in 0..nc {
-            fold_counts[f][c] += counts[g][c];
-        }
-    }
-    let mut folds = vec![Vec::new(); k];
-    for (i, &g) in data.groups.iter().enumerate() {
-        folds[fold_of[gi(g)]].push(i);
-    }
-    Ok(folds)
-}
-
-/// Pooled misclassification rate of `fit` over the folds (`folds[f]` are the
-/// test rows of fold `f`; the rest train). Folds run in parallel; the result
-/// does not depend on the thread count.
-pub fn cv_error<M, F>(data: &TrainSet, folds: &[Vec<usize>], fit: F) -> Result<f64>
+/// Cross-validated loss `1 − mean macro-F1 over folds` of `fit` (the
+/// quantity [`crate::cv::cross_val_score`] reports), on the folds of
+/// [`crate::cv::grouped_stratified_kfold`]. Folds run in parallel; the
+/// result does not depend on the thread count.
+pub fn cv_loss<M, F>(data: &TrainSet, folds: &Folds, fit: F) -> Result<f64>
 where
     M: Classifier,
     F: Fn(&TrainSet) -> Result<M> + Sync,
 {
-    let n = data.len();
-    let errors: Vec<Result<usize>> = folds
+    let f1s: Vec<Result<f64>> = folds
         .par_iter()
-        .map(|test| {
-            let mut is_test = vec![false; n];
-            for &i in test {
-                is_test[i] = true;
-            }
-            let train_idx: Vec<usize> = (0..n).filter(|&i| !is_test[i]).collect();
-            let model = fit(&data.subset(&train_idx))?;
-            Ok(test
-                .iter()
-                .filter(|&&i| model.predict(data.row(i)) != data.y[i])
-                .count())
+        .map(|(train, test)| {
+            let model = fit(&data.subset(train))?;
+            let truth: Vec<usize> = test.iter().map(|&i| data.y[i]).collect();
+            let pred: Vec<usize> = test.iter().map(|&i| model.predict(data.row(i))).collect();
+            Ok(macro_f1(&truth, &pred, data.n_classes))
         })
         .collect();
-    let mut wrong = 0;
-    let mut tested = 0;
-    for (e, t) in errors.into_iter().zip(folds) {
-        wrong += e?;
-        tested += t.len();
+    let mut sum = 0.0;
+    for f in f1s {
+        sum += f?;
     }
-    Ok(wrong as f64 / tested.max(1) as f64)
+    Ok(1.0 - sum / folds.len().max(1) as f64)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::SeedableRng;
 
     #[test]
     fn erfc_matches_known_values() {
@@ -515,24 +455,5 @@ mod tests {
         }
         // Less certain between the data points than at one.
         assert!(gp.predict(&[0.5 / 11.0]).1 > gp.predict(&[1.0 / 11.0]).1);
-    }
-
-    #[test]
-    fn grouped_folds_keep_groups_whole() {
-        let n = 200;
-        let groups: Vec<u32> = (0..n).map(|i| (i / 7) as u32).collect();
-        let y: Vec<usize> = (0..n).map(|i| (i / 7) % 3).collect();
-        let data = TrainSet::new(vec![0.0; n], 1, y, 3, groups.clone()).unwrap();
-        let folds = grouped_folds(&data, 5, &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
-        let mut fold_of_group = std::collections::HashMap::new();
-        let mut seen = 0;
-        for (f, idx) in folds.iter().enumerate() {
-            assert!(!idx.is_empty());
-            for &i in idx {
-                seen += 1;
-                assert_eq!(*fold_of_group.entry(groups[i]).or_insert(f), f);
-            }
-        }
-        assert_eq!(seen, n);
     }
 }

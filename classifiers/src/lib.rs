@@ -71,15 +71,11 @@ pub struct ModelParams {
     pub adaboost: adaboost::AdaBoostParams,
     /// Random forest.
     pub forest: forest::ForestParams,
-    /// SVM-ECOC (placeholder until `svm::SvmParams` lands).
-    pub svm: PendingParams,
-    /// MLP (placeholder until `mlp::MlpParams` lands).
-    pub mlp: PendingParams,
+    /// SVM-ECOC.
+    pub svm: svm::SvmParams,
+    /// MLP.
+    pub mlp: mlp::MlpParams,
 }
-
-/// Stand-in for the parameters of a model family not implemented yet.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct PendingParams {}
 
 /// Validates the parameters of `kind` in `params` and fits that model on
 /// `data` with the caller's RNG.
@@ -92,8 +88,8 @@ pub fn fit(
     Ok(match kind {
         ModelKind::Adaboost => AnyModel::Adaboost(params.adaboost.check()?.fit(data, rng)?),
         ModelKind::Forest => AnyModel::Forest(params.forest.check()?.fit(data, rng)?),
-        ModelKind::Svm => return Err(Error::Fit("svm not implemented yet".into())),
-        ModelKind::Mlp => return Err(Error::Fit("mlp not implemented yet".into())),
+        ModelKind::Svm => AnyModel::Svm(params.svm.check()?.fit(data, rng)?),
+        ModelKind::Mlp => AnyModel::Mlp(params.mlp.check()?.fit(data, rng)?),
     })
 }
 

@@ -30,6 +30,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::bayesopt::{self, BayesOptParams, Dim};
+use crate::cv::grouped_stratified_kfold;
 use crate::{Classifier, Error, Result, TrainSet};
 
 /// Largest number of classes the allocation-free scorer supports.
@@ -145,7 +146,7 @@ pub struct SvmParams {
     /// Decoding loss (hinge, MATLAB's default for SVMs).
     pub loss: BinaryLoss,
     /// Tuning of scale and `C` (default: Bayesian optimisation, 12
-    /// evaluations of grouped 5-fold cross-validated error).
+    /// evaluations of grouped 5-fold cross-validated `1 − macro-F1`).
     pub tuning: SvmTuning,
     /// Number of folds of the tuning cross-validation (paper: 5).
     pub folds: usize,
@@ -215,7 +216,7 @@ impl SvmParams {
     }
 
     /// Validates the parameters.
-    pub fn check(self) -> Result<SvmValidParams> {
+    pub fn check(&self) -> Result<SvmValidParams> {
         let pos = |name: &'static str, v: f64| {
             if v.is_finite() && v > 0.0 {
                 Ok(())
@@ -288,7 +289,7 @@ impl SvmParams {
                 message: format!("must be ≥ 2, got {}", self.folds),
             });
         }
-        Ok(SvmValidParams(self))
+        Ok(SvmValidParams(self.clone()))
     }
 }
 
@@ -322,12 +323,12 @@ impl SvmValidParams {
         let (scale, c) = match &p.tuning {
             SvmTuning::None => (base, p.box_constraint),
             SvmTuning::Grid { scales, cs } => {
-                let folds = bayesopt::grouped_folds(data, p.folds, rng)?;
+                let folds = grouped_stratified_kfold(&data.groups, &data.y, p.folds, rng)?;
                 let mut best = (f64::INFINITY, base, p.box_constraint);
                 for &sf in scales {
                     for &c in cs {
                         let err =
-                            bayesopt::cv_error(data, &folds, |t| fit_ecoc(t, base * sf, c, p))?;
+                            bayesopt::cv_loss(data, &folds, |t| fit_ecoc(t, base * sf, c, p))?;
                         if err < best.0 {
                             best = (err, base * sf, c);
                         }
@@ -342,7 +343,7 @@ impl SvmValidParams {
                 c_lo,
                 c_hi,
             } => {
-                let folds = bayesopt::grouped_folds(data, p.folds, rng)?;
+                let folds = grouped_stratified_kfold(&data.groups, &data.y, p.folds, rng)?;
                 let space = [
                     Dim::log(base * scale_lo, base * scale_hi),
                     Dim::log(*c_lo, *c_hi),
@@ -355,7 +356,7 @@ impl SvmValidParams {
                 .check()?;
                 let res = opt.minimize(
                     &space,
-                    |v| bayesopt::cv_error(data, &folds, |t| fit_ecoc(t, v[0], v[1], p)),
+                    |v| bayesopt::cv_loss(data, &folds, |t| fit_ecoc(t, v[0], v[1], p)),
                     rng,
                 )?;
                 (res.best_x[0], res.best_x[1])
@@ -503,13 +504,30 @@ impl SvmModel {
 
     /// Writes the raw learner scores `s_l(x)` into `out` (`n_learners` long).
     pub fn learner_scores(&self, x: &[f64], out: &mut [f64]) {
+        const BLOCK: usize = 8;
         let nl = self.rho.len();
         let d = self.n_features;
         out.iter_mut().zip(&self.rho).for_each(|(o, r)| *o = -r);
-        for (row, c) in self.sv.chunks_exact(d).zip(self.coef.chunks_exact(nl)) {
-            let k = smo::rbf(row, x, self.gamma);
-            for (o, &a) in out.iter_mut().zip(c) {
-                *o += a * k;
+        // Kernel values in blocks of 8 support vectors so that the exp
+        // polynomial runs as a vector loop.
+        let mut k = [0.0f64; BLOCK];
+        for (rows, coefs) in self.sv.chunks(BLOCK * d).zip(self.coef.chunks(BLOCK * nl)) {
+            let m = rows.len() / d;
+            for (kj, row) in k.iter_mut().zip(rows.chunks_exact(d)) {
+                let mut s = 0.0;
+                for (u, v) in row.iter().zip(x) {
+                    let t = u - v;
+                    s += t * t;
+                }
+                *kj = -self.gamma * s;
+            }
+            for kj in k.iter_mut().take(m) {
+                *kj = smo::exp_neg(*kj);
+            }
+            for (&kj, c) in k.iter().zip(coefs.chunks_exact(nl)) {
+                for (o, &a) in out.iter_mut().zip(c) {
+                    *o += a * kj;
+                }
             }
         }
     }
@@ -523,7 +541,15 @@ impl SvmModel {
             && self.sv.len().is_multiple_of(self.n_features)
             && self.coef.len() == self.n_support() * nl
             && self.code.len() == self.n_classes * nl
-            && self.gamma.is_finite();
+            && self.code.iter().all(|c| (-1..=1).contains(c))
+            && self.gamma.is_finite()
+            && self.gamma > 0.0
+            && self
+                .sv
+                .iter()
+                .chain(&self.coef)
+                .chain(&self.rho)
+                .all(|v| v.is_finite());
         if ok {
             Ok(())
         } else {

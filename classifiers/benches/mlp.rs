@@ -1,0 +1,52 @@
+//! MLP: 50 L-BFGS iterations on 13,000 windows of 10 features with the
+//! reference shape 10-32-32-4 (a1 = 2 would give 20; here a1 = 2, a2 = 1.6
+//! → 10-20-32-4), and scoring one window.
+
+use classifiers::mlp::MlpParams;
+use classifiers::{Classifier, TrainSet};
+use criterion::{criterion_group, criterion_main, Criterion};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn windows(n: usize, d: usize, seed: u64) -> TrainSet {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut x = Vec::with_capacity(d * n);
+    let mut y = Vec::with_capacity(n);
+    for i in 0..n {
+        let c = i % 4;
+        for j in 0..d {
+            let m = if j % 4 == c { 1.0 } else { 0.0 };
+            x.push(m + rng.random_range(-1.0..1.0));
+        }
+        y.push(c);
+    }
+    TrainSet::new(x, d, y, 4, (0..n).map(|i| (i / 20) as u32).collect()).unwrap()
+}
+
+fn bench(c: &mut Criterion) {
+    let data = windows(13_000, 10, 1);
+    let params = MlpParams::fixed(2.0, 1.6, 1e-5)
+        .max_iter(50)
+        .check()
+        .unwrap();
+    let mut g = c.benchmark_group("mlp");
+    g.sample_size(10);
+    g.bench_function("fit_13000x10_50iter", |b| {
+        b.iter(|| {
+            params
+                .fit(&data, &mut ChaCha8Rng::seed_from_u64(0))
+                .unwrap()
+        })
+    });
+    let model = params
+        .fit(&data, &mut ChaCha8Rng::seed_from_u64(0))
+        .unwrap();
+    let row = data.row(3).to_vec();
+    g.bench_function("predict_one_10-20-32-4", |b| {
+        b.iter(|| model.predict(std::hint::black_box(&row)))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
