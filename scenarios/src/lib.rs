@@ -1,1 +1,33 @@
-//! scenarios
+//! Studies as files: a study (TOML, `scenarios/studies/*.toml`) describes a
+//! set of simulated interactions — goal layout, goal-configuration mix,
+//! dyads and the distributions of their traits, sensor noise, artifact
+//! scales, timing, seed. [`Study`] reads and validates it and expands it into
+//! one [`sim::TrialSpec`] per interaction; [`run_study`] simulates the specs
+//! in parallel and writes a dataset directory (`recording::dataset`).
+//!
+//! ```text
+//! icmi23.toml ──► Study::from_file ──► study.trial_specs(n) ──► run_study ──► DIR/
+//!                    (validate)           (seeded per trial)      (rayon pool, writer)
+//! ```
+//!
+//! Built-in studies: [`study::ICMI23_TOML`] (the paper's, the default),
+//! `five_goals.toml` and `quick.toml` (a short study for tests), all in
+//! `scenarios/studies/`.
+#![warn(missing_docs)]
+
+pub mod dist;
+mod error;
+pub mod locate;
+mod runner;
+pub mod study;
+
+pub use dist::{Dist, Shape};
+pub use error::{Error, Location, Result};
+pub use runner::{run_study, RunOptions, RunSummary};
+pub use study::{ConfigClass, ConfigurationWeights, GoalLayout, Study, Timing, Variability};
+
+/// The built-in `quick.toml` study (~60 interactions), for tests and
+/// `reproduce --quick`.
+pub const QUICK_TOML: &str = include_str!("../studies/quick.toml");
+/// The built-in `five_goals.toml` study.
+pub const FIVE_GOALS_TOML: &str = include_str!("../studies/five_goals.toml");

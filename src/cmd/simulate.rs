@@ -1,10 +1,129 @@
-//! `comanip simulate` (not implemented yet).
+//! `comanip simulate`: simulate a study into a dataset directory.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use scenarios::{run_study, RunOptions, Study};
 
 /// Arguments of `comanip simulate`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+#[command(
+    about = "Simulate a study and write a dataset directory",
+    long_about = "Simulate a study and write a dataset directory (manifest.json + one \
+                  Parquet file per trial, see docs/dataset-format.md).\n\n\
+                  Without --study the built-in default study (scenarios/studies/icmi23.toml, \
+                  the paper's: 619 interactions) is used. The same study and seed give a \
+                  byte-identical dataset for any --jobs."
+)]
+pub struct Args {
+    /// Study file (TOML); default: the built-in icmi23 study.
+    #[arg(long, value_name = "FILE")]
+    pub study: Option<PathBuf>,
+    /// Simulate only the first N interactions of the study (the same trials
+    /// as in the full run).
+    #[arg(long, value_name = "N")]
+    pub trials: Option<usize>,
+    /// Override the study's seed (recorded in the manifest).
+    #[arg(long, value_name = "S")]
+    pub seed: Option<u64>,
+    /// Override a numeric study parameter, e.g. `--set noise.mocap_sigma=1e-4`
+    /// (repeatable; an unknown name lists the valid ones).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+    /// Worker threads (default: the number of available cores).
+    #[arg(long, value_name = "J")]
+    pub jobs: Option<usize>,
+    /// Replace an existing dataset at --out.
+    #[arg(long)]
+    pub force: bool,
+    /// Output dataset directory.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// Loads the study named by `--study` (or the default) and applies
+/// `--seed` / `--set` overrides. Shared with other commands.
+pub fn load_study(
+    path: Option<&PathBuf>,
+    seed: Option<u64>,
+    set: &[String],
+) -> anyhow::Result<Study> {
+    let mut study = match path {
+        Some(p) => Study::from_file(p)?,
+        None => Study::default_study(),
+    };
+    if let Some(s) = seed {
+        study.set_seed(s).context("--seed")?;
+    }
+    for kv in set {
+        let (name, value) = kv
+            .split_once('=')
+            .with_context(|| format!("--set `{kv}`: expected NAME=VALUE"))?;
+        let value: f64 = value
+            .trim()
+            .parse()
+            .with_context(|| format!("--set `{kv}`: `{}` is not a number", value.trim()))?;
+        study
+            .set_param(name.trim(), value)
+            .with_context(|| format!("--set `{kv}`"))?;
+    }
+    Ok(study)
+}
+
+/// Human-readable byte count.
+fn human_bytes(b: u64) -> String {
+    let units = ["B", "KiB", "MiB", "GiB"];
+    let mut v = b as f64;
+    let mut u = 0;
+    while v >= 1024.0 && u + 1 < units.len() {
+        v /= 1024.0;
+        u += 1;
+    }
+    if u == 0 {
+        format!("{b} B")
+    } else {
+        format!("{v:.1} {}", units[u])
+    }
+}
 
 /// Runs the command.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`comanip simulate` is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let study = load_study(args.study.as_ref(), args.seed, &args.set)?;
+    if let Some(n) = args.trials {
+        if n == 0 || n > study.interactions {
+            anyhow::bail!(
+                "--trials {n}: expected 1 ..= {} (the study `{}` has {} interactions)",
+                study.interactions,
+                study.name,
+                study.interactions
+            );
+        }
+    }
+    let jobs = args
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
+    if jobs == 0 {
+        anyhow::bail!("--jobs 0: expected at least 1 worker thread");
+    }
+    let specs = study.trial_specs(args.trials);
+    let options = RunOptions {
+        jobs,
+        force: args.force,
+        progress: true,
+    };
+    let summary = run_study(&study, &specs, &args.out, &options)?;
+    println!(
+        "simulated {} trials of study `{}` (seed {}): {} timed out; {:.1} s wall, \
+         {:.0} s simulated (real-time factor {:.0}x), {} on disk in {}",
+        summary.manifest.trials.len(),
+        study.name,
+        study.seed,
+        summary.timed_out,
+        summary.wall_time.as_secs_f64(),
+        summary.simulated_seconds,
+        summary.real_time_factor(),
+        human_bytes(summary.bytes),
+        args.out.display()
+    );
+    Ok(())
 }

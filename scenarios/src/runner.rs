@@ -1,0 +1,148 @@
+//! The parallel study runner: simulates trial specs on a local rayon pool
+//! and writes each trial to the dataset as soon as it is done, then the
+//! manifest in study order.
+//!
+//! Each trial is independent (its own rapier world, its own seeded RNGs), so
+//! the dataset bytes do not depend on the number of threads. Any error
+//! (a trial whose simulation fails, a write error) aborts the run and leaves
+//! no dataset behind: the temporary folder is removed.
+
+use std::io::IsTerminal;
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use rayon::prelude::*;
+use recording::dataset::{size_on_disk, DatasetWriter};
+use recording::{DatasetManifest, TrialMeta};
+
+use crate::error::{Error, Result};
+use crate::study::Study;
+
+/// Options of a study run.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Worker threads (>= 1).
+    pub jobs: usize,
+    /// Replace an existing dataset at the output folder.
+    pub force: bool,
+    /// Show a progress bar (only drawn when stderr is a terminal).
+    pub progress: bool,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            jobs: std::thread::available_parallelism().map_or(1, usize::from),
+            force: false,
+            progress: true,
+        }
+    }
+}
+
+/// What a run did.
+#[derive(Debug, Clone)]
+pub struct RunSummary {
+    /// The manifest written.
+    pub manifest: DatasetManifest,
+    /// Number of trials that hit the time limit.
+    pub timed_out: usize,
+    /// Total simulated (recorded) time, s.
+    pub simulated_seconds: f64,
+    /// Wall-clock time of the run.
+    pub wall_time: Duration,
+    /// Size of the dataset on disk, bytes.
+    pub bytes: u64,
+}
+
+impl RunSummary {
+    /// Simulated seconds per wall-clock second.
+    #[must_use]
+    pub fn real_time_factor(&self) -> f64 {
+        self.simulated_seconds / self.wall_time.as_secs_f64().max(1e-9)
+    }
+}
+
+/// Simulates `specs` (normally `study.trial_specs(..)`) and writes the
+/// dataset to `out_dir`. `study` supplies the manifest's study text, seed and
+/// sample rate.
+pub fn run_study(
+    study: &Study,
+    specs: &[sim::TrialSpec],
+    out_dir: &Path,
+    options: &RunOptions,
+) -> Result<RunSummary> {
+    let start = Instant::now();
+    if options.jobs == 0 {
+        return Err(Error::Options("--jobs must be at least 1".into()));
+    }
+    let study_text = study.to_toml()?;
+    let writer = DatasetWriter::create(out_dir, options.force)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.jobs)
+        .build()
+        .map_err(|e| Error::Threads {
+            jobs: options.jobs,
+            message: e.to_string(),
+        })?;
+    let bar = (options.progress && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new(specs.len() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} simulating [{bar:40}] {pos}/{len} trials, {elapsed} elapsed, eta {eta}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+        );
+        b
+    });
+    let metas: Vec<TrialMeta> = pool.install(|| {
+        specs
+            .par_iter()
+            .map(|spec| -> Result<TrialMeta> {
+                let out = sim::run_trial(spec).map_err(|e| Error::Trial {
+                    trial: spec.id.clone(),
+                    source: e,
+                })?;
+                let meta = TrialMeta {
+                    id: spec.id.clone(),
+                    index: spec.index,
+                    dyad: spec.dyad.clone(),
+                    partners: spec.partners,
+                    beep_time: out.recording.beep_time,
+                    n_samples: out.recording.len(),
+                    goals: out.recording.goals.clone(),
+                    outcome: out.outcome.clone(),
+                    has_truth: true,
+                };
+                writer.write_trial(&meta, &out.recording, Some(&out.truth))?;
+                if let Some(b) = &bar {
+                    b.inc(1);
+                }
+                Ok(meta)
+            })
+            .collect::<Result<Vec<_>>>()
+    })?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let sample_rate_hz = study.rig.log_rate_hz;
+    let simulated_seconds = metas.iter().map(|m| m.n_samples as f64).sum::<f64>() / sample_rate_hz;
+    let timed_out = metas.iter().filter(|m| m.outcome.timed_out).count();
+    let manifest = writer.finish(DatasetManifest {
+        format_version: recording::FORMAT_VERSION,
+        comanip_version: env!("CARGO_PKG_VERSION").to_string(),
+        source: "simulate".into(),
+        seed: Some(study.seed),
+        study: Some(study_text),
+        sample_rate_hz,
+        trials: metas,
+    })?;
+    let bytes = size_on_disk(out_dir)?;
+    Ok(RunSummary {
+        manifest,
+        timed_out,
+        simulated_seconds,
+        wall_time: start.elapsed(),
+        bytes,
+    })
+}

@@ -1,0 +1,762 @@
+//! A study: the description of a set of simulated interactions, read from a
+//! TOML file, validated, and turned into one [`sim::TrialSpec`] per
+//! interaction.
+//!
+//! A study file has these parts (all keys are checked: an unknown key is an
+//! error; see `scenarios/studies/icmi23.toml` for a commented example):
+//!
+//! | key | meaning |
+//! |---|---|
+//! | `name`, `description` | labels |
+//! | `seed` | the study seed (0 ..= 2^63 - 1); every random draw derives from it |
+//! | `interactions` | number of interactions (trials) |
+//! | `dyads` | number of dyads; interactions are spread over them in blocks, a person's traits are fixed across its dyad's trials |
+//! | `[goals]` `distance`, `angles_deg` | goal layout: goals on a circle around the start, angle 0 straight ahead, positive to the left |
+//! | `[timing]` `beep_time` (distribution), `max_duration`, `arrival_radius` | protocol timing |
+//! | `[configurations]` | weight of each goal-configuration class (see [`ConfigClass`]) |
+//! | `[variability]` `gait_scale`, `grasp_drift_scale`, `gait_lock_probability` | study-wide multipliers of gait and grasp-drift artifacts |
+//! | `[rig]` | [`sim::RigParams`] fields (tray, rates, ...) |
+//! | `[noise]` | [`sim::SensorNoise`] fields |
+//! | `[traits]` | per-person trait distributions, one per [`agents::PartnerTraits`] field; unlisted traits keep their default |
+//!
+//! Distributions are written as described in [`crate::dist`].
+//!
+//! Randomness: the traits of person `k` of dyad `d` come from a `ChaCha8Rng`
+//! seeded by `derive_seed(seed, "dyad{d}/person{k}/traits")`; the
+//! configuration and beep time of trial `i` from `derive_seed(seed,
+//! "trial{i}/setup")`; the simulator gets `derive_seed(seed, "trial{i}/sim")`.
+//! So the first N trials of a study are the same whatever N, and whatever
+//! the thread count.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use rand::distr::weighted::WeightedIndex;
+use rand::distr::Distribution as _;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use recording::{GoalConfig, Importance};
+use serde::{Deserialize, Serialize};
+
+use crate::dist::Dist;
+use crate::error::{Error, Result};
+use crate::locate::{self, Segment};
+
+/// The default study (the paper's), embedded.
+pub const ICMI23_TOML: &str = include_str!("../studies/icmi23.toml");
+
+/// Largest seed a study accepts (TOML integers are signed 64-bit).
+pub const MAX_SEED: u64 = i64::MAX as u64;
+
+/// Goal layout: `angles_deg.len()` goals at `distance` from the start.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GoalLayout {
+    /// Distance of every goal from the tray's start position, m (paper: 2.4).
+    pub distance: f64,
+    /// Goal directions, degrees; 0 is straight ahead (+x), positive to the
+    /// left (paper: -40, 0, 40; goal `g_i` is the i-th angle).
+    pub angles_deg: Vec<f64>,
+}
+
+/// Protocol timing.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Timing {
+    /// Time of the start beep after the recording starts, s (per trial).
+    pub beep_time: Dist,
+    /// Time limit of a trial, s; a trial reaching it is kept and flagged.
+    pub max_duration: f64,
+    /// Distance of the tray centre from a goal that counts as arrived, m.
+    pub arrival_radius: f64,
+}
+
+/// Study-wide multipliers of the confounding artifacts.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Variability {
+    /// Multiplier of every person's gait amplitudes (1 = as the traits say).
+    pub gait_scale: f64,
+    /// Multiplier of every person's grasp-force drift and offset spread.
+    pub grasp_drift_scale: f64,
+    /// Probability that the partners' gaits lock in a trial (lit: 40-70 %).
+    pub gait_lock_probability: f64,
+}
+
+/// A class of goal configurations of the two partners. Which partner gets
+/// which role is drawn at random; goals are drawn uniformly (a different
+/// goal for the second partner in the `DifferentGoals` classes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ConfigClass {
+    /// Both partners have the same goal, with these importances.
+    SameGoal(Importance, Importance),
+    /// The partners have different goals, with these importances.
+    DifferentGoals(Importance, Importance),
+    /// One partner has a goal with this importance, the other follows.
+    WithFollower(Importance),
+}
+
+/// Weight of each configuration class (any non-negative numbers; they are
+/// normalised). The paper's study mixed all of them (section 3.1.1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConfigurationWeights {
+    /// Same goal, both hard.
+    #[serde(default)]
+    pub same_goal_hard_hard: f64,
+    /// Same goal, one hard, one soft.
+    #[serde(default)]
+    pub same_goal_hard_soft: f64,
+    /// Same goal, both soft.
+    #[serde(default)]
+    pub same_goal_soft_soft: f64,
+    /// Different goals, both hard (long conflicts, may time out).
+    #[serde(default)]
+    pub different_goals_hard_hard: f64,
+    /// Different goals, one hard, one soft (the soft one should concede).
+    #[serde(default)]
+    pub different_goals_hard_soft: f64,
+    /// Different goals, both soft.
+    #[serde(default)]
+    pub different_goals_soft_soft: f64,
+    /// One hard partner, one follower.
+    #[serde(default)]
+    pub hard_follower: f64,
+    /// One soft partner, one follower.
+    #[serde(default)]
+    pub soft_follower: f64,
+}
+
+impl ConfigurationWeights {
+    /// `(key, weight, class)` of every class, in file order.
+    #[must_use]
+    pub fn classes(&self) -> [(&'static str, f64, ConfigClass); 8] {
+        use ConfigClass::*;
+        use Importance::*;
+        [
+            (
+                "same_goal_hard_hard",
+                self.same_goal_hard_hard,
+                SameGoal(Hard, Hard),
+            ),
+            (
+                "same_goal_hard_soft",
+                self.same_goal_hard_soft,
+                SameGoal(Hard, Soft),
+            ),
+            (
+                "same_goal_soft_soft",
+                self.same_goal_soft_soft,
+                SameGoal(Soft, Soft),
+            ),
+            (
+                "different_goals_hard_hard",
+                self.different_goals_hard_hard,
+                DifferentGoals(Hard, Hard),
+            ),
+            (
+                "different_goals_hard_soft",
+                self.different_goals_hard_soft,
+                DifferentGoals(Hard, Soft),
+            ),
+            (
+                "different_goals_soft_soft",
+                self.different_goals_soft_soft,
+                DifferentGoals(Soft, Soft),
+            ),
+            ("hard_follower", self.hard_follower, WithFollower(Hard)),
+            ("soft_follower", self.soft_follower, WithFollower(Soft)),
+        ]
+    }
+}
+
+/// A study, as read from a study file. See the [module docs](self).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Study {
+    /// Short name (used in messages).
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// The study seed.
+    pub seed: u64,
+    /// Number of interactions (trials).
+    pub interactions: usize,
+    /// Number of dyads.
+    pub dyads: usize,
+    /// Goal layout.
+    pub goals: GoalLayout,
+    /// Protocol timing.
+    pub timing: Timing,
+    /// Configuration mix.
+    pub configurations: ConfigurationWeights,
+    /// Artifact multipliers.
+    pub variability: Variability,
+    /// The rig (defaults: [`sim::RigParams::default`]).
+    #[serde(default)]
+    pub rig: sim::RigParams,
+    /// Sensor noise (defaults: [`sim::SensorNoise::default`]).
+    #[serde(default)]
+    pub noise: sim::SensorNoise,
+    /// Per-person trait distributions by [`agents::PartnerTraits`] field name.
+    #[serde(default)]
+    pub traits: BTreeMap<String, Dist>,
+    /// Where the study came from (file name), for messages.
+    #[serde(skip)]
+    origin: String,
+    /// The text it was read from, to locate keys in messages.
+    #[serde(skip)]
+    text: String,
+}
+
+/// Names of the [`agents::PartnerTraits`] fields, with their default values.
+fn trait_defaults() -> serde_json::Map<String, serde_json::Value> {
+    match serde_json::to_value(agents::PartnerTraits::default()) {
+        Ok(serde_json::Value::Object(m)) => m,
+        _ => serde_json::Map::new(),
+    }
+}
+
+impl Study {
+    /// The default study: `scenarios/studies/icmi23.toml`, embedded.
+    ///
+    /// # Panics
+    /// Never in a tested build: the embedded file is checked by the tests.
+    #[must_use]
+    pub fn default_study() -> Study {
+        Study::from_toml(ICMI23_TOML, "<built-in icmi23.toml>")
+            .expect("the embedded icmi23.toml is valid")
+    }
+
+    /// Reads and validates a study file.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Study> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+            path: path.to_path_buf(),
+            source: e,
+        })?;
+        Study::from_toml(&text, &path.display().to_string())
+    }
+
+    /// Parses and validates study text; `origin` names it in messages.
+    pub fn from_toml(text: &str, origin: &str) -> Result<Study> {
+        let mut study: Study = toml::from_str(text).map_err(|e| {
+            let (location, key) = match e.span() {
+                Some(span) => (
+                    Some(locate::line_col(text, span.start)),
+                    locate::path_at(text, span.start),
+                ),
+                None => (None, None),
+            };
+            Error::Study {
+                file: origin.to_string(),
+                location,
+                key,
+                message: e.message().trim().replace('\n', " "),
+            }
+        })?;
+        study.origin = origin.to_string();
+        study.text = text.to_string();
+        study.validate()?;
+        Ok(study)
+    }
+
+    /// Where the study came from.
+    #[must_use]
+    pub fn origin(&self) -> &str {
+        &self.origin
+    }
+
+    /// The study as TOML (after any overrides); [`Study::from_toml`] reads
+    /// it back to an equal study. This is what a dataset manifest records.
+    pub fn to_toml(&self) -> Result<String> {
+        toml::to_string(self).map_err(|e| Error::Study {
+            file: self.origin.clone(),
+            location: None,
+            key: None,
+            message: format!("cannot write the study as TOML: {e}"),
+        })
+    }
+
+    fn err(&self, key: &str, message: impl Into<String>) -> Error {
+        Error::Study {
+            file: self.origin.clone(),
+            location: locate::locate(&self.text, key),
+            key: Some(key.to_string()),
+            message: message.into(),
+        }
+    }
+
+    /// Checks every value against its range; the error names the key, its
+    /// line in the file and what was expected.
+    pub fn validate(&self) -> Result<()> {
+        let range = |key: &str, v: f64, lo: f64, hi: f64, what: &str| -> Result<()> {
+            if v.is_finite() && v >= lo && v <= hi {
+                Ok(())
+            } else {
+                Err(self.err(key, format!("{v} is out of range: expected {what}")))
+            }
+        };
+        if self.name.trim().is_empty() {
+            return Err(self.err("name", "expected a non-empty name"));
+        }
+        if self.seed > MAX_SEED {
+            return Err(self.err(
+                "seed",
+                format!("{} is out of range: expected 0 ..= {MAX_SEED}", self.seed),
+            ));
+        }
+        if !(1..=100_000).contains(&self.interactions) {
+            return Err(self.err(
+                "interactions",
+                format!(
+                    "{} is out of range: expected 1 ..= 100000",
+                    self.interactions
+                ),
+            ));
+        }
+        if self.dyads == 0 || self.dyads > self.interactions {
+            return Err(self.err(
+                "dyads",
+                format!(
+                    "{} is out of range: expected 1 ..= interactions ({})",
+                    self.dyads, self.interactions
+                ),
+            ));
+        }
+        range(
+            "goals.distance",
+            self.goals.distance,
+            0.3,
+            20.0,
+            "0.3 ..= 20 m",
+        )?;
+        let n = self.goals.angles_deg.len();
+        if !(2..=20).contains(&n) {
+            return Err(self.err(
+                "goals.angles_deg",
+                format!("{n} goals: expected 2 ..= 20 angles"),
+            ));
+        }
+        for (i, &a) in self.goals.angles_deg.iter().enumerate() {
+            range(
+                &format!("goals.angles_deg[{i}]"),
+                a,
+                -90.0,
+                90.0,
+                "-90 ..= 90 degrees (goals ahead of the dyad)",
+            )?;
+        }
+        let mut sorted = self.goals.angles_deg.clone();
+        sorted.sort_by(f64::total_cmp);
+        if let Some(w) = sorted.windows(2).find(|w| w[1] - w[0] < 5.0) {
+            return Err(self.err(
+                "goals.angles_deg",
+                format!(
+                    "goals at {} and {} degrees are closer than 5 degrees",
+                    w[0], w[1]
+                ),
+            ));
+        }
+        self.check_dist(
+            "timing.beep_time",
+            &self.timing.beep_time,
+            0.0,
+            10.0,
+            "within 0 ..= 10 s",
+        )?;
+        let beep_max = self.timing.beep_time.support().1;
+        if !(self.timing.max_duration.is_finite()
+            && self.timing.max_duration >= beep_max + 2.0
+            && self.timing.max_duration <= 600.0)
+        {
+            return Err(self.err(
+                "timing.max_duration",
+                format!(
+                    "{} is out of range: expected at least 2 s after the latest beep ({beep_max} s) and at most 600 s",
+                    self.timing.max_duration
+                ),
+            ));
+        }
+        range(
+            "timing.arrival_radius",
+            self.timing.arrival_radius,
+            0.01,
+            1.0,
+            "0.01 ..= 1 m",
+        )?;
+        let classes = self.configurations.classes();
+        for (k, w, _) in &classes {
+            range(
+                &format!("configurations.{k}"),
+                *w,
+                0.0,
+                1e6,
+                "a weight >= 0",
+            )?;
+        }
+        if classes.iter().map(|c| c.1).sum::<f64>() <= 0.0 {
+            return Err(self.err("configurations", "expected at least one weight > 0"));
+        }
+        range(
+            "variability.gait_scale",
+            self.variability.gait_scale,
+            0.0,
+            5.0,
+            "0 ..= 5",
+        )?;
+        range(
+            "variability.grasp_drift_scale",
+            self.variability.grasp_drift_scale,
+            0.0,
+            5.0,
+            "0 ..= 5",
+        )?;
+        range(
+            "variability.gait_lock_probability",
+            self.variability.gait_lock_probability,
+            0.0,
+            1.0,
+            "a probability 0 ..= 1",
+        )?;
+        self.rig.validate().map_err(|e| self.sim_err("rig", e))?;
+        self.noise
+            .validate(self.rig.log_rate_hz)
+            .map_err(|e| self.sim_err("noise", e))?;
+        self.check_traits()?;
+        // Finally the simulator's own check of a trial built from the study.
+        if let Some(spec) = self.trial_specs(Some(1)).into_iter().next() {
+            spec.validate().map_err(|e| self.sim_err("", e))?;
+        }
+        Ok(())
+    }
+
+    fn sim_err(&self, table: &str, e: sim::Error) -> Error {
+        match e {
+            sim::Error::InvalidSpec { field, message } => {
+                let key = if table.is_empty() || field.starts_with(&format!("{table}.")) {
+                    field
+                } else {
+                    format!("{table}.{field}")
+                };
+                self.err(&key, message)
+            }
+            e @ sim::Error::Partner { .. } => self.err("traits", e.to_string()),
+            other => self.err(
+                if table.is_empty() { "rig" } else { table },
+                other.to_string(),
+            ),
+        }
+    }
+
+    fn check_dist(&self, key: &str, d: &Dist, lo: f64, hi: f64, what: &str) -> Result<()> {
+        d.check().map_err(|m| self.err(key, m))?;
+        let (a, b) = d.support();
+        if a < lo || b > hi {
+            return Err(self.err(
+                key,
+                format!("{d} reaches [{a:.4}, {b:.4}]: expected values {what} (add min/max to bound it)"),
+            ));
+        }
+        Ok(())
+    }
+
+    fn check_traits(&self) -> Result<()> {
+        let defaults = trait_defaults();
+        for (name, d) in &self.traits {
+            let key = format!("traits.{name}");
+            if !defaults.contains_key(name) {
+                let valid: Vec<&str> = defaults.keys().map(String::as_str).collect();
+                return Err(self.err(
+                    &key,
+                    format!(
+                        "unknown trait `{name}`; expected one of: {}",
+                        valid.join(", ")
+                    ),
+                ));
+            }
+            d.check().map_err(|m| self.err(&key, m))?;
+            let (lo, hi) = d.support();
+            for v in [lo, d.center(), hi] {
+                let mut m = defaults.clone();
+                m.insert(name.clone(), serde_json::json!(v));
+                let t: agents::PartnerTraits = serde_json::from_value(serde_json::Value::Object(m))
+                    .map_err(|e| self.err(&key, e.to_string()))?;
+                t.validate().map_err(|e| {
+                    self.err(
+                        &key,
+                        format!("{d} can draw {v:.4}, which the partner model refuses: {e} (add min/max to bound it)"),
+                    )
+                })?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Width of the zero-padded trial number in ids.
+    fn id_width(&self) -> usize {
+        (self.interactions.saturating_sub(1))
+            .to_string()
+            .len()
+            .max(4)
+    }
+
+    /// Id of trial `index`: `t0000`, `t0001`, ...
+    #[must_use]
+    pub fn trial_id(&self, index: usize) -> String {
+        format!("t{index:0w$}", w = self.id_width())
+    }
+
+    /// Dyad (0-based) of trial `index`: interactions in consecutive blocks.
+    #[must_use]
+    pub fn dyad_of(&self, index: usize) -> usize {
+        index * self.dyads / self.interactions
+    }
+
+    fn dyad_id(&self, d: usize) -> String {
+        let w = (self.dyads.saturating_sub(1)).to_string().len().max(2);
+        format!("d{d:0w$}")
+    }
+
+    /// The traits of person `k` (0 or 1) of dyad `d`.
+    #[must_use]
+    pub fn person_traits(&self, d: usize, k: usize) -> agents::PartnerTraits {
+        let mut rng = ChaCha8Rng::seed_from_u64(sim::derive_seed(
+            self.seed,
+            &format!("dyad{d}/person{k}/traits"),
+        ));
+        let mut m = trait_defaults();
+        for (name, dist) in &self.traits {
+            m.insert(name.clone(), serde_json::json!(dist.sample(&mut rng)));
+        }
+        serde_json::from_value(serde_json::Value::Object(m)).unwrap_or_default()
+    }
+
+    /// Draws the goal configurations of trial `index`.
+    fn configuration<R: Rng>(&self, rng: &mut R) -> [GoalConfig; 2] {
+        let classes = self.configurations.classes();
+        let class = match WeightedIndex::new(classes.iter().map(|c| c.1)) {
+            Ok(w) => classes[w.sample(rng)].2,
+            Err(_) => classes[0].2,
+        };
+        let n = self.goals.angles_deg.len();
+        let g = rng.random_range(1..=n);
+        let other = {
+            let o = rng.random_range(1..n);
+            if o >= g {
+                o + 1
+            } else {
+                o
+            }
+        };
+        let cfg = |importance, goal| GoalConfig {
+            importance,
+            goal: Some(goal),
+        };
+        let pair = match class {
+            ConfigClass::SameGoal(a, b) => [cfg(a, g), cfg(b, g)],
+            ConfigClass::DifferentGoals(a, b) => [cfg(a, g), cfg(b, other)],
+            ConfigClass::WithFollower(a) => [
+                cfg(a, g),
+                GoalConfig {
+                    importance: Importance::Follower,
+                    goal: None,
+                },
+            ],
+        };
+        if rng.random_bool(0.5) {
+            [pair[1], pair[0]]
+        } else {
+            pair
+        }
+    }
+
+    /// The specs of the first `n` interactions (all when `None`; `n` is
+    /// capped at [`Study::interactions`]). Trial `i` is the same whatever `n`.
+    #[must_use]
+    pub fn trial_specs(&self, n: Option<usize>) -> Vec<sim::TrialSpec> {
+        let n = n.unwrap_or(self.interactions).min(self.interactions);
+        let goals = sim::goals_at(self.goals.distance, &self.goals.angles_deg);
+        let mut people: BTreeMap<usize, [agents::PartnerTraits; 2]> = BTreeMap::new();
+        (0..n)
+            .map(|i| {
+                let d = self.dyad_of(i);
+                let traits = people
+                    .entry(d)
+                    .or_insert_with(|| [self.person_traits(d, 0), self.person_traits(d, 1)])
+                    .clone();
+                let mut rng = ChaCha8Rng::seed_from_u64(sim::derive_seed(
+                    self.seed,
+                    &format!("trial{i}/setup"),
+                ));
+                let partners = self.configuration(&mut rng);
+                let beep_time = self.timing.beep_time.sample(&mut rng);
+                sim::TrialSpec {
+                    id: self.trial_id(i),
+                    index: i,
+                    dyad: self.dyad_id(d),
+                    goals: goals.clone(),
+                    partners,
+                    traits,
+                    rig: self.rig.clone(),
+                    noise: self.noise.clone(),
+                    beep_time,
+                    max_duration: self.timing.max_duration,
+                    arrival_radius: self.timing.arrival_radius,
+                    gait_scale: self.variability.gait_scale,
+                    grasp_drift_scale: self.variability.grasp_drift_scale,
+                    gait_lock_probability: self.variability.gait_lock_probability,
+                    seed: sim::derive_seed(self.seed, &format!("trial{i}/sim")),
+                }
+            })
+            .collect()
+    }
+
+    /// Sets the study seed (as `--seed` does), checked.
+    pub fn set_seed(&mut self, seed: u64) -> Result<()> {
+        if seed > MAX_SEED {
+            return Err(Error::Options(format!(
+                "seed {seed} is out of range: expected 0 ..= {MAX_SEED}"
+            )));
+        }
+        self.seed = seed;
+        Ok(())
+    }
+
+    /// Every name [`Study::set_param`] accepts, sorted.
+    #[must_use]
+    pub fn param_names(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if let Ok(v) = toml::Value::try_from(self) {
+            collect_numeric(&v, &mut Vec::new(), &mut out);
+        }
+        for name in trait_defaults().keys() {
+            out.push(format!("traits.{name}"));
+        }
+        out.retain(|n| n != "seed");
+        out.push("timing.beep_time".into());
+        out.sort();
+        out.dedup();
+        out
+    }
+
+    /// Overrides a numeric study parameter by dotted name, for sweeps:
+    /// `noise.mocap_sigma`, `timing.max_duration`, `noise.force_sigma`
+    /// (an array name sets every element), `noise.force_sigma[2]`,
+    /// `traits.peak_speed` (makes the trait a constant),
+    /// `traits.peak_speed.normal[1]`, `interactions`, ... The study is
+    /// validated afterwards; an unknown name is an error listing the valid
+    /// ones. (The seed is set with [`Study::set_seed`].)
+    pub fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
+        let unknown = || Error::UnknownParam {
+            name: name.to_string(),
+            valid: self.param_names(),
+        };
+        let segs = locate::split_path(name).ok_or_else(unknown)?;
+        if name != "timing.beep_time" && !self.param_names().iter().any(|n| n == name) {
+            return Err(unknown());
+        }
+        let mut root = toml::Value::try_from(&*self).map_err(|e| self.err(name, e.to_string()))?;
+        let is_trait = matches!(&segs[..], [Segment::Key(t), Segment::Key(f)] if t == "traits" && trait_defaults().contains_key(f));
+        if is_trait {
+            if let (toml::Value::Table(r), Segment::Key(f)) = (&mut root, &segs[1]) {
+                let t = r
+                    .entry("traits")
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+                if let toml::Value::Table(t) = t {
+                    t.insert(f.clone(), toml::Value::Float(value));
+                }
+            }
+        } else {
+            let slot = walk_mut(&mut root, &segs).ok_or_else(unknown)?;
+            set_numeric(slot, value).map_err(|m| Error::Study {
+                file: self.origin.clone(),
+                location: None,
+                key: Some(name.to_string()),
+                message: m,
+            })?;
+        }
+        let mut study: Study = root.try_into().map_err(|e: toml::de::Error| Error::Study {
+            file: self.origin.clone(),
+            location: None,
+            key: Some(name.to_string()),
+            message: e.message().to_string(),
+        })?;
+        study.origin = format!("{} (with {name} = {value})", self.origin);
+        study.text = String::new();
+        study.validate()?;
+        *self = study;
+        Ok(())
+    }
+}
+
+fn collect_numeric(v: &toml::Value, path: &mut Vec<Segment>, out: &mut Vec<String>) {
+    match v {
+        toml::Value::Integer(_) | toml::Value::Float(_) => out.push(locate::join_path(path)),
+        toml::Value::Array(a) => {
+            if !a.is_empty()
+                && a.iter()
+                    .all(|x| matches!(x, toml::Value::Integer(_) | toml::Value::Float(_)))
+            {
+                out.push(locate::join_path(path));
+            }
+            for (i, x) in a.iter().enumerate() {
+                path.push(Segment::Index(i));
+                collect_numeric(x, path, out);
+                path.pop();
+            }
+        }
+        toml::Value::Table(t) => {
+            for (k, x) in t {
+                path.push(Segment::Key(k.clone()));
+                collect_numeric(x, path, out);
+                path.pop();
+            }
+        }
+        _ => {}
+    }
+}
+
+fn walk_mut<'a>(v: &'a mut toml::Value, segs: &[Segment]) -> Option<&'a mut toml::Value> {
+    let mut cur = v;
+    for s in segs {
+        cur = match (s, cur) {
+            (Segment::Key(k), toml::Value::Table(t)) => t.get_mut(k)?,
+            (Segment::Index(i), toml::Value::Array(a)) => a.get_mut(*i)?,
+            _ => return None,
+        };
+    }
+    Some(cur)
+}
+
+fn set_numeric(slot: &mut toml::Value, value: f64) -> std::result::Result<(), String> {
+    match slot {
+        toml::Value::Float(f) => *f = value,
+        toml::Value::Integer(i) => {
+            if value.fract() != 0.0 || value < 0.0 || value > i64::MAX as f64 {
+                return Err(format!("{value}: expected a whole number >= 0"));
+            }
+            *i = value as i64;
+        }
+        toml::Value::Array(a)
+            if a.iter()
+                .all(|x| matches!(x, toml::Value::Integer(_) | toml::Value::Float(_))) =>
+        {
+            for x in a {
+                set_numeric(x, value)?;
+            }
+        }
+        toml::Value::Table(_) => {
+            // A distribution given as a table: make it a constant.
+            *slot = toml::Value::Float(value);
+        }
+        other => {
+            return Err(format!(
+                "not a numeric parameter (it is a {})",
+                other.type_str()
+            ))
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,60 @@
+//! `plot-trial` refuses a missing dataset, an unknown trial id and a bad
+//! output name with a clear error, and writes nothing.
+
+use std::process::Command;
+
+fn plot(data: &std::path::Path, trial: &str, out: &std::path::Path) -> (bool, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
+        .args(["plot-trial", "--data"])
+        .arg(data)
+        .args(["--trial", trial, "--out"])
+        .arg(out)
+        .output()
+        .unwrap();
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn missing_dataset() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (ok, e) = plot(&tmp.path().join("nope"), "t0000", &tmp.path().join("p.png"));
+    assert!(!ok);
+    assert!(e.contains("nope") && e.contains("no such dataset"), "{e}");
+    // A folder that is not a dataset.
+    let (ok, e) = plot(tmp.path(), "t0000", &tmp.path().join("p.png"));
+    assert!(!ok);
+    assert!(e.contains("manifest.json"), "{e}");
+    assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 0);
+}
+
+#[test]
+fn unknown_trial_and_bad_output() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("d");
+    let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
+        .args(["simulate", "--trials", "1", "--jobs", "1", "--out"])
+        .arg(&data)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (ok, e) = plot(&data, "t9999", &tmp.path().join("p.png"));
+    assert!(!ok);
+    assert!(
+        e.contains("t9999") && e.contains("t0000"),
+        "names the id and the known ones: {e}"
+    );
+    let (ok, e) = plot(&data, "#3", &tmp.path().join("p.png"));
+    assert!(!ok && e.contains("#3"), "{e}");
+    let (ok, e) = plot(&data, "t0000", &tmp.path().join("p.jpg"));
+    assert!(!ok && e.contains(".png or .svg"), "{e}");
+    let (ok, e) = plot(&data, "t0000", &tmp.path().join("no/such/dir/p.png"));
+    assert!(!ok && e.contains("does not exist"), "{e}");
+    let left: Vec<_> = std::fs::read_dir(tmp.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left, ["d"]);
+}

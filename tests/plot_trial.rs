@@ -1,0 +1,47 @@
+//! `plot-trial` draws a trial of a simulated dataset as PNG and SVG.
+
+use std::process::Command;
+
+#[test]
+fn plots_png_and_svg() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("d");
+    let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
+        .args(["simulate", "--trials", "1", "--jobs", "1", "--out"])
+        .arg(&data)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for (name, trial) in [("p.png", "t0000"), ("p.svg", "#0")] {
+        let out = tmp.path().join(name);
+        let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
+            .args(["plot-trial", "--data"])
+            .arg(&data)
+            .args(["--trial", trial, "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let bytes = std::fs::read(&out).unwrap();
+        if name.ends_with(".png") {
+            assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+            assert!(
+                bytes.len() > 50_000,
+                "a real plot, not a blank image: {} bytes",
+                bytes.len()
+            );
+        } else {
+            let s = String::from_utf8(bytes).unwrap();
+            assert!(
+                s.contains("<svg") && s.contains("partner 2") && s.contains("polyline"),
+                "svg"
+            );
+        }
+    }
+    let mut left: Vec<_> = std::fs::read_dir(tmp.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["d", "p.png", "p.svg"], "no temporary files left");
+}
