@@ -1,10 +1,66 @@
-//! `comanip reproduce` (not implemented yet).
+//! `comanip reproduce`: the paper's tables and figures on a simulated study
+//! (see the `experiments` crate).
+
+use anyhow::Context;
+use experiments::reproduce::{reproduce, ReproduceOptions};
+use experiments::study::StudySource;
+use std::path::PathBuf;
 
 /// Arguments of `comanip reproduce`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Study file (default: the built-in `scenarios/studies/icmi23.toml`).
+    #[arg(long, conflicts_with = "quick")]
+    study: Option<PathBuf>,
+    /// Run the built-in short study `scenarios/studies/quick.toml` (same code path).
+    #[arg(long)]
+    quick: bool,
+    /// Seed of the run (default: the study's).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Output folder.
+    #[arg(long, default_value = "results")]
+    out: PathBuf,
+    /// Models, comma-separated, in table order.
+    #[arg(long, value_delimiter = ',', default_value = "svm,adaboost,forest,mlp")]
+    models: Vec<String>,
+    /// Regression reference to update with this run's cells (default: `<out>/reference.json`).
+    #[arg(long)]
+    reference: Option<PathBuf>,
+    /// Skip the robustness sweeps.
+    #[arg(long)]
+    no_sweeps: bool,
+}
 
 /// Runs the command.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`comanip reproduce` is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let src = match (args.study, args.quick) {
+        (Some(p), _) => StudySource::File(p),
+        (None, true) => StudySource::Quick,
+        (None, false) => StudySource::Default,
+    };
+    for m in &args.models {
+        experiments::run::model_kind(m)?;
+    }
+    let mut opts = ReproduceOptions::new(src, args.out.clone());
+    opts.seed = args.seed;
+    opts.models = args.models;
+    if let Some(r) = args.reference {
+        opts.reference = Some(r);
+    }
+    if args.no_sweeps {
+        opts.sweeps.clear();
+    }
+    let start = std::time::Instant::now();
+    let report =
+        reproduce(&opts).with_context(|| format!("reproduce into {}", args.out.display()))?;
+    let held = report.findings().iter().filter(|f| f.holds).count();
+    eprintln!(
+        "[reproduce] done in {:.1} s: {} cells, {held}/{} findings hold; see {}",
+        start.elapsed().as_secs_f64(),
+        report.results.cells.len(),
+        report.findings().len(),
+        args.out.join("README.md").display()
+    );
+    Ok(())
 }

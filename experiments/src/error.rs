@@ -1,0 +1,68 @@
+//! The error type of the experiments crate.
+
+use std::path::PathBuf;
+
+/// Errors of the experiments: I/O on an output or reference file, a figure
+/// that could not be drawn, a malformed reference file, or a failing stage
+/// of the simulator or recognizer (named).
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// An I/O error on a file or folder.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A file whose content is not what was expected.
+    #[error("{path}: {message}")]
+    Format {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, naming the key where known.
+        message: String,
+    },
+    /// A figure could not be drawn.
+    #[error("figure {path}: {message}")]
+    Plot {
+        /// The figure file.
+        path: PathBuf,
+        /// What the plotting backend reported.
+        message: String,
+    },
+    /// A stage of the experiment failed (simulation, training, evaluation),
+    /// with the stage and the cell named.
+    #[error("{stage}: {message}")]
+    Stage {
+        /// What was being done, e.g. `train adaboost fs1 w60 lda`.
+        stage: String,
+        /// The underlying error's message.
+        message: String,
+    },
+    /// A bad argument (unknown parameter name, empty value list, ...).
+    #[error("{0}")]
+    Invalid(String),
+}
+
+/// `Result` with this crate's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl Error {
+    /// An I/O error on `path`.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.into(),
+            source,
+        }
+    }
+
+    /// A failing stage.
+    pub fn stage(stage: impl Into<String>, message: impl std::fmt::Display) -> Self {
+        Error::Stage {
+            stage: stage.into(),
+            message: message.to_string(),
+        }
+    }
+}

@@ -1,0 +1,38 @@
+//! Experiments: the ICMI'23 paper's tables and figures reproduced on a
+//! simulated study, robustness sweeps over study parameters, and the
+//! recognizer's regression reference.
+//!
+//! Data flow:
+//! ```text
+//! Study (scenarios) ──► simulate in memory (sim::run_trial, rayon) ──► Vec<(Recording, GroundTruth, TrialMeta)>
+//!        │
+//!        ▼  recognizer's train + evaluate per cell (model × feature set × window × reduction)
+//! metrics (serde) ──► table::Table (markdown / CSV / JSON beside paper::… constants)
+//!                 ──► plot::… (PNG + SVG, plotters)
+//!                 ──► findings::Finding (holds / does not hold)
+//! ```
+//!
+//! The writers ([`table`], [`plot`]) work on plain data and know nothing of
+//! recordings; [`reproduce`] and [`sweep`] wire them to the simulator and
+//! the recognizer. Every file is written to a temporary sibling first and
+//! renamed into place ([`io`]).
+#![warn(missing_docs)]
+
+mod error;
+pub mod findings;
+pub mod io;
+pub mod paper;
+pub mod plot;
+pub mod report;
+// PENDING pub mod reproduce;
+pub mod regression;
+pub mod results;
+// PENDING pub mod run;
+// PENDING pub mod study;
+pub mod sweep;
+pub mod table;
+pub mod tables;
+pub mod traces;
+
+// PENDING pub use classifiers::ModelParams;
+pub use error::{Error, Result};

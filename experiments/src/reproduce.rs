@@ -1,0 +1,212 @@
+//! `comanip reproduce`: simulate a study, run every cell of the paper's
+//! tables and figure 3, the traces of figures 2 and 5, what only the
+//! simulator can measure, the robustness sweeps, and write the report and
+//! the regression reference.
+
+use crate::regression::Reference;
+use crate::report::Report;
+use crate::results::{CellKey, LabelUse};
+use crate::run::{self, Progress};
+use crate::study::{self, StudySource};
+use crate::sweep::Sweep;
+use crate::tables::Grid;
+use crate::traces;
+use crate::{Error, Result};
+use classifiers::ModelParams;
+use recognizer::pipeline::{PipelineParams, Prepared};
+use recognizer::Trial;
+use std::path::PathBuf;
+
+/// Options of a reproduction.
+#[derive(Debug, Clone)]
+pub struct ReproduceOptions {
+    /// Which study.
+    pub study: StudySource,
+    /// Seed override (else the study's own).
+    pub seed: Option<u64>,
+    /// Output folder.
+    pub out: PathBuf,
+    /// Models, in table order.
+    pub models: Vec<String>,
+    /// Sweeps to run: (study parameter, values).
+    pub sweeps: Vec<(String, Vec<f64>)>,
+    /// Where to update the regression reference (`None`: do not).
+    pub reference: Option<PathBuf>,
+    /// Progress on stderr.
+    pub progress: Progress,
+}
+
+impl ReproduceOptions {
+    /// The paper's models, both default sweeps (gait amplitude and grasp
+    /// drift scaled 0, 0.5, 1, 2, 4), reference at `<out>/reference.json`.
+    #[must_use]
+    pub fn new(study: StudySource, out: PathBuf) -> Self {
+        let levels = vec![0.0, 0.5, 1.0, 2.0, 4.0];
+        ReproduceOptions {
+            study,
+            seed: None,
+            reference: Some(out.join("reference.json")),
+            out,
+            models: crate::paper::MODELS.iter().map(|m| (*m).to_owned()).collect(),
+            sweeps: vec![
+                (study::GAIT_PARAM.to_owned(), levels.clone()),
+                (study::GRASP_DRIFT_PARAM.to_owned(), levels),
+            ],
+            progress: Progress::new("reproduce"),
+        }
+    }
+}
+
+/// Trains the default cell of the sweep's model per feature set on `trials`
+/// (the study at its default), then tests each on the study re-simulated
+/// with `param` at each value (same seeds, same split).
+pub fn run_sweep(
+    loaded: &study::LoadedStudy,
+    trials: &[Trial],
+    base: &PipelineParams,
+    mp: &ModelParams,
+    seed: u64,
+    param: &str,
+    values: &[f64],
+    model: &str,
+    progress: &Progress,
+) -> Result<Sweep> {
+    let trained_at = loaded.param(param)?;
+    let feature_sets = vec![1, 2, 3];
+    let mut pipes = Vec::new();
+    for &fs in &feature_sets {
+        let key = CellKey::new(model, fs, 60, "lda");
+        let (_, pipe) = run::run_cell(trials, base, &key, mp, seed)?;
+        pipes.push(pipe);
+    }
+    let mut f1 = vec![Vec::new(); feature_sets.len()];
+    let mut transition = vec![Vec::new(); feature_sets.len()];
+    for &v in values {
+        progress.say(format!("sweep {param} = {v}: simulating"));
+        let level = loaded.with_param(param, v)?;
+        let lt = study::simulate(&level, seed, &Progress { quiet: true, ..progress.clone() })?;
+        for (i, pipe) in pipes.iter().enumerate() {
+            let prep = Prepared::new(&lt, &pipe.params, seed).map_err(|e| Error::stage(format!("sweep {param}={v}"), e))?;
+            let m = recognizer::eval::evaluate(pipe, &lt, &prep).map_err(|e| Error::stage(format!("sweep {param}={v}"), e))?;
+            let cm = run::cell_metrics(&m);
+            progress.say(format!("sweep {param} = {v}: fs{} macro-F1 {:.4}", feature_sets[i], cm.macro_f1_goals));
+            f1[i].push(Some(cm.macro_f1_goals));
+            transition[i].push(cm.transition_rate);
+        }
+    }
+    Ok(Sweep {
+        param: param.to_owned(),
+        trained_at,
+        values: values.to_vec(),
+        model: model.to_owned(),
+        feature_sets,
+        f1,
+        transition,
+    })
+}
+
+/// Runs the whole reproduction and writes the report; returns it.
+pub fn reproduce(opts: &ReproduceOptions) -> Result<Report> {
+    let p = &opts.progress;
+    let loaded = study::load(&opts.study)?;
+    let seed = opts.seed.unwrap_or_else(|| loaded.seed());
+    p.say(format!("study `{}`: simulating {} interactions (seed {seed})", loaded.name, loaded.n_trials()));
+    let trials = study::simulate(&loaded, seed, p)?;
+    let n_goals = trials.first().map_or(3, |t| t.recording.n_goals());
+    let base = PipelineParams::default();
+    let grid = Grid::paper(opts.models.clone(), n_goals);
+
+    // Hyper-parameters: chosen once per model, reused across cells.
+    let mp = ModelParams::default();
+    let keys = grid.cells();
+    p.say(format!("{} cells over {} models", keys.len(), grid.models.len()));
+    let mut results = run::run_cells(&trials, &base, &keys, &mp, seed, p)?;
+    results.insert(run::baseline(&trials, &base, seed, false)?);
+    results.insert(run::baseline(&trials, &base, seed, true)?);
+
+    // Annotation, traces of figures 2 and 5.
+    let prep = Prepared::new(&trials, &base, seed).map_err(|e| Error::stage("annotate", e))?;
+    let agreement = run::label_agreement(&trials, &prep.instances, n_goals);
+    let mut trace_figures = Vec::new();
+    let (_, ada) = run::run_cell(&trials, &base, &CellKey::default_for("adaboost"), &mp, seed)?;
+    let test = prep.positions(true);
+    let cases = run::pick_cases(&trials, &prep.instances, &test);
+    if let Some((_, i)) = cases.first() {
+        let tr = run::trial_traces(&trials[*i], &prep.instances[*i], None)?;
+        trace_figures.push((
+            "fig2_action_phase".to_owned(),
+            traces::figure2(&format!("trial {}", trials[*i].meta.id), &tr),
+        ));
+    }
+    let mut f5 = Vec::new();
+    for (caption, i) in &cases {
+        let tr = run::trial_traces(&trials[*i], &prep.instances[*i], Some(&ada))?;
+        f5.push((format!("{caption} [{}]", trials[*i].meta.id), tr));
+    }
+    if !f5.is_empty() {
+        trace_figures.push(("fig5_realtime".to_owned(), traces::figure5(&f5, n_goals)));
+    }
+
+    // Sweeps.
+    let mut sweeps = Vec::new();
+    for (param, values) in &opts.sweeps {
+        sweeps.push(run_sweep(&loaded, &trials, &base, &mp, seed, param, values, "adaboost", p)?);
+    }
+
+    let d = results.get(&CellKey::default_for("adaboost"));
+    let notes = vec![
+        format!(
+            "Recognizer at the paper's defaults (`PipelineParams::default()`): 85/15 split by interaction, vote buffer {}, LDA unless stated.",
+            base.evaluation.vote_buffer
+        ),
+        "Hyper-parameters: each model's `ModelParams::default()` (the classifiers crate's paper choices), chosen once and reused for every cell of every table.".to_owned(),
+        format!(
+            "Windows in the default cell: {} training, {} test.",
+            d.map_or(0, |r| r.metrics.n_train_windows),
+            d.map_or(0, |r| r.metrics.n_test_windows)
+        ),
+        format!(
+            "Baseline: goal of the largest mean projected power over the window, idle below {} W.",
+            run::BASELINE_FLOOR_W
+        ),
+        format!("Labels against truth: `{}` = trained on pipeline labels, scored on the true intent.", LabelUse::PipelineVsTruth.name()),
+    ];
+    let report = Report {
+        study: loaded.name.clone(),
+        seed,
+        n_trials: trials.len(),
+        command: opts.command_line(),
+        notes,
+        grid,
+        results,
+        n_features: base.features.n_features(n_goals),
+        extra_tables: vec![agreement],
+        trace_figures,
+        sweeps,
+    };
+    p.say(format!("writing {}", opts.out.display()));
+    report.write(&opts.out)?;
+    if let Some(path) = &opts.reference {
+        let mut r = Reference::load_or_default(path)?;
+        r.set_study(&loaded.name, seed, trials.len(), &report.results);
+        r.save(path)?;
+    }
+    Ok(report)
+}
+
+impl ReproduceOptions {
+    /// The command line that gives this run.
+    #[must_use]
+    pub fn command_line(&self) -> String {
+        let mut s = "comanip reproduce".to_owned();
+        match &self.study {
+            StudySource::Quick => s.push_str(" --quick"),
+            StudySource::Default => {}
+            StudySource::File(f) => s.push_str(&format!(" --study {}", f.display())),
+        }
+        if let Some(seed) = self.seed {
+            s.push_str(&format!(" --seed {seed}"));
+        }
+        s
+    }
+}

@@ -1,0 +1,353 @@
+//! The runner: experiment cells on simulated trials through the recognizer's
+//! library API (no shelling out), the traces of figures 2 and 5, the label
+//! agreement with the true intent, the naive baseline and the sweeps.
+//!
+//! Hyper-parameters are chosen once per model (on the model's default cell,
+//! feature set 1 / window 60 / LDA, where the classifiers crate offers
+//! tuning) and reused for every other cell of the tables, so a full run fits
+//! in minutes on two cores.
+
+use crate::results::{CellKey, CellMetrics, CellResult, ClassPrf, LabelUse, ResultSet};
+use crate::table::{Cell, Table};
+use crate::traces::PartnerTrace;
+use crate::{Error, Result};
+use classifiers::{AnyModel, ModelKind, ModelParams};
+use rayon::prelude::*;
+use recognizer::annotate::{Instance, LabelSource};
+use recognizer::eval::{evaluate, Metrics};
+use recognizer::features::FeatureSet;
+use recognizer::pipeline::{sample_windows, train, Pipeline, PipelineParams, Prepared, Use};
+use recognizer::power::PowerSignals;
+use recognizer::reduce::ReduceSpec;
+use recognizer::vote::vote_sequence;
+use recognizer::Trial;
+use recording::{Importance, Label};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Progress lines on stderr (`[reproduce] ...`); silent when `quiet`.
+#[derive(Debug, Clone)]
+pub struct Progress {
+    /// Prefix of every line.
+    pub prefix: String,
+    /// Print nothing.
+    pub quiet: bool,
+}
+
+impl Progress {
+    /// A progress printer with this prefix.
+    #[must_use]
+    pub fn new(prefix: &str) -> Self {
+        Progress {
+            prefix: prefix.to_owned(),
+            quiet: false,
+        }
+    }
+
+    /// Prints one line.
+    pub fn say(&self, msg: impl AsRef<str>) {
+        if !self.quiet {
+            eprintln!("[{}] {}", self.prefix, msg.as_ref());
+        }
+    }
+}
+
+/// Converts the recognizer's metrics into the tables' [`CellMetrics`].
+#[must_use]
+pub fn cell_metrics(m: &Metrics) -> CellMetrics {
+    let labels = m.confusion.labels.clone();
+    let per_class = labels
+        .iter()
+        .map(|l| {
+            let c = &m.per_class[l];
+            ClassPrf {
+                precision: c.precision,
+                recall: c.recall,
+                f1: c.f1,
+                support: c.support,
+            }
+        })
+        .collect();
+    CellMetrics {
+        macro_f1_goals: m.macro_f1_goals,
+        labels,
+        per_class,
+        confusion: m.confusion.counts.clone(),
+        transition_rate: (m.transition_rate.total > 0).then_some(m.transition_rate.rate),
+        negotiated_goal: (m.negotiated_goal.total > 0).then_some(m.negotiated_goal.rate),
+        negotiated_n: m.negotiated_goal.total,
+        delay_s: (m.delay_s.n > 0).then_some(m.delay_s.mean),
+        n_train_windows: m.n_train_windows,
+        n_test_windows: m.n_test_windows,
+    }
+}
+
+/// The recognizer's parameters for a cell (over `base`).
+pub fn cell_params(base: &PipelineParams, key: &CellKey) -> Result<PipelineParams> {
+    let mut p = *base;
+    p.features.set = FeatureSet::from_number(key.feature_set).map_err(|e| Error::stage(key.describe(), e))?;
+    p.features.window = key.window;
+    p.reduce = key
+        .reduce
+        .parse::<ReduceSpec>()
+        .map_err(|e| Error::stage(key.describe(), e))?;
+    p.labels = match key.labels {
+        LabelUse::Truth => LabelSource::Truth,
+        _ => LabelSource::Pipeline,
+    };
+    Ok(p)
+}
+
+/// Parses a model name.
+pub fn model_kind(name: &str) -> Result<ModelKind> {
+    name.parse::<ModelKind>().map_err(Error::Invalid)
+}
+
+fn fit_with(
+    kind: ModelKind,
+    mp: &ModelParams,
+) -> impl FnOnce(&classifiers::TrainSet, &mut rand_chacha::ChaCha8Rng) -> recognizer::Result<AnyModel> + '_ {
+    move |ts, rng| {
+        classifiers::fit(kind, mp, ts, rng)
+            .map_err(|e| recognizer::Error::NotEnoughData(format!("fitting {kind}: {e}")))
+    }
+}
+
+/// Trains and evaluates one cell; returns the result and the fitted pipeline.
+pub fn run_cell(
+    trials: &[Trial],
+    base: &PipelineParams,
+    key: &CellKey,
+    mp: &ModelParams,
+    seed: u64,
+) -> Result<(CellResult, Pipeline<AnyModel>)> {
+    let stage = key.describe();
+    let kind = model_kind(&key.model)?;
+    let params = cell_params(base, key)?;
+    let (pipe, prep) = train(trials, &params, seed, fit_with(kind, mp)).map_err(|e| Error::stage(&stage, e))?;
+    let metrics = match key.labels {
+        LabelUse::Pipeline | LabelUse::Truth => evaluate(&pipe, trials, &prep),
+        LabelUse::PipelineVsTruth => {
+            // Same model, test windows and targets labelled from the truth.
+            let mut scored = pipe.clone();
+            scored.params.labels = LabelSource::Truth;
+            let prep_t = Prepared::new(trials, &scored.params, seed).map_err(|e| Error::stage(&stage, e))?;
+            evaluate(&scored, trials, &prep_t)
+        }
+    }
+    .map_err(|e| Error::stage(&stage, e))?;
+    let full = serde_json::to_value(&metrics).map_err(|e| Error::stage(&stage, e))?;
+    Ok((
+        CellResult {
+            key: key.clone(),
+            metrics: cell_metrics(&metrics),
+            full,
+        },
+        pipe,
+    ))
+}
+
+/// Runs many cells in parallel (rayon); results in input order, so the
+/// output does not depend on the thread count.
+pub fn run_cells(
+    trials: &[Trial],
+    base: &PipelineParams,
+    keys: &[CellKey],
+    mp: &ModelParams,
+    seed: u64,
+    progress: &Progress,
+) -> Result<ResultSet> {
+    let done = AtomicUsize::new(0);
+    let n = keys.len();
+    let out: Vec<Result<CellResult>> = keys
+        .par_iter()
+        .map(|k| {
+            let r = run_cell(trials, base, k, mp, seed).map(|(r, _)| r);
+            let i = done.fetch_add(1, Ordering::Relaxed) + 1;
+            match &r {
+                Ok(r) => progress.say(format!("{i}/{n} {}: macro-F1 {:.4}", k.describe(), r.metrics.macro_f1_goals)),
+                Err(e) => progress.say(format!("{i}/{n} {}: FAILED {e}", k.describe())),
+            }
+            r
+        })
+        .collect();
+    let mut rs = ResultSet::default();
+    for r in out {
+        rs.insert(r?);
+    }
+    Ok(rs)
+}
+
+/// Agreement of the pipeline's annotation with the simulator's true intent,
+/// per class, over every annotated sample (idle from the beep to the action
+/// phase, the label over the action phase): samples, share of them whose
+/// true intent is the same class (precision of the labels) and share of the
+/// truly-that-class samples in those spans that the labels got (recall).
+#[must_use]
+pub fn label_agreement(trials: &[Trial], instances: &[[Instance; 2]], n_goals: usize) -> Table {
+    let nc = n_goals + 1;
+    let mut conf = vec![vec![0u64; nc]; nc]; // [pipeline label][true intent]
+    for (t, inst) in trials.iter().zip(instances) {
+        let Some(truth) = &t.truth else { continue };
+        for i in inst {
+            let (Some(a), Some(l)) = (i.action, i.label) else { continue };
+            let intent = &truth.intent[i.partner];
+            let mut add = |lo: usize, hi: usize, lab: Label| {
+                for s in lo..hi.min(intent.len()) {
+                    let tc = intent[s].class().min(nc - 1);
+                    conf[lab.class().min(nc - 1)][tc] += 1;
+                }
+            };
+            if let Some((lo, hi)) = i.idle() {
+                add(lo, hi, Label::IDLE);
+            }
+            add(a.start, a.end + 1, l);
+        }
+    }
+    let mut t = Table::new(
+        "label_agreement",
+        "Pipeline annotation against the simulator's true intent (all interactions, annotated samples)",
+        "class",
+        vec!["samples".into(), "agrees_with_truth".into(), "truth_recall".into()],
+    );
+    for c in 0..nc {
+        let labelled: u64 = conf[c].iter().sum();
+        let truly: u64 = (0..nc).map(|r| conf[r][c]).sum();
+        let ratio = |a: u64, b: u64| if b > 0 { Cell::Num(a as f64 / b as f64) } else { Cell::Missing };
+        t.push(
+            Label(c as u8).to_string(),
+            vec![Cell::Num(labelled as f64), ratio(conf[c][c], labelled), ratio(conf[c][c], truly)],
+        );
+    }
+    t
+}
+
+/// The naive baseline's power floor, W: below it a window is called idle.
+pub const BASELINE_FLOOR_W: f64 = 0.1;
+
+/// The naive baseline (the paper's "in a noise-free environment" rule): the
+/// goal whose projected power has the largest mean over the window, or idle
+/// when no mean exceeds [`BASELINE_FLOOR_W`]. Scored on the same test
+/// windows as the trained models (feature set 1, window 60), against the
+/// pipeline labels or (with `truth`) the true intent.
+pub fn baseline(trials: &[Trial], base: &PipelineParams, seed: u64, truth: bool) -> Result<CellResult> {
+    let key = CellKey::new("baseline", 1, 60, "none").labels(if truth {
+        LabelUse::PipelineVsTruth
+    } else {
+        LabelUse::Pipeline
+    });
+    let stage = key.describe();
+    let mut params = *base;
+    params.features.set = FeatureSet::from_number(1).map_err(|e| Error::stage(&stage, e))?;
+    params.features.window = 60;
+    params.labels = if truth { LabelSource::Truth } else { LabelSource::Pipeline };
+    let prep = Prepared::new(trials, &params, seed).map_err(|e| Error::stage(&stage, e))?;
+    let test = prep.positions(true);
+    let ws = sample_windows(trials, &prep.instances, &test, &params, seed, Use::Test).map_err(|e| Error::stage(&stage, e))?;
+    let nc = prep.n_goals + 1;
+    let mut conf = vec![vec![0u64; nc]; nc];
+    let powers: Vec<Option<PowerSignals>> = (0..trials.len())
+        .map(|i| test.contains(&i).then(|| PowerSignals::compute(&trials[i].recording)))
+        .collect();
+    let w = params.features.window;
+    for i in 0..ws.len() {
+        let ti = ws.trial[i] as usize;
+        let k = ws.partner[i] as usize;
+        let end = ws.end[i];
+        let p = powers[ti].as_ref().expect("test trial power computed");
+        let lo = (end + 1).saturating_sub(w);
+        let mut best = (0usize, BASELINE_FLOOR_W);
+        for (g, sig) in p.projected[k].iter().enumerate() {
+            let m = sig[lo..=end].iter().sum::<f64>() / (end + 1 - lo) as f64;
+            if m > best.1 {
+                best = (g + 1, m);
+            }
+        }
+        conf[ws.y[i].class().min(nc - 1)][best.0] += 1;
+    }
+    let labels = (0..nc).map(|c| Label(c as u8).to_string()).collect();
+    let metrics = CellMetrics::from_confusion(labels, conf);
+    let full = serde_json::to_value(&metrics).map_err(|e| Error::stage(&stage, e))?;
+    Ok(CellResult { key, metrics, full })
+}
+
+fn describe_partner(t: &Trial, k: usize) -> String {
+    let c = t.meta.partners[k];
+    match (c.importance, c.goal) {
+        (Importance::Follower, _) => format!("partner {} (follower)", k + 1),
+        (Importance::Hard, Some(g)) => format!("partner {} (H{g})", k + 1),
+        (Importance::Soft, Some(g)) => format!("partner {} (S{g})", k + 1),
+        (_, None) => format!("partner {}", k + 1),
+    }
+}
+
+/// The traces of one trial for figures 2 and 5.
+pub fn trial_traces(trial: &Trial, inst: &[Instance; 2], pipe: Option<&Pipeline<AnyModel>>) -> Result<[PartnerTrace; 2]> {
+    let rec = &trial.recording;
+    let power = PowerSignals::compute(rec);
+    let raw = match pipe {
+        Some(p) => Some(p.predict_stream(rec).map_err(|e| Error::stage(format!("predict {}", trial.meta.id), e))?),
+        None => None,
+    };
+    let mk = |k: usize| {
+        let i = &inst[k];
+        let predicted = match (&raw, pipe) {
+            (Some(r), Some(p)) => {
+                let voted = vote_sequence(&r[k], p.params.evaluation.vote_buffer, p.n_classes());
+                voted
+                    .iter()
+                    .zip(&r[k])
+                    .map(|(v, raw)| raw.map(|_| v.0))
+                    .collect()
+            }
+            _ => vec![None; rec.len()],
+        };
+        PartnerTrace {
+            title: describe_partner(trial, k),
+            time: rec.time.clone(),
+            raw_power: power.raw[k].clone(),
+            proj_power: power.projected[k].clone(),
+            predicted,
+            truth: trial.truth.as_ref().map(|t| t.intent[k].iter().map(|l| l.0).collect()),
+            idle: i.idle().map(|(a, b)| (rec.time[a], rec.time[b.min(rec.len() - 1)])),
+            action: i.action.map(|a| (a.t0, a.tf)),
+            beep: rec.beep_time,
+        }
+    };
+    Ok([mk(0), mk(1)])
+}
+
+/// Picks the trials of figure 5 among `candidates` (test trials): a
+/// non-conflicting one (same goal, or a follower), a conflicting one (goals
+/// differ and one partner is flagged opposing, else any with different
+/// goals), and an indecisive one (both soft or followers). Returns
+/// `(caption, trial index)`.
+#[must_use]
+pub fn pick_cases(trials: &[Trial], instances: &[[Instance; 2]], candidates: &[usize]) -> Vec<(String, usize)> {
+    let goals = |i: usize| trials[i].meta.partners.map(|c| c.goal);
+    let imp = |i: usize| trials[i].meta.partners.map(|c| c.importance);
+    let has_actions = |i: usize| instances[i].iter().all(|x| x.action.is_some());
+    let reached = |i: usize| trials[i].meta.outcome.reached_goal.map_or("none".into(), |g| format!("g{g}"));
+    let mut out = Vec::new();
+    let find = |pred: &dyn Fn(usize) -> bool| candidates.iter().copied().find(|&i| has_actions(i) && pred(i));
+    if let Some(i) = find(&|i| {
+        let g = goals(i);
+        g[0].is_some() && g[0] == g[1]
+    }) {
+        out.push((format!("(a) non-conflicting, reached {}", reached(i)), i));
+    }
+    let conflict = find(&|i| {
+        let g = goals(i);
+        g[0].is_some() && g[1].is_some() && g[0] != g[1] && instances[i].iter().any(|x| x.opposing)
+    })
+    .or_else(|| find(&|i| {
+        let g = goals(i);
+        g[0].is_some() && g[1].is_some() && g[0] != g[1]
+    }));
+    if let Some(i) = conflict {
+        out.push((format!("(b) conflicting, reached {}", reached(i)), i));
+    }
+    if let Some(i) = find(&|i| imp(i).iter().all(|m| matches!(m, Importance::Soft | Importance::Follower)) && !out.iter().any(|(_, j)| *j == i)) {
+        out.push((format!("(c) indecisive, reached {}", reached(i)), i));
+    }
+    out
+}
