@@ -12,8 +12,9 @@ use crate::sweep::Sweep;
 use crate::tables::Grid;
 use crate::traces;
 use crate::{Error, Result};
-use classifiers::ModelParams;
-use recognizer::pipeline::{PipelineParams, Prepared};
+use classifiers::{AnyModel, ModelParams};
+use rayon::prelude::*;
+use recognizer::pipeline::{annotate_all, split_trials, Pipeline, PipelineParams, Prepared};
 use recognizer::Trial;
 use std::path::PathBuf;
 
@@ -47,7 +48,10 @@ impl ReproduceOptions {
             seed: None,
             reference: Some(out.join("reference.json")),
             out,
-            models: crate::paper::MODELS.iter().map(|m| (*m).to_owned()).collect(),
+            models: crate::paper::MODELS
+                .iter()
+                .map(|m| (*m).to_owned())
+                .collect(),
             sweeps: vec![
                 (study::GAIT_PARAM.to_owned(), levels.clone()),
                 (study::GRASP_DRIFT_PARAM.to_owned(), levels),
@@ -57,14 +61,15 @@ impl ReproduceOptions {
     }
 }
 
-/// Trains the default cell of the sweep's model per feature set on `trials`
-/// (the study at its default), then tests each on the study re-simulated
-/// with `param` at each value (same seeds, same split).
+/// Tests pipelines trained at the study's default (`pipes`, one per feature
+/// set) on the study's test interactions (`test`, indices in the study)
+/// re-simulated with `param` at each value: same seeds, so the same dyads,
+/// goal configurations and noise draws, only the parameter differs.
+#[allow(clippy::too_many_arguments)]
 pub fn run_sweep(
     loaded: &study::LoadedStudy,
-    trials: &[Trial],
-    base: &PipelineParams,
-    mp: &ModelParams,
+    pipes: &[Pipeline<AnyModel>],
+    test: &[usize],
     seed: u64,
     param: &str,
     values: &[f64],
@@ -72,24 +77,46 @@ pub fn run_sweep(
     progress: &Progress,
 ) -> Result<Sweep> {
     let trained_at = loaded.param(param)?;
-    let feature_sets = vec![1, 2, 3];
-    let mut pipes = Vec::new();
-    for &fs in &feature_sets {
-        let key = CellKey::new(model, fs, 60, "lda");
-        let (_, pipe) = run::run_cell(trials, base, &key, mp, seed)?;
-        pipes.push(pipe);
-    }
+    let feature_sets: Vec<u32> = pipes
+        .iter()
+        .map(|p| p.params.features.set.number())
+        .collect();
     let mut f1 = vec![Vec::new(); feature_sets.len()];
     let mut transition = vec![Vec::new(); feature_sets.len()];
     for &v in values {
         progress.say(format!("sweep {param} = {v}: simulating"));
         let level = loaded.with_param(param, v)?;
-        let lt = study::simulate(&level, seed, &Progress { quiet: true, ..progress.clone() })?;
-        for (i, pipe) in pipes.iter().enumerate() {
-            let prep = Prepared::new(&lt, &pipe.params, seed).map_err(|e| Error::stage(format!("sweep {param}={v}"), e))?;
-            let m = recognizer::eval::evaluate(pipe, &lt, &prep).map_err(|e| Error::stage(format!("sweep {param}={v}"), e))?;
+        let lt = study::simulate_subset(
+            &level,
+            seed,
+            Some(test),
+            &Progress {
+                quiet: true,
+                ..progress.clone()
+            },
+        )?;
+        let scored: Vec<Result<recognizer::Metrics>> = pipes
+            .par_iter()
+            .map(|pipe| {
+                // Every re-simulated interaction is a test interaction.
+                let instances = annotate_all(&lt, &pipe.params)
+                    .map_err(|e| Error::stage(format!("sweep {param}={v}"), e))?;
+                let prep = Prepared {
+                    n_goals: pipe.n_goals(),
+                    is_test: vec![true; lt.len()],
+                    instances,
+                };
+                recognizer::eval::evaluate(pipe, &lt, &prep)
+                    .map_err(|e| Error::stage(format!("sweep {param}={v}"), e))
+            })
+            .collect();
+        for (i, m) in scored.into_iter().enumerate() {
+            let m = m?;
             let cm = run::cell_metrics(&m);
-            progress.say(format!("sweep {param} = {v}: fs{} macro-F1 {:.4}", feature_sets[i], cm.macro_f1_goals));
+            progress.say(format!(
+                "sweep {param} = {v}: fs{} macro-F1 {:.4}",
+                feature_sets[i], cm.macro_f1_goals
+            ));
             f1[i].push(Some(cm.macro_f1_goals));
             transition[i].push(cm.transition_rate);
         }
@@ -110,7 +137,11 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report> {
     let p = &opts.progress;
     let loaded = study::load(&opts.study)?;
     let seed = opts.seed.unwrap_or_else(|| loaded.seed());
-    p.say(format!("study `{}`: simulating {} interactions (seed {seed})", loaded.name, loaded.n_trials()));
+    p.say(format!(
+        "study `{}`: simulating {} interactions (seed {seed})",
+        loaded.name,
+        loaded.n_trials()
+    ));
     let trials = study::simulate(&loaded, seed, p)?;
     let n_goals = trials.first().map_or(3, |t| t.recording.n_goals());
     let base = PipelineParams::default();
@@ -119,8 +150,21 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report> {
     // Hyper-parameters: chosen once per model, reused across cells.
     let mp = ModelParams::default();
     let keys = grid.cells();
-    p.say(format!("{} cells over {} models", keys.len(), grid.models.len()));
-    let mut results = run::run_cells(&trials, &base, &keys, &mp, seed, p)?;
+    p.say(format!(
+        "{} cells over {} models",
+        keys.len(),
+        grid.models.len()
+    ));
+    let keep: Vec<CellKey> = [1, 2, 3]
+        .iter()
+        .map(|&fs| CellKey::new("adaboost", fs, 60, "lda"))
+        .collect();
+    let keep = if grid.models.iter().any(|m| m == "adaboost") {
+        keep
+    } else {
+        Vec::new()
+    };
+    let (mut results, pipes) = run::run_cells_keep(&trials, &base, &keys, &mp, seed, &keep, p)?;
     results.insert(run::baseline(&trials, &base, seed, false)?);
     results.insert(run::baseline(&trials, &base, seed, true)?);
 
@@ -128,8 +172,9 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report> {
     let prep = Prepared::new(&trials, &base, seed).map_err(|e| Error::stage("annotate", e))?;
     let agreement = run::label_agreement(&trials, &prep.instances, n_goals);
     let mut trace_figures = Vec::new();
-    let (_, ada) = run::run_cell(&trials, &base, &CellKey::default_for("adaboost"), &mp, seed)?;
+    let ada = pipes.first();
     let test = prep.positions(true);
+    let test_idx: Vec<usize> = test.iter().map(|&i| trials[i].meta.index).collect();
     let cases = run::pick_cases(&trials, &prep.instances, &test);
     if let Some((_, i)) = cases.first() {
         let tr = run::trial_traces(&trials[*i], &prep.instances[*i], None)?;
@@ -140,17 +185,21 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report> {
     }
     let mut f5 = Vec::new();
     for (caption, i) in &cases {
-        let tr = run::trial_traces(&trials[*i], &prep.instances[*i], Some(&ada))?;
+        let tr = run::trial_traces(&trials[*i], &prep.instances[*i], ada)?;
         f5.push((format!("{caption} [{}]", trials[*i].meta.id), tr));
     }
-    if !f5.is_empty() {
+    if !f5.is_empty() && ada.is_some() {
         trace_figures.push(("fig5_realtime".to_owned(), traces::figure5(&f5, n_goals)));
     }
 
     // Sweeps.
     let mut sweeps = Vec::new();
-    for (param, values) in &opts.sweeps {
-        sweeps.push(run_sweep(&loaded, &trials, &base, &mp, seed, param, values, "adaboost", p)?);
+    if !pipes.is_empty() {
+        for (param, values) in &opts.sweeps {
+            sweeps.push(run_sweep(
+                &loaded, &pipes, &test_idx, seed, param, values, "adaboost", p,
+            )?);
+        }
     }
 
     let d = results.get(&CellKey::default_for("adaboost"));
@@ -209,4 +258,47 @@ impl ReproduceOptions {
         }
         s
     }
+}
+
+/// `comanip sweep`: simulates the study at its default, trains `model` on
+/// feature sets 1-3 (window 60, LDA) and tests each at every value of `param`.
+pub fn sweep_study(
+    loaded: &study::LoadedStudy,
+    seed: u64,
+    param: &str,
+    values: &[f64],
+    model: &str,
+    progress: &Progress,
+) -> Result<Sweep> {
+    // Check the name before spending minutes on simulation.
+    loaded.with_param(param, loaded.param(param)?)?;
+    progress.say(format!(
+        "study `{}`: simulating {} interactions (seed {seed})",
+        loaded.name,
+        loaded.n_trials()
+    ));
+    let trials = study::simulate(loaded, seed, progress)?;
+    let keys: Vec<CellKey> = [1, 2, 3]
+        .iter()
+        .map(|&fs| CellKey::new(model, fs, 60, "lda"))
+        .collect();
+    let (_, pipes) = run::run_cells_keep(
+        &trials,
+        &PipelineParams::default(),
+        &keys,
+        &ModelParams::default(),
+        seed,
+        &keys,
+        progress,
+    )?;
+    let is_test = split_trials(
+        &trials,
+        PipelineParams::default().evaluation.test_fraction,
+        seed,
+    );
+    let test: Vec<usize> = (0..trials.len())
+        .filter(|&i| is_test[i])
+        .map(|i| trials[i].meta.index)
+        .collect();
+    run_sweep(loaded, &pipes, &test, seed, param, values, model, progress)
 }

@@ -84,7 +84,8 @@ pub fn cell_metrics(m: &Metrics) -> CellMetrics {
 /// The recognizer's parameters for a cell (over `base`).
 pub fn cell_params(base: &PipelineParams, key: &CellKey) -> Result<PipelineParams> {
     let mut p = *base;
-    p.features.set = FeatureSet::from_number(key.feature_set).map_err(|e| Error::stage(key.describe(), e))?;
+    p.features.set =
+        FeatureSet::from_number(key.feature_set).map_err(|e| Error::stage(key.describe(), e))?;
     p.features.window = key.window;
     p.reduce = key
         .reduce
@@ -105,7 +106,8 @@ pub fn model_kind(name: &str) -> Result<ModelKind> {
 fn fit_with(
     kind: ModelKind,
     mp: &ModelParams,
-) -> impl FnOnce(&classifiers::TrainSet, &mut rand_chacha::ChaCha8Rng) -> recognizer::Result<AnyModel> + '_ {
+) -> impl FnOnce(&classifiers::TrainSet, &mut rand_chacha::ChaCha8Rng) -> recognizer::Result<AnyModel> + '_
+{
     move |ts, rng| {
         classifiers::fit(kind, mp, ts, rng)
             .map_err(|e| recognizer::Error::NotEnoughData(format!("fitting {kind}: {e}")))
@@ -123,14 +125,16 @@ pub fn run_cell(
     let stage = key.describe();
     let kind = model_kind(&key.model)?;
     let params = cell_params(base, key)?;
-    let (pipe, prep) = train(trials, &params, seed, fit_with(kind, mp)).map_err(|e| Error::stage(&stage, e))?;
+    let (pipe, prep) =
+        train(trials, &params, seed, fit_with(kind, mp)).map_err(|e| Error::stage(&stage, e))?;
     let metrics = match key.labels {
         LabelUse::Pipeline | LabelUse::Truth => evaluate(&pipe, trials, &prep),
         LabelUse::PipelineVsTruth => {
             // Same model, test windows and targets labelled from the truth.
             let mut scored = pipe.clone();
             scored.params.labels = LabelSource::Truth;
-            let prep_t = Prepared::new(trials, &scored.params, seed).map_err(|e| Error::stage(&stage, e))?;
+            let prep_t =
+                Prepared::new(trials, &scored.params, seed).map_err(|e| Error::stage(&stage, e))?;
             evaluate(&scored, trials, &prep_t)
         }
     }
@@ -156,25 +160,56 @@ pub fn run_cells(
     seed: u64,
     progress: &Progress,
 ) -> Result<ResultSet> {
+    run_cells_keep(trials, base, keys, mp, seed, &[], progress).map(|(rs, _)| rs)
+}
+
+/// [`run_cells`], also returning the fitted pipelines of the cells in `keep`
+/// (in `keep` order), so that figures and sweeps reuse them.
+pub fn run_cells_keep(
+    trials: &[Trial],
+    base: &PipelineParams,
+    keys: &[CellKey],
+    mp: &ModelParams,
+    seed: u64,
+    keep: &[CellKey],
+    progress: &Progress,
+) -> Result<(ResultSet, Vec<Pipeline<AnyModel>>)> {
     let done = AtomicUsize::new(0);
     let n = keys.len();
-    let out: Vec<Result<CellResult>> = keys
+    let out: Vec<Result<(CellResult, Option<Pipeline<AnyModel>>)>> = keys
         .par_iter()
         .map(|k| {
-            let r = run_cell(trials, base, k, mp, seed).map(|(r, _)| r);
+            let r = run_cell(trials, base, k, mp, seed);
             let i = done.fetch_add(1, Ordering::Relaxed) + 1;
             match &r {
-                Ok(r) => progress.say(format!("{i}/{n} {}: macro-F1 {:.4}", k.describe(), r.metrics.macro_f1_goals)),
+                Ok((r, _)) => progress.say(format!(
+                    "{i}/{n} {}: macro-F1 {:.4}",
+                    k.describe(),
+                    r.metrics.macro_f1_goals
+                )),
                 Err(e) => progress.say(format!("{i}/{n} {}: FAILED {e}", k.describe())),
             }
-            r
+            r.map(|(r, p)| (r, keep.contains(k).then_some(p)))
         })
         .collect();
     let mut rs = ResultSet::default();
+    let mut kept: Vec<(CellKey, Pipeline<AnyModel>)> = Vec::new();
     for r in out {
-        rs.insert(r?);
+        let (r, p) = r?;
+        if let Some(p) = p {
+            kept.push((r.key.clone(), p));
+        }
+        rs.insert(r);
     }
-    Ok(rs)
+    let mut pipes = Vec::new();
+    for k in keep {
+        let i = kept
+            .iter()
+            .position(|(kk, _)| kk == k)
+            .ok_or_else(|| Error::Invalid(format!("cell {} was not run", k.describe())))?;
+        pipes.push(kept.swap_remove(i).1);
+    }
+    Ok((rs, pipes))
 }
 
 /// Agreement of the pipeline's annotation with the simulator's true intent,
@@ -189,7 +224,9 @@ pub fn label_agreement(trials: &[Trial], instances: &[[Instance; 2]], n_goals: u
     for (t, inst) in trials.iter().zip(instances) {
         let Some(truth) = &t.truth else { continue };
         for i in inst {
-            let (Some(a), Some(l)) = (i.action, i.label) else { continue };
+            let (Some(a), Some(l)) = (i.action, i.label) else {
+                continue;
+            };
             let intent = &truth.intent[i.partner];
             let mut add = |lo: usize, hi: usize, lab: Label| {
                 for s in lo..hi.min(intent.len()) {
@@ -212,10 +249,20 @@ pub fn label_agreement(trials: &[Trial], instances: &[[Instance; 2]], n_goals: u
     for c in 0..nc {
         let labelled: u64 = conf[c].iter().sum();
         let truly: u64 = (0..nc).map(|r| conf[r][c]).sum();
-        let ratio = |a: u64, b: u64| if b > 0 { Cell::Num(a as f64 / b as f64) } else { Cell::Missing };
+        let ratio = |a: u64, b: u64| {
+            if b > 0 {
+                Cell::Num(a as f64 / b as f64)
+            } else {
+                Cell::Missing
+            }
+        };
         t.push(
             Label(c as u8).to_string(),
-            vec![Cell::Num(labelled as f64), ratio(conf[c][c], labelled), ratio(conf[c][c], truly)],
+            vec![
+                Cell::Num(labelled as f64),
+                ratio(conf[c][c], labelled),
+                ratio(conf[c][c], truly),
+            ],
         );
     }
     t
@@ -229,7 +276,12 @@ pub const BASELINE_FLOOR_W: f64 = 0.1;
 /// when no mean exceeds [`BASELINE_FLOOR_W`]. Scored on the same test
 /// windows as the trained models (feature set 1, window 60), against the
 /// pipeline labels or (with `truth`) the true intent.
-pub fn baseline(trials: &[Trial], base: &PipelineParams, seed: u64, truth: bool) -> Result<CellResult> {
+pub fn baseline(
+    trials: &[Trial],
+    base: &PipelineParams,
+    seed: u64,
+    truth: bool,
+) -> Result<CellResult> {
     let key = CellKey::new("baseline", 1, 60, "none").labels(if truth {
         LabelUse::PipelineVsTruth
     } else {
@@ -239,14 +291,22 @@ pub fn baseline(trials: &[Trial], base: &PipelineParams, seed: u64, truth: bool)
     let mut params = *base;
     params.features.set = FeatureSet::from_number(1).map_err(|e| Error::stage(&stage, e))?;
     params.features.window = 60;
-    params.labels = if truth { LabelSource::Truth } else { LabelSource::Pipeline };
+    params.labels = if truth {
+        LabelSource::Truth
+    } else {
+        LabelSource::Pipeline
+    };
     let prep = Prepared::new(trials, &params, seed).map_err(|e| Error::stage(&stage, e))?;
     let test = prep.positions(true);
-    let ws = sample_windows(trials, &prep.instances, &test, &params, seed, Use::Test).map_err(|e| Error::stage(&stage, e))?;
+    let ws = sample_windows(trials, &prep.instances, &test, &params, seed, Use::Test)
+        .map_err(|e| Error::stage(&stage, e))?;
     let nc = prep.n_goals + 1;
     let mut conf = vec![vec![0u64; nc]; nc];
     let powers: Vec<Option<PowerSignals>> = (0..trials.len())
-        .map(|i| test.contains(&i).then(|| PowerSignals::compute(&trials[i].recording)))
+        .map(|i| {
+            test.contains(&i)
+                .then(|| PowerSignals::compute(&trials[i].recording))
+        })
         .collect();
     let w = params.features.window;
     for i in 0..ws.len() {
@@ -281,11 +341,18 @@ fn describe_partner(t: &Trial, k: usize) -> String {
 }
 
 /// The traces of one trial for figures 2 and 5.
-pub fn trial_traces(trial: &Trial, inst: &[Instance; 2], pipe: Option<&Pipeline<AnyModel>>) -> Result<[PartnerTrace; 2]> {
+pub fn trial_traces(
+    trial: &Trial,
+    inst: &[Instance; 2],
+    pipe: Option<&Pipeline<AnyModel>>,
+) -> Result<[PartnerTrace; 2]> {
     let rec = &trial.recording;
     let power = PowerSignals::compute(rec);
     let raw = match pipe {
-        Some(p) => Some(p.predict_stream(rec).map_err(|e| Error::stage(format!("predict {}", trial.meta.id), e))?),
+        Some(p) => Some(
+            p.predict_stream(rec)
+                .map_err(|e| Error::stage(format!("predict {}", trial.meta.id), e))?,
+        ),
         None => None,
     };
     let mk = |k: usize| {
@@ -307,8 +374,13 @@ pub fn trial_traces(trial: &Trial, inst: &[Instance; 2], pipe: Option<&Pipeline<
             raw_power: power.raw[k].clone(),
             proj_power: power.projected[k].clone(),
             predicted,
-            truth: trial.truth.as_ref().map(|t| t.intent[k].iter().map(|l| l.0).collect()),
-            idle: i.idle().map(|(a, b)| (rec.time[a], rec.time[b.min(rec.len() - 1)])),
+            truth: trial
+                .truth
+                .as_ref()
+                .map(|t| t.intent[k].iter().map(|l| l.0).collect()),
+            idle: i
+                .idle()
+                .map(|(a, b)| (rec.time[a], rec.time[b.min(rec.len() - 1)])),
             action: i.action.map(|a| (a.t0, a.tf)),
             beep: rec.beep_time,
         }
@@ -322,13 +394,28 @@ pub fn trial_traces(trial: &Trial, inst: &[Instance; 2], pipe: Option<&Pipeline<
 /// goals), and an indecisive one (both soft or followers). Returns
 /// `(caption, trial index)`.
 #[must_use]
-pub fn pick_cases(trials: &[Trial], instances: &[[Instance; 2]], candidates: &[usize]) -> Vec<(String, usize)> {
+pub fn pick_cases(
+    trials: &[Trial],
+    instances: &[[Instance; 2]],
+    candidates: &[usize],
+) -> Vec<(String, usize)> {
     let goals = |i: usize| trials[i].meta.partners.map(|c| c.goal);
     let imp = |i: usize| trials[i].meta.partners.map(|c| c.importance);
     let has_actions = |i: usize| instances[i].iter().all(|x| x.action.is_some());
-    let reached = |i: usize| trials[i].meta.outcome.reached_goal.map_or("none".into(), |g| format!("g{g}"));
+    let reached = |i: usize| {
+        trials[i]
+            .meta
+            .outcome
+            .reached_goal
+            .map_or("none".into(), |g| format!("g{g}"))
+    };
     let mut out = Vec::new();
-    let find = |pred: &dyn Fn(usize) -> bool| candidates.iter().copied().find(|&i| has_actions(i) && pred(i));
+    let find = |pred: &dyn Fn(usize) -> bool| {
+        candidates
+            .iter()
+            .copied()
+            .find(|&i| has_actions(i) && pred(i))
+    };
     if let Some(i) = find(&|i| {
         let g = goals(i);
         g[0].is_some() && g[0] == g[1]
@@ -339,14 +426,21 @@ pub fn pick_cases(trials: &[Trial], instances: &[[Instance; 2]], candidates: &[u
         let g = goals(i);
         g[0].is_some() && g[1].is_some() && g[0] != g[1] && instances[i].iter().any(|x| x.opposing)
     })
-    .or_else(|| find(&|i| {
-        let g = goals(i);
-        g[0].is_some() && g[1].is_some() && g[0] != g[1]
-    }));
+    .or_else(|| {
+        find(&|i| {
+            let g = goals(i);
+            g[0].is_some() && g[1].is_some() && g[0] != g[1]
+        })
+    });
     if let Some(i) = conflict {
         out.push((format!("(b) conflicting, reached {}", reached(i)), i));
     }
-    if let Some(i) = find(&|i| imp(i).iter().all(|m| matches!(m, Importance::Soft | Importance::Follower)) && !out.iter().any(|(_, j)| *j == i)) {
+    if let Some(i) = find(&|i| {
+        imp(i)
+            .iter()
+            .all(|m| matches!(m, Importance::Soft | Importance::Follower))
+            && !out.iter().any(|(_, j)| *j == i)
+    }) {
         out.push((format!("(c) indecisive, reached {}", reached(i)), i));
     }
     out

@@ -68,13 +68,16 @@ impl LoadedStudy {
         }
         cur.as_float()
             .or_else(|| cur.as_integer().map(|i| i as f64))
-            .ok_or_else(|| Error::Invalid(format!("study parameter `{name}` is not a single number")))
+            .ok_or_else(|| {
+                Error::Invalid(format!("study parameter `{name}` is not a single number"))
+            })
     }
 
     /// A copy with one parameter overridden (validated by the study).
     pub fn with_param(&self, name: &str, value: f64) -> Result<LoadedStudy> {
         let mut s = self.study.clone();
-        s.set_param(name, value).map_err(|e| Error::Invalid(e.to_string()))?;
+        s.set_param(name, value)
+            .map_err(|e| Error::Invalid(e.to_string()))?;
         Ok(LoadedStudy {
             name: self.name.clone(),
             study: s,
@@ -88,7 +91,8 @@ pub fn load(src: &StudySource) -> Result<LoadedStudy> {
         StudySource::Default => ("icmi23".to_owned(), Study::default_study()),
         StudySource::Quick => (
             "quick".to_owned(),
-            Study::from_toml(scenarios::QUICK_TOML, "<built-in quick.toml>").map_err(|e| Error::Invalid(e.to_string()))?,
+            Study::from_toml(scenarios::QUICK_TOML, "<built-in quick.toml>")
+                .map_err(|e| Error::Invalid(e.to_string()))?,
         ),
         StudySource::File(p) => {
             let s = Study::from_file(p).map_err(|e| Error::Invalid(e.to_string()))?;
@@ -103,16 +107,33 @@ pub fn load(src: &StudySource) -> Result<LoadedStudy> {
 
 /// Simulates every interaction of the study with `seed` (in memory).
 pub fn simulate(loaded: &LoadedStudy, seed: u64, progress: &Progress) -> Result<Vec<Trial>> {
+    simulate_subset(loaded, seed, None, progress)
+}
+
+/// Simulates the interactions `only` (indices in the study, all when
+/// `None`); trial `i` is the same whichever subset it is simulated in.
+pub fn simulate_subset(
+    loaded: &LoadedStudy,
+    seed: u64,
+    only: Option<&[usize]>,
+    progress: &Progress,
+) -> Result<Vec<Trial>> {
     let mut study = loaded.study.clone();
-    study.set_seed(seed).map_err(|e| Error::Invalid(format!("--seed: {e}")))?;
-    let specs = study.trial_specs(None);
+    study
+        .set_seed(seed)
+        .map_err(|e| Error::Invalid(format!("--seed: {e}")))?;
+    let mut specs = study.trial_specs(None);
+    if let Some(only) = only {
+        specs.retain(|s| only.contains(&s.index));
+    }
     let n = specs.len();
     let done = AtomicUsize::new(0);
     let step = (n / 10).max(1);
     specs
         .par_iter()
         .map(|spec| {
-            let out = sim::run_trial(spec).map_err(|e| Error::stage(format!("simulate trial {}", spec.id), e))?;
+            let out = sim::run_trial(spec)
+                .map_err(|e| Error::stage(format!("simulate trial {}", spec.id), e))?;
             let i = done.fetch_add(1, Ordering::Relaxed) + 1;
             if i % step == 0 || i == n {
                 progress.say(format!("simulated {i}/{n} interactions"));

@@ -43,21 +43,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let progress = Progress::new("sweep");
     let loaded = study::load(&src)?;
-    // Check the name before spending minutes on simulation.
-    loaded.with_param(&args.param, loaded.param(&args.param)?)?;
     let seed = args.seed.unwrap_or_else(|| loaded.seed());
-    progress.say(format!(
-        "study `{}`: simulating {} interactions",
-        loaded.name,
-        loaded.n_trials()
-    ));
-    let trials = study::simulate(&loaded, seed, &progress)?;
-    let base = recognizer::PipelineParams::default();
-    let sweep = experiments::reproduce::run_sweep(
+    let sweep = experiments::reproduce::sweep_study(
         &loaded,
-        &trials,
-        &base,
-        &classifiers_params(),
         seed,
         &args.param,
         &values,
@@ -68,8 +56,4 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .with_context(|| format!("writing into {}", args.out.display()))?;
     println!("{}", sweep.table().to_markdown(None));
     Ok(())
-}
-
-fn classifiers_params() -> experiments::ModelParams {
-    experiments::ModelParams::default()
 }

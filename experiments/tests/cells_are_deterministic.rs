@@ -1,0 +1,42 @@
+//! The same seed gives the same cell results with 1 or 2 threads.
+
+use experiments::results::CellKey;
+use experiments::run::{run_cells, Progress};
+use experiments::study::{load, simulate_subset, StudySource};
+
+#[test]
+fn same_seed_same_metrics_for_one_or_two_threads() {
+    let loaded = load(&StudySource::Quick).unwrap();
+    let mut quiet = Progress::new("test");
+    quiet.quiet = true;
+    let only: Vec<usize> = (0..24).collect();
+    let trials = simulate_subset(&loaded, 11, Some(&only), &quiet).unwrap();
+    let keys = vec![
+        CellKey::default_for("adaboost"),
+        CellKey::new("adaboost", 3, 40, "pca:4"),
+    ];
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                run_cells(
+                    &trials,
+                    &recognizer::PipelineParams::default(),
+                    &keys,
+                    &experiments::ModelParams::default(),
+                    11,
+                    &quiet,
+                )
+                .unwrap()
+            })
+    };
+    let a = run(1);
+    let b = run(2);
+    assert_eq!(
+        serde_json::to_string(&a).unwrap(),
+        serde_json::to_string(&b).unwrap()
+    );
+    assert_eq!(a.cells.len(), 2);
+}

@@ -1,0 +1,141 @@
+//! `comanip reproduce --quick` (one model, no sweeps, to stay fast) writes
+//! the README with every table beside the paper's numbers, a CSV and a JSON
+//! per table, the figures as PNG and SVG, and the regression reference; bad
+//! arguments get a clear error.
+
+use std::process::Command;
+
+fn comanip() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_comanip"))
+}
+
+#[test]
+fn quick_reproduction_writes_tables_figures_and_reference() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("results");
+    let reference = d.path().join("reference.json");
+    let o = comanip()
+        .args([
+            "reproduce",
+            "--quick",
+            "--models",
+            "adaboost",
+            "--no-sweeps",
+            "--out",
+        ])
+        .arg(&out)
+        .arg("--reference")
+        .arg(&reference)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "reproduce failed:\n{stderr}");
+    assert!(
+        stderr.contains("[reproduce]"),
+        "progress is shown on stderr"
+    );
+    let readme = std::fs::read_to_string(out.join("README.md")).unwrap();
+    for needle in [
+        "Table 2",
+        "Table 3",
+        "Table 4",
+        "Table 5",
+        "Qualitative findings",
+        "(0.7660)",
+        "fig4_confusion.png",
+    ] {
+        assert!(readme.contains(needle), "README lacks {needle}");
+    }
+    for t in [
+        "table2",
+        "table3",
+        "table4",
+        "table5",
+        "fig3_reduction",
+        "truth",
+        "baseline",
+        "label_agreement",
+    ] {
+        for ext in ["csv", "json"] {
+            let p = out.join(format!("{t}.{ext}"));
+            assert!(p.exists(), "{} missing", p.display());
+        }
+    }
+    for f in ["fig3_reduction", "fig4_confusion"] {
+        for ext in ["png", "svg"] {
+            assert!(out.join(format!("{f}.{ext}")).exists(), "{f}.{ext} missing");
+        }
+    }
+    let csv = std::fs::read_to_string(out.join("table2.csv")).unwrap();
+    assert!(csv.starts_with("source,model,fs1,fs2,fs3"));
+    assert!(csv.contains("paper,adaboost,0.766"));
+    let ours: Vec<&str> = csv
+        .lines()
+        .filter(|l| l.starts_with("ours,adaboost"))
+        .collect();
+    assert_eq!(ours.len(), 1);
+    let f1: f64 = ours[0].split(',').nth(2).unwrap().parse().unwrap();
+    assert!(
+        f1 > 0.4,
+        "AdaBoost fs1 macro-F1 {f1} is not far above chance (1/3)"
+    );
+    let r = experiments::regression::Reference::load(&reference).unwrap();
+    let cell = r
+        .cell("quick", "adaboost", 1, 60, "lda")
+        .expect("reference cell");
+    assert!(experiments::regression::metric(&cell.metrics, "macro_f1_goals").is_some());
+    assert!(experiments::regression::metric(&cell.metrics, "transition_rate").is_some());
+    // No temporary files are left behind.
+    for e in std::fs::read_dir(&out).unwrap() {
+        let n = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(!n.contains(".tmp-"), "temporary file {n} left");
+    }
+}
+
+#[test]
+fn bad_arguments_are_refused_clearly() {
+    let o = comanip()
+        .args(["reproduce", "--quick", "--models", "knn"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("unknown model `knn`"), "{e}");
+    let o = comanip()
+        .args([
+            "sweep",
+            "--quick",
+            "--param",
+            "no.such.param",
+            "--values",
+            "1,2",
+        ])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("no.such.param"), "{e}");
+    let o = comanip()
+        .args([
+            "sweep",
+            "--quick",
+            "--param",
+            "variability.gait_scale",
+            "--values",
+            "1,x",
+        ])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("`x` is not a finite number"));
+    let d = tempfile::tempdir().unwrap();
+    let missing = d.path().join("nope.toml");
+    let o = comanip()
+        .arg("reproduce")
+        .arg("--study")
+        .arg(&missing)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("nope.toml"));
+}
