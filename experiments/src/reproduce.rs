@@ -15,7 +15,6 @@ use crate::{Error, Result};
 use classifiers::{AnyModel, ModelParams};
 use rayon::prelude::*;
 use recognizer::pipeline::{annotate_all, split_trials, Pipeline, PipelineParams, Prepared};
-use recognizer::Trial;
 use std::path::PathBuf;
 
 /// Options of a reproduction.
