@@ -44,6 +44,8 @@
 //!   integrates its opposing effort (leaky, `disagreement_time`) and past
 //!   `concession_threshold` it ramps `a_own` to 0 and adopts the goal it
 //!   infers from the felt force and the handle's motion (its own excluded).
+//!   The opposing effort is the felt force across the own goal direction
+//!   (a speed difference along it is not a goal conflict).
 //!   A hard partner does the same past `hard_concession_factor` times its
 //!   threshold (a long struggle). *Follower*: `a_own = 0`, lower stiffness,
 //!   follows the felt force; it infers the goal from the perceived direction
@@ -477,8 +479,23 @@ impl Partner {
         let acting = time >= self.onset;
         let since = time - self.onset;
         // ---------------- decision layer (delayed percepts) ----------------
-        let effort = seen.applied.norm();
         let felt = -seen.applied;
+        // Directional disagreement: the part of the interaction force across
+        // the own goal direction. A difference in preferred speed (force
+        // along the shared direction) is low-level coordination, not a
+        // conflict about the goal.
+        let effort = match self.own_goal {
+            Some(g) if self.conceded_at.is_none() => {
+                let to = self.goal_pos(g) - seen.centre;
+                if to.norm() > 1e-6 {
+                    let d = to.normalize();
+                    (seen.applied - d * seen.applied.dot(&d)).norm()
+                } else {
+                    0.0
+                }
+            }
+            _ => seen.applied.norm(),
+        };
         if acting
             && since >= t.lift_duration * t.push_onset_fraction
             && self.phase != Phase::Release
@@ -603,16 +620,16 @@ impl Partner {
         self.felt_now += (-self.last_interaction - self.felt_now) * (dt / COMPLIANCE_SMOOTHING);
         let mut v_d = Vector2::zeros();
         let mut v_c = Vector2::zeros();
-        if acting
-            && since >= t.lift_duration * t.push_onset_fraction
-            && self.phase != Phase::Release
-        {
+        // Compliance acts from the partner's reaction on; its own walking
+        // starts with the push.
+        let pushing = since >= t.lift_duration * t.push_onset_fraction;
+        if acting && self.phase != Phase::Release {
             let mut follow_w = 1.0;
-            if let (Some(g), true) = (self.own_goal, self.a_own > 0.0) {
+            if let (Some(g), true) = (self.own_goal, self.a_own > 0.0 && pushing) {
                 v_d += self.a_own * self.goal_velocity(g, centre, time);
                 follow_w -= self.a_own;
             }
-            if let (Some(g), true) = (self.inferred, self.a_inf > 0.0) {
+            if let (Some(g), true) = (self.inferred, self.a_inf > 0.0 && pushing) {
                 v_d += self.a_inf * self.goal_velocity(g, centre, time);
                 follow_w -= self.a_inf;
             }
@@ -620,6 +637,22 @@ impl Partner {
             let fm = felt_c.norm();
             if follow_w > 0.0 && fm > t.follow_deadband {
                 v_c += follow_w * t.follow_gain * (fm - t.follow_deadband) * felt_c / fm;
+            }
+            // Speed coordination: a walking partner also lets the felt force
+            // along its own direction speed it up or slow it down (preferred
+            // speeds differ; the dyad settles on one at low level).
+            if let (Some(g), true) = (self.own_goal, self.a_own > 0.0) {
+                let to = self.goal_pos(g) - centre;
+                if to.norm() > 1e-6 {
+                    let d = to.normalize();
+                    let along = felt_c.dot(&d);
+                    if along.abs() > t.follow_deadband {
+                        v_c += self.a_own
+                            * t.follow_gain
+                            * (along - t.follow_deadband * along.signum())
+                            * d;
+                    }
+                }
             }
             // The body gives way beyond the leading strength.
             if fm > t.leading_force {

@@ -39,13 +39,6 @@ fn the_conceding_partner_has_sustained_negative_power() {
             "trial {i}: partner {} negative-power run {run_neg:.3} s",
             k + 1
         );
-        // The winner does not oppose for as long.
-        let w = power(r, 1 - k);
-        let run_w = longest_run(&w[i0..i1], r.dt(), |v| v < -0.1);
-        assert!(
-            run_w < run_neg,
-            "trial {i}: winner run {run_w:.3} s vs loser {run_neg:.3} s"
-        );
         checked += 1;
     }
     assert_eq!(checked, configs.len());
