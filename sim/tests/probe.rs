@@ -71,3 +71,48 @@ fn probe() {
         }
     }
 }
+
+#[test]
+#[ignore = "diagnostic printout, not a check"]
+fn probe_same_goal_stretch() {
+    use recording::Phase;
+    for (c, seed) in [
+        (
+            [
+                cfg(Importance::Soft, Some(3)),
+                cfg(Importance::Soft, Some(3)),
+            ],
+            208u64,
+        ),
+        (
+            [
+                cfg(Importance::Hard, Some(1)),
+                cfg(Importance::Soft, Some(1)),
+            ],
+            207,
+        ),
+    ] {
+        let spec = TrialSpec::new("p", c, seed);
+        let out = run_trial(&spec).unwrap();
+        let r = &out.recording;
+        let s: Vec<f64> = (0..r.len())
+            .map(|i| r.handles[1].force[i][1] - r.handles[0].force[i][1])
+            .collect();
+        let mut so = s.clone();
+        so.sort_by(f64::total_cmp);
+        let m = so[so.len() / 2];
+        let (i, p) = s
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (i, (v - m).abs()))
+            .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+        let ph: [Phase; 2] = [out.truth.phase[0][i], out.truth.phase[1][i]];
+        println!(
+            "peak {p:.1} N at t={:.2} phases {ph:?} F1={:?} F2={:?} end T={:.2}",
+            r.time[i],
+            r.handles[0].force[i],
+            r.handles[1].force[i],
+            r.time[r.len() - 1]
+        );
+    }
+}
