@@ -30,44 +30,47 @@ fn partner(importance: Importance, goal: Option<usize>, seed: u64) -> Partner {
     .unwrap()
 }
 
-/// Runs against a wall for `secs`; returns (max horizontal force, partner).
-fn against_wall(mut p: Partner, secs: f64) -> (f64, Partner) {
-    let h = Vector3::new(0.0, -0.33, 0.78);
+/// Runs with the handle on a light point mass that an opposing partner pulls
+/// with a steady 15 N toward g3 (left front) from t = 1 s; the partner's own
+/// force acts on the same mass. Returns (max horizontal force, partner).
+fn against_a_pull(mut p: Partner, secs: f64) -> (f64, Partner) {
+    let dir = Vector3::new(1.84, 1.54, 0.0).normalize();
+    let (mut h, mut v) = (Vector3::new(0.0, -0.33, 0.78), Vector3::zeros());
     let mut fmax: f64 = 0.0;
     for i in 0..(secs / 0.001) as usize {
+        let time = i as f64 * 0.001;
         let s = Sensation {
-            time: i as f64 * 0.001,
+            time,
             handle_position: h,
-            handle_velocity: Vector3::zeros(),
+            handle_velocity: v,
             tray_axis: Vector3::y(),
             tray_up: Vector3::z(),
             tray_angular_velocity: Vector3::zeros(),
         };
         let a = p.step(&s);
         fmax = fmax.max(a.force.x.hypot(a.force.y));
-        if std::env::var("DBG").is_ok() && i % 100 == 0 {
-            eprintln!(
-                "t={:.2} f=({:.1},{:.1},{:.1}) phase={:?} intent={} conc={:?}",
-                s.time,
-                a.force.x,
-                a.force.y,
-                a.force.z,
-                p.phase(),
-                p.intent(),
-                p.conceded_at()
-            );
-        }
+        let pull = if time > 1.0 {
+            dir * 15.0
+        } else {
+            Vector3::zeros()
+        };
+        let mut f = a.force + pull;
+        f.z = 0.0;
+        // the opposing partner's own impedance (damping) on the mass
+        f -= v * 20.0;
+        v += f / 1.05 * 0.001;
+        h += v * 0.001;
     }
     (fmax, p)
 }
 
 #[test]
-fn soft_partner_concedes_against_a_wall_and_adopts_another_goal() {
-    let (_, p) = against_wall(partner(Importance::Soft, Some(1), 1), 6.0);
+fn soft_partner_concedes_to_a_steady_pull_and_adopts_another_goal() {
+    let (_, p) = against_a_pull(partner(Importance::Soft, Some(1), 1), 6.0);
     let tc = p
         .conceded_at()
-        .expect("a soft partner facing a wall concedes");
-    assert!(tc > 0.5 + 0.3 && tc < 4.0, "conceded at {tc}");
+        .expect("a soft partner pulled elsewhere concedes");
+    assert!(tc > 1.0 && tc < 5.0, "conceded at {tc}");
     assert_ne!(
         p.intent(),
         Label::goal(1),
@@ -77,8 +80,8 @@ fn soft_partner_concedes_against_a_wall_and_adopts_another_goal() {
 
 #[test]
 fn hard_partner_holds_out_longer_and_pulses() {
-    let (f_soft, soft) = against_wall(partner(Importance::Soft, Some(1), 2), 6.0);
-    let (f_hard, hard) = against_wall(partner(Importance::Hard, Some(1), 2), 6.0);
+    let (f_soft, soft) = against_a_pull(partner(Importance::Soft, Some(1), 2), 6.0);
+    let (f_hard, hard) = against_a_pull(partner(Importance::Hard, Some(1), 2), 6.0);
     let ts = soft.conceded_at().unwrap();
     match hard.conceded_at() {
         None => {}
@@ -132,8 +135,8 @@ fn follower_moves_along_the_felt_pull_and_infers_the_goal() {
 
 #[test]
 fn same_seed_same_behaviour() {
-    let (fa, a) = against_wall(partner(Importance::Soft, Some(2), 9), 3.0);
-    let (fb, b) = against_wall(partner(Importance::Soft, Some(2), 9), 3.0);
+    let (fa, a) = against_a_pull(partner(Importance::Soft, Some(2), 9), 3.0);
+    let (fb, b) = against_a_pull(partner(Importance::Soft, Some(2), 9), 3.0);
     assert_eq!(fa.to_bits(), fb.to_bits());
     assert_eq!(a.conceded_at(), b.conceded_at());
     assert_eq!(a.onset_time(), b.onset_time());
