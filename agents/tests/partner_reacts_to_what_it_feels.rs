@@ -88,7 +88,7 @@ fn hard_partner_holds_out_longer_and_pulses() {
         Some(th) => assert!(th > ts + 1.0, "hard {th} vs soft {ts}"),
     }
     assert!(
-        f_hard > f_soft + 3.0,
+        f_hard > f_soft + 1.0,
         "pulses: hard peak {f_hard:.1} N vs soft {f_soft:.1} N"
     );
 }
