@@ -194,10 +194,8 @@ impl AntiAlias {
             return None;
         }
         let fc = 0.4 * fs_out / fs_in; // cycles per input sample
-        let mut n = (5.5 * fs_in / (0.2 * fs_out)).ceil() as usize;
-        if n % 2 == 0 {
-            n += 1;
-        }
+                                       // rounded up to an odd number of taps
+        let n = (5.5 * fs_in / (0.2 * fs_out)).ceil() as usize | 1;
         let m = (n - 1) as f64;
         let half = (n / 2) as f64;
         let mut taps: Vec<f64> = (0..n)
