@@ -18,6 +18,23 @@
 //! the weighted CART trees (and the once-per-fit column sort) shared by
 //! AdaBoost and the forest.
 //!
+//! ```
+//! use classifiers::{fit, AnyModel, Classifier, ModelKind, ModelParams, TrainSet};
+//! use rand::SeedableRng;
+//!
+//! // 4 samples x 1 feature, 2 classes, 2 interactions.
+//! let data = TrainSet::new(vec![0.0, 1.0, 2.0, 3.0], 1, vec![0, 0, 1, 1], 2, vec![0, 0, 1, 1])?;
+//! let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+//! let model = fit(ModelKind::Adaboost, &ModelParams::default(), &data, &mut rng)?;
+//! let mut scores = [0.0; 2];
+//! model.scores(&[2.5], &mut scores); // per class, no allocation
+//! assert_eq!(model.predict(&[2.5]), 1);
+//! // Model files: serde, then `validate()` after reading.
+//! let back: AnyModel = serde_json::from_str(&serde_json::to_string(&model).unwrap()).unwrap();
+//! back.validate()?;
+//! # Ok::<(), classifiers::Error>(())
+//! ```
+//!
 //! Models: AdaBoost.M2 over weighted decision stumps ([`adaboost`]), SVM with
 //! a Gaussian kernel and one-vs-all ECOC ([`svm`]), random forest of CART
 //! trees ([`forest`]), and an L-BFGS-trained ReLU MLP whose shape is chosen by
@@ -54,15 +71,11 @@ pub struct ModelParams {
     pub adaboost: adaboost::AdaBoostParams,
     /// Random forest.
     pub forest: forest::ForestParams,
-    /// SVM-ECOC (placeholder until `svm::SvmParams` lands).
-    pub svm: PendingParams,
-    /// MLP (placeholder until `mlp::MlpParams` lands).
-    pub mlp: PendingParams,
+    /// SVM-ECOC.
+    pub svm: svm::SvmParams,
+    /// MLP.
+    pub mlp: mlp::MlpParams,
 }
-
-/// Stand-in for the parameters of a model family not implemented yet.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct PendingParams {}
 
 /// Validates the parameters of `kind` in `params` and fits that model on
 /// `data` with the caller's RNG.
@@ -75,8 +88,8 @@ pub fn fit(
     Ok(match kind {
         ModelKind::Adaboost => AnyModel::Adaboost(params.adaboost.check()?.fit(data, rng)?),
         ModelKind::Forest => AnyModel::Forest(params.forest.check()?.fit(data, rng)?),
-        ModelKind::Svm => return Err(Error::Fit("svm not implemented yet".into())),
-        ModelKind::Mlp => return Err(Error::Fit("mlp not implemented yet".into())),
+        ModelKind::Svm => AnyModel::Svm(params.svm.check()?.fit(data, rng)?),
+        ModelKind::Mlp => AnyModel::Mlp(params.mlp.check()?.fit(data, rng)?),
     })
 }
 

@@ -127,8 +127,8 @@ impl AnyModel {
         match self {
             AnyModel::Adaboost(m) => m.validate(),
             AnyModel::Forest(m) => m.validate(),
-            // SVM and MLP: their own `validate` once they land.
-            AnyModel::Svm(_) | AnyModel::Mlp(_) => Ok(()),
+            AnyModel::Svm(m) => m.validate(),
+            AnyModel::Mlp(m) => m.validate(),
         }
     }
 

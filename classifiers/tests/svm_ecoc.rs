@@ -221,3 +221,24 @@ proptest! {
         prop_assert_eq!(argmax(&out), argmax(&scores));
     }
 }
+
+#[test]
+fn svm_and_mlp_fit_through_model_params() {
+    use classifiers::{fit, ModelKind, ModelParams};
+    let train = blobs(200, 2, 3.0, 10);
+    let p: ModelParams = serde_json::from_str(
+        r#"{"svm": {"box_constraint": 2.0, "tuning": "none", "kernel_scale": {"fixed": 1.5}},
+            "mlp": {"a1": 2.0, "max_iter": 50, "tuning": "none"}}"#,
+    )
+    .unwrap();
+    assert_eq!(p.svm.kernel_scale, KernelScale::Fixed(1.5));
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    for kind in [ModelKind::Svm, ModelKind::Mlp] {
+        let m = fit(kind, &p, &train, &mut rng).unwrap();
+        assert_eq!(m.kind(), kind);
+        m.validate().unwrap();
+        assert!(accuracy(&m, &train) > 0.95, "{kind}");
+    }
+    let bad: ModelParams = serde_json::from_str(r#"{"svm": {"box_constraint": 0.0}}"#).unwrap();
+    assert!(fit(ModelKind::Svm, &bad, &train, &mut rng).is_err());
+}

@@ -1,0 +1,48 @@
+//! SVM-ECOC: fit on 3,000 overlapping 3-D windows (4 classes, fixed scale
+//! and C) and score one window.
+
+use classifiers::svm::{KernelScale, SvmParams};
+use classifiers::{Classifier, TrainSet};
+use criterion::{criterion_group, criterion_main, Criterion};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn windows(n: usize, seed: u64) -> TrainSet {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut x = Vec::with_capacity(3 * n);
+    let mut y = Vec::with_capacity(n);
+    for i in 0..n {
+        let c = i % 4;
+        let a = c as f64 * std::f64::consts::FRAC_PI_2;
+        x.push(a.cos() + rng.random_range(-1.2..1.2));
+        x.push(a.sin() + rng.random_range(-1.2..1.2));
+        x.push(rng.random_range(-1.0..1.0));
+        y.push(c);
+    }
+    TrainSet::new(x, 3, y, 4, (0..n).map(|i| (i / 20) as u32).collect()).unwrap()
+}
+
+fn bench(c: &mut Criterion) {
+    let data = windows(3000, 1);
+    let params = SvmParams::fixed(KernelScale::Auto, 1.0).check().unwrap();
+    let mut g = c.benchmark_group("svm");
+    g.sample_size(10);
+    g.bench_function("fit_3000x3_4classes", |b| {
+        b.iter(|| {
+            params
+                .fit(&data, &mut ChaCha8Rng::seed_from_u64(0))
+                .unwrap()
+        })
+    });
+    let model = params
+        .fit(&data, &mut ChaCha8Rng::seed_from_u64(0))
+        .unwrap();
+    let row = data.row(7).to_vec();
+    g.bench_function(format!("predict_one_{}sv", model.n_support()), |b| {
+        b.iter(|| model.predict(std::hint::black_box(&row)))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
