@@ -16,6 +16,7 @@ fn run(args: &[&str]) -> String {
 }
 
 #[test]
+#[ignore = "needs `comanip simulate` (H2, branch scenarios) in main; run with --ignored once it lands"]
 fn simulate_train_evaluate_beats_chance() {
     let dir = tempfile::tempdir().unwrap();
     let data = dir.path().join("data");

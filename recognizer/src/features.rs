@@ -270,7 +270,7 @@ pub fn window_features(
     out: &mut [f64],
 ) {
     let s = n_signals;
-    debug_assert!(rows.len() >= 3 * s && rows.len() % s == 0);
+    debug_assert!(rows.len() >= 3 * s && rows.len().is_multiple_of(s));
     debug_assert_eq!(out.len(), 8 * s);
     let w = rows.len() / s - 1;
     let acc = &mut scratch.acc[..10 * s];

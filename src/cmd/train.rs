@@ -91,9 +91,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         fit_model(kind, ts, rng)
     })?;
     let n_test = prep.is_test.iter().filter(|&&t| t).count();
-    ModelFile::new(pipe.clone(), recognizer::classifiers::ModelParams::default())
-        .save(&args.out)
-        .with_context(|| format!("cannot write model {}", args.out.display()))?;
+    ModelFile::new(
+        pipe.clone(),
+        recognizer::classifiers::ModelParams::default(),
+    )
+    .save(&args.out)
+    .with_context(|| format!("cannot write model {}", args.out.display()))?;
     println!(
         "trained {kind} on {} training interactions ({} held out), {} windows, {} features -> {} ({}); wrote {}",
         trials.len() - n_test,
