@@ -378,9 +378,8 @@ fn draw<DB: DrawingBackend>(
     draw_legend(&legend, rec.n_goals(), truth.is_some())?;
 
     let c = [curves(rec, 0), curves(rec, 1)];
-    let both = |f: &dyn Fn(&PartnerCurves) -> Vec<&[f64]>| -> Range<f64> {
-        y_range(c.iter().flat_map(|pc| f(pc)))
-    };
+    let both =
+        |f: &dyn Fn(&PartnerCurves) -> Vec<&[f64]>| -> Range<f64> { y_range(c.iter().flat_map(f)) };
     let fr = both(&|pc| pc.force.iter().map(Vec::as_slice).collect());
     let vr = both(&|pc| pc.velocity.iter().map(Vec::as_slice).collect());
     let pr = both(&|pc| vec![pc.power.as_slice()]);
