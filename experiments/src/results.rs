@@ -154,34 +154,23 @@ impl CellMetrics {
     /// predicted; class 0 is idle); used for the baseline.
     #[must_use]
     pub fn from_confusion(labels: Vec<String>, confusion: Vec<Vec<u64>>) -> Self {
-        let n = labels.len();
-        let mut per_class = Vec::with_capacity(n);
-        for c in 0..n {
-            let tp = confusion[c][c] as f64;
-            let support: u64 = confusion[c].iter().sum();
-            let predicted: u64 = (0..n).map(|r| confusion[r][c]).sum();
-            let precision = if predicted > 0 {
-                tp / predicted as f64
-            } else {
-                0.0
-            };
-            let recall = if support > 0 {
-                tp / support as f64
-            } else {
-                0.0
-            };
-            let f1 = if precision + recall > 0.0 {
-                2.0 * precision * recall / (precision + recall)
-            } else {
-                0.0
-            };
-            per_class.push(ClassPrf {
-                precision,
-                recall,
-                f1,
-                support,
-            });
-        }
+        // Per-class arithmetic is the recognizer's, so the baseline is scored
+        // exactly like the models.
+        let conf = recognizer::eval::Confusion {
+            labels: labels.clone(),
+            counts: confusion.clone(),
+        };
+        let per_class: Vec<ClassPrf> = (0..labels.len())
+            .map(|c| {
+                let s = conf.class_scores(c);
+                ClassPrf {
+                    precision: s.precision,
+                    recall: s.recall,
+                    f1: s.f1,
+                    support: s.support,
+                }
+            })
+            .collect();
         let goal_f1: Vec<f64> = per_class.iter().skip(1).map(|c| c.f1).collect();
         let macro_f1_goals = if goal_f1.is_empty() {
             0.0
