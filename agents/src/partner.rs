@@ -203,6 +203,14 @@ pub struct Partner {
 /// compliance (follow and yield), s.
 const COMPLIANCE_SMOOTHING: f64 = 0.05;
 
+/// Speed toward the own goal (m/s) above which the partner perceives the
+/// dyad as making progress toward it.
+const PROGRESS_SPEED: f64 = 0.2;
+
+/// Time constant with which the arm relaxes onto the handle once the
+/// partner sets the tray down, s.
+const RELEASE_RELAX: f64 = 0.3;
+
 /// Largest vertical load the partner will learn to hold, N.
 const MAX_LOAD: f64 = 100.0;
 
@@ -480,16 +488,22 @@ impl Partner {
         let since = time - self.onset;
         // ---------------- decision layer (delayed percepts) ----------------
         let felt = -seen.applied;
-        // Directional disagreement: the part of the interaction force across
-        // the own goal direction. A difference in preferred speed (force
-        // along the shared direction) is low-level coordination, not a
-        // conflict about the goal.
+        // Disagreement effort. While the tray makes progress toward the own
+        // goal, only the part of the interaction force across the goal
+        // direction counts: a difference in preferred speed (force along the
+        // shared direction) is low-level coordination, not a conflict about
+        // the goal. When the tray is stuck or goes elsewhere, all of the
+        // effort counts (pushing toward the goal and getting nowhere).
         let effort = match self.own_goal {
             Some(g) if self.conceded_at.is_none() => {
                 let to = self.goal_pos(g) - seen.centre;
                 if to.norm() > 1e-6 {
                     let d = to.normalize();
-                    (seen.applied - d * seen.applied.dot(&d)).norm()
+                    if seen.velocity.dot(&d) > PROGRESS_SPEED {
+                        (seen.applied - d * seen.applied.dot(&d)).norm()
+                    } else {
+                        seen.applied.norm()
+                    }
                 } else {
                     0.0
                 }
@@ -501,21 +515,35 @@ impl Partner {
             && self.phase != Phase::Release
         {
             // Disagreement: leaky integral of the effort above the deadband.
-            if self.conceded_at.is_none() && self.own_goal.is_some() {
-                self.disagreement += dt
-                    * ((effort - t.opposition_deadband).max(0.0)
-                        - self.disagreement / t.disagreement_time);
-                let threshold = match self.config.importance {
-                    Importance::Hard => t.concession_threshold * t.hard_concession_factor,
-                    _ => t.concession_threshold,
+            if let (None, Some(g)) = (self.conceded_at, self.own_goal) {
+                // A partner who feels the tray come along toward its own goal
+                // does not count the remaining force as disagreement: the
+                // other is already yielding.
+                let speed = seen.velocity.norm();
+                let coming = speed > 0.15 && self.cosine_to(g, seen.velocity, seen.centre) > 0.9;
+                let drive = if coming {
+                    0.0
+                } else {
+                    (effort - t.opposition_deadband).max(0.0)
                 };
+                // A hard partner holds out longer: it forgets more slowly and
+                // needs more before it gives up (a long struggle).
+                let (threshold, memory) = match self.config.importance {
+                    Importance::Hard => (
+                        t.concession_threshold * t.hard_concession_factor,
+                        t.disagreement_time * t.hard_concession_factor,
+                    ),
+                    _ => (t.concession_threshold, t.disagreement_time),
+                };
+                self.disagreement += dt * (drive - self.disagreement / memory);
                 if self.disagreement > threshold {
                     self.conceded_at = Some(time);
                     self.concession_start = time;
                     self.in_conflict = false;
                     self.pulse_start = None;
-                    // Adopt the goal the felt force and motion point to.
-                    let dir = seen.velocity / 0.5 + felt / 5.0;
+                    // Adopt the goal the other pulls toward: the felt force
+                    // (during a stalemate the motion points between goals).
+                    let dir = seen.velocity / 1.0 + felt / 3.0;
                     self.inferred = self.infer(dir, seen.centre);
                     self.perceived = dir;
                     self.agree_timer = 0.0;
@@ -623,7 +651,19 @@ impl Partner {
         // Compliance acts from the partner's reaction on; its own walking
         // starts with the push.
         let pushing = since >= t.lift_duration * t.push_onset_fraction;
-        if acting && self.phase != Phase::Release {
+        if acting && self.phase == Phase::Release {
+            // Setting the tray down: no more walking, and the arm relaxes
+            // toward where the handle is, so the hands come to rest without a
+            // tug of war (and without pushing the tray on). Only the part of
+            // the felt force beyond the follow deadband is relaxed: what is
+            // left holds the tray still against grasp imbalances instead of
+            // letting it creep.
+            let fm = self.felt_now.norm();
+            if fm > t.follow_deadband {
+                v_c +=
+                    (horizontal(h) - self.body) * ((1.0 - t.follow_deadband / fm) / RELEASE_RELAX);
+            }
+        } else if acting {
             let mut follow_w = 1.0;
             if let (Some(g), true) = (self.own_goal, self.a_own > 0.0 && pushing) {
                 v_d += self.a_own * self.goal_velocity(g, centre, time);

@@ -85,8 +85,9 @@ pub struct PartnerTraits {
     /// Concession threshold of a soft partner on the disagreement integral,
     /// N s (est; 3-6).
     pub concession_threshold: f64,
-    /// Multiplier of the concession threshold for a hard partner: hard
-    /// partners concede only after a long struggle (est).
+    /// Multiplier of the concession threshold and of the disagreement
+    /// memory (leak time) for a hard partner: hard partners forget opposition
+    /// more slowly and concede only after a long struggle (est).
     pub hard_concession_factor: f64,
     /// Time over which a conceding partner ramps its own-goal weight to 0, s (est; 0.3-0.6).
     pub concession_ramp: f64,
@@ -131,7 +132,7 @@ impl Default for PartnerTraits {
             step_frequency: 1.85,
             gait_vertical: 0.004,
             gait_fore_aft: 0.003,
-            gait_lateral: 0.005,
+            gait_lateral: 0.0035,
             gait_reference_speed: 0.8,
             peak_speed: 0.8,
             acceleration_time: 1.0,
