@@ -19,7 +19,8 @@
 //!   (1 - a_own - a_inf) v_follow + v_yield`, the goal-directed part through
 //!   a first-order lag `body_lag`. `v_goal` is an accelerate-cruise-slow
 //!   profile toward a goal (minimum-jerk ramp, slowing within
-//!   `slowdown_distance`); `v_follow` an admittance on the felt horizontal
+//!   `slowdown_distance`) walked along a heading that starts as the facing
+//!   direction and turns toward the goal with `heading_lag`; `v_follow` an admittance on the felt horizontal
 //!   force with a deadband, and `v_yield` makes the body give way when the
 //!   felt force exceeds the leading strength. Both compliance terms act on
 //!   the (lightly smoothed) current felt force: a loop through the reaction
@@ -165,6 +166,8 @@ pub struct Partner {
     body: Vector2<f64>,
     body_vel: Vector2<f64>,
     walk_vel: Vector2<f64>,
+    /// Walking direction (unit, horizontal): starts as the facing direction.
+    heading: Vector2<f64>,
     felt_now: Vector2<f64>,
     rest_target: Vector3<f64>,
     z_base: f64,
@@ -290,6 +293,7 @@ impl Partner {
             body: Vector2::zeros(),
             body_vel: Vector2::zeros(),
             walk_vel: Vector2::zeros(),
+            heading: Vector2::new(1.0, 0.0),
             felt_now: Vector2::zeros(),
             rest_target: Vector3::zeros(),
             z_base: 0.0,
@@ -471,6 +475,9 @@ impl Partner {
             self.started = true;
             self.rest_target = h;
             self.body = horizontal(h);
+            // Facing: horizontal across the tray, toward the +x side (the
+            // carrying configuration: both partners face the goals).
+            self.heading = if w.x >= 0.0 { w } else { -w };
             self.z_base = h.z;
             self.perception.fill(Percept {
                 applied: Vector2::zeros(),
@@ -701,6 +708,22 @@ impl Partner {
         }
         // Goal-directed walking follows its command with the body lag; the
         // compliance adds directly.
+        // The body walks along its heading, which turns toward the commanded
+        // direction with `heading_lag`: a partner starts off the way it
+        // faces and steers toward its goal (the paper's participants faced
+        // goal 2 at the start).
+        let v_cmd = v_d.norm();
+        if v_cmd > 1e-9 {
+            let want = v_d / v_cmd;
+            let turn = self.heading.perp(&want).atan2(self.heading.dot(&want));
+            let ang = turn * (dt / t.heading_lag).min(1.0);
+            let (sn, cs) = ang.sin_cos();
+            self.heading = Vector2::new(
+                cs * self.heading.x - sn * self.heading.y,
+                sn * self.heading.x + cs * self.heading.y,
+            );
+        }
+        let v_d = self.heading * v_cmd;
         self.walk_vel += (v_d - self.walk_vel) * (dt / t.body_lag);
         self.body_vel = self.walk_vel + v_c;
         self.body += self.body_vel * dt;

@@ -53,6 +53,10 @@ pub struct PartnerTraits {
     pub slowdown_distance: f64,
     /// First-order lag of the body velocity toward its desired velocity, s (est; ~0.4).
     pub body_lag: f64,
+    /// Time constant with which the walking direction turns toward the
+    /// commanded one, s (est; people start walking the way they face and
+    /// steer, ~0.3-0.7 s for a 40 degree turn).
+    pub heading_lag: f64,
     /// Leading-force strength: horizontal hand force the partner sustains
     /// before its body gives way, N (lit: Sawers 2017; 10-30).
     pub leading_force: f64,
@@ -138,6 +142,7 @@ impl Default for PartnerTraits {
             acceleration_time: 1.0,
             slowdown_distance: 0.6,
             body_lag: 0.4,
+            heading_lag: 0.3,
             leading_force: 12.0,
             yield_gain: 0.1,
             follow_gain: 0.15,
@@ -214,6 +219,7 @@ impl PartnerTraits {
         pos("acceleration_time", self.acceleration_time)?;
         pos("slowdown_distance", self.slowdown_distance)?;
         pos("body_lag", self.body_lag)?;
+        pos("heading_lag", self.heading_lag)?;
         pos("leading_force", self.leading_force)?;
         nonneg("yield_gain", self.yield_gain)?;
         nonneg("follow_gain", self.follow_gain)?;

@@ -167,8 +167,7 @@ mod tests {
         }
         // Table 3: F1 is the harmonic mean of P and R (to the 4th digit).
         for (_, prf) in TABLE3 {
-            for c in 0..4 {
-                let (p, r, f) = (prf[0][c], prf[1][c], prf[2][c]);
+            for ((&p, &r), &f) in prf[0].iter().zip(&prf[1]).zip(&prf[2]) {
                 assert!((2.0 * p * r / (p + r) - f).abs() < 2e-3);
             }
         }

@@ -229,8 +229,8 @@ pub fn label_agreement(trials: &[Trial], instances: &[[Instance; 2]], n_goals: u
             };
             let intent = &truth.intent[i.partner];
             let mut add = |lo: usize, hi: usize, lab: Label| {
-                for s in lo..hi.min(intent.len()) {
-                    let tc = intent[s].class().min(nc - 1);
+                for v in intent.iter().take(hi).skip(lo) {
+                    let tc = v.class().min(nc - 1);
                     conf[lab.class().min(nc - 1)][tc] += 1;
                 }
             };
@@ -246,8 +246,8 @@ pub fn label_agreement(trials: &[Trial], instances: &[[Instance; 2]], n_goals: u
         "class",
         vec!["samples".into(), "agrees_with_truth".into(), "truth_recall".into()],
     );
-    for c in 0..nc {
-        let labelled: u64 = conf[c].iter().sum();
+    for (c, row) in conf.iter().enumerate() {
+        let labelled: u64 = row.iter().sum();
         let truly: u64 = (0..nc).map(|r| conf[r][c]).sum();
         let ratio = |a: u64, b: u64| {
             if b > 0 {
@@ -260,8 +260,8 @@ pub fn label_agreement(trials: &[Trial], instances: &[[Instance; 2]], n_goals: u
             Label(c as u8).to_string(),
             vec![
                 Cell::Num(labelled as f64),
-                ratio(conf[c][c], labelled),
-                ratio(conf[c][c], truly),
+                ratio(row[c], labelled),
+                ratio(row[c], truly),
             ],
         );
     }

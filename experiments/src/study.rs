@@ -135,7 +135,7 @@ pub fn simulate_subset(
             let out = sim::run_trial(spec)
                 .map_err(|e| Error::stage(format!("simulate trial {}", spec.id), e))?;
             let i = done.fetch_add(1, Ordering::Relaxed) + 1;
-            if i % step == 0 || i == n {
+            if i.is_multiple_of(step) || i == n {
                 progress.say(format!("simulated {i}/{n} interactions"));
             }
             let meta = TrialMeta {

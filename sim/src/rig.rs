@@ -67,8 +67,10 @@ impl Rig {
     /// (centre at the world origin in x, y), long axis along y.
     #[must_use]
     pub fn new(p: &RigParams) -> Self {
-        let mut world = PhysicsWorld::default();
-        world.gravity = Vector::new(0.0, 0.0, -9.81);
+        let mut world = PhysicsWorld {
+            gravity: Vector::new(0.0, 0.0, -9.81),
+            ..PhysicsWorld::default()
+        };
         world.integration_parameters.dt = p.physics_dt as f32;
         // Floor: a thick slab with its top at z = 0.
         world.insert(

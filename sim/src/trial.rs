@@ -203,9 +203,9 @@ pub fn run_trial(spec: &TrialSpec) -> Result<TrialOutput, Error> {
         }
         if i % dec == 0 {
             log.channels.push(out);
-            for k in 0..2 {
-                log.intent[k].push(partners[k].intent());
-                log.phase[k].push(partners[k].phase());
+            for (k, p) in partners.iter().enumerate() {
+                log.intent[k].push(p.intent());
+                log.phase[k].push(p.phase());
             }
             if let Some(t0) = hold_start {
                 if time - t0 >= rig_p.hold_after_arrival {

@@ -17,14 +17,14 @@ fn the_tray_stays_put_until_a_partner_reacts() {
         let out = run(&s);
         let r = &out.recording;
         let on = [onset(&out, 0), onset(&out, 1)];
-        for k in 0..2 {
+        for (k, &o) in on.iter().enumerate() {
             assert!(
-                on[k] >= s.beep_time + 0.08,
+                o >= s.beep_time + 0.08,
                 "seed {seed} partner {} acts at {:.3}",
                 k + 1,
-                on[k]
+                o
             );
-            delays.push(on[k] - s.beep_time);
+            delays.push(o - s.beep_time);
         }
         let first = on[0].min(on[1]);
         let i_first = r.index_at(first);
