@@ -104,6 +104,9 @@ pub enum KernelScale {
     Auto,
     /// A fixed scale `s` in `exp(−‖a − b‖² / s²)`.
     Fixed(f64),
+    /// A factor times the automatic scale of the training data: a tuned
+    /// scale that carries over to data of another dimension or spread.
+    Relative(f64),
 }
 
 /// How the kernel scale and box constraint are tuned.
@@ -227,7 +230,7 @@ impl SvmParams {
                 })
             }
         };
-        if let KernelScale::Fixed(s) = self.kernel_scale {
+        if let KernelScale::Fixed(s) | KernelScale::Relative(s) = self.kernel_scale {
             pos("kernel_scale", s)?;
         }
         pos("box_constraint", self.box_constraint)?;
@@ -319,6 +322,7 @@ impl SvmValidParams {
         let base = match p.kernel_scale {
             KernelScale::Auto => auto,
             KernelScale::Fixed(s) => s,
+            KernelScale::Relative(f) => f * auto,
         };
         let (scale, c) = match &p.tuning {
             SvmTuning::None => (base, p.box_constraint),
@@ -366,8 +370,10 @@ impl SvmValidParams {
     }
 }
 
+/// The automatic kernel scale of `data` ([`KernelScale::Auto`]):
 /// `sqrt(n_features · mean column variance)`, 1 for constant data.
-fn auto_scale(data: &TrainSet) -> f64 {
+#[must_use]
+pub fn auto_scale(data: &TrainSet) -> f64 {
     let d = data.n_features;
     let n = data.len() as f64;
     let mut var_sum = 0.0;

@@ -147,7 +147,14 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report> {
     let grid = Grid::paper(opts.models.clone(), n_goals);
 
     // Hyper-parameters: chosen once per model, reused across cells.
-    let mp = ModelParams::default();
+    let (mp, tuned) = run::tune_once(
+        &trials,
+        &base,
+        &grid.models,
+        &ModelParams::default(),
+        seed,
+        p,
+    )?;
     let keys = grid.cells();
     p.say(format!(
         "{} cells over {} models",
@@ -207,7 +214,10 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report> {
             "Recognizer at the paper's defaults (`PipelineParams::default()`): 85/15 split by interaction, vote buffer {}, LDA unless stated.",
             base.evaluation.vote_buffer
         ),
-        "Hyper-parameters: each model's `ModelParams::default()` (the classifiers crate's paper choices), chosen once and reused for every cell of every table.".to_owned(),
+        format!(
+            "Hyper-parameters: each model's `ModelParams::default()` (the classifiers crate's paper choices); the SVM's and the MLP's tuning (Bayesian optimisation over grouped 5-fold cross-validation) runs once, on the default cell, and its choice is reused for every cell of every table and the sweeps: {}.",
+            if tuned.is_empty() { "nothing tuned".to_owned() } else { tuned.join("; ") }
+        ),
         format!(
             "Windows in the default cell: {} training, {} test.",
             d.map_or(0, |r| r.metrics.n_train_windows),
@@ -281,11 +291,19 @@ pub fn sweep_study(
         .iter()
         .map(|&fs| CellKey::new(model, fs, 60, "lda"))
         .collect();
+    let (mp, _) = run::tune_once(
+        &trials,
+        &PipelineParams::default(),
+        &[model.to_owned()],
+        &ModelParams::default(),
+        seed,
+        progress,
+    )?;
     let (_, pipes) = run::run_cells_keep(
         &trials,
         &PipelineParams::default(),
         &keys,
-        &ModelParams::default(),
+        &mp,
         seed,
         &keys,
         progress,

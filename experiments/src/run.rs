@@ -150,6 +150,86 @@ pub fn run_cell(
     ))
 }
 
+/// Hyper-parameters chosen once per model: the models that tune themselves
+/// (SVM: kernel scale and `C`; MLP: layer factors and λ, by Bayesian
+/// optimisation over grouped 5-fold cross-validation) are tuned on the
+/// training windows of their default cell (feature set 1, window 60, LDA),
+/// and the choice is frozen for every other cell. The kernel scale is kept
+/// relative to the automatic scale of the data, so it carries over to cells
+/// with another reduction. Returns the frozen parameters and one line per
+/// tuned model for the report.
+pub fn tune_once(
+    trials: &[Trial],
+    base: &PipelineParams,
+    models: &[String],
+    mp: &ModelParams,
+    seed: u64,
+    progress: &Progress,
+) -> Result<(ModelParams, Vec<String>)> {
+    let mut out = mp.clone();
+    let mut notes = Vec::new();
+    for m in models {
+        let kind = model_kind(m)?;
+        let tunes = match kind {
+            ModelKind::Svm => mp.svm.tuning != classifiers::svm::SvmTuning::None,
+            ModelKind::Mlp => mp.mlp.tuning != classifiers::mlp::MlpTuning::None,
+            _ => false,
+        };
+        if !tunes {
+            continue;
+        }
+        let key = CellKey::default_for(m);
+        let stage = format!("tune {}", key.describe());
+        progress.say(format!("{stage}: tuning hyper-parameters once"));
+        let params = cell_params(base, &key)?;
+        let chosen = std::sync::Mutex::new(None);
+        train(trials, &params, seed, |ts, rng| {
+            let model = classifiers::fit(kind, mp, ts, rng)
+                .map_err(|e| recognizer::Error::NotEnoughData(format!("fitting {kind}: {e}")))?;
+            let mut c = chosen.lock().unwrap_or_else(|e| e.into_inner());
+            *c = Some(match &model {
+                AnyModel::Svm(s) => (
+                    s.kernel_scale() / classifiers::svm::auto_scale(ts),
+                    s.box_constraint(),
+                    0.0,
+                ),
+                AnyModel::Mlp(n) => n.hyper(),
+                _ => (0.0, 0.0, 0.0),
+            });
+            Ok(model)
+        })
+        .map_err(|e| Error::stage(&stage, e))?;
+        let chosen = chosen.into_inner().unwrap_or_else(|e| e.into_inner());
+        let Some((a, b, c)) = chosen else {
+            return Err(Error::Invalid(format!("{stage}: no model was fitted")));
+        };
+        match kind {
+            ModelKind::Svm => {
+                out.svm.kernel_scale = classifiers::svm::KernelScale::Relative(a);
+                out.svm.box_constraint = b;
+                out.svm.tuning = classifiers::svm::SvmTuning::None;
+                notes.push(format!(
+                    "svm: kernel scale {a:.4} x the automatic scale, C = {b:.4} (tuned once on {})",
+                    key.describe()
+                ));
+            }
+            ModelKind::Mlp => {
+                out.mlp.a1 = a;
+                out.mlp.a2 = b;
+                out.mlp.lambda = c;
+                out.mlp.tuning = classifiers::mlp::MlpTuning::None;
+                notes.push(format!(
+                    "mlp: a1 = {a:.4}, a2 = {b:.4}, lambda = {c:.3e} (tuned once on {})",
+                    key.describe()
+                ));
+            }
+            _ => {}
+        }
+        progress.say(notes.last().cloned().unwrap_or_default());
+    }
+    Ok((out, notes))
+}
+
 /// Runs many cells in parallel (rayon); results in input order, so the
 /// output does not depend on the thread count.
 pub fn run_cells(
