@@ -451,6 +451,7 @@ fn fit_ecoc(data: &TrainSet, scale: f64, c: f64, p: &SvmParams) -> Result<SvmMod
         box_constraint: c,
         gamma,
         loss: p.loss,
+        packed: Packed::new(&sv, &coef, d, k),
         sv,
         coef,
         rho: learners.iter().map(|b| b.rho).collect(),
@@ -458,8 +459,105 @@ fn fit_ecoc(data: &TrainSet, scale: f64, c: f64, p: &SvmParams) -> Result<SvmMod
     })
 }
 
+/// Support vectors per block of the packed scoring layout (16: four
+/// independent AVX2 `exp` chains per block).
+const BLOCK: usize = 16;
+
+/// The support vectors and coefficients re-laid for scoring: blocks of
+/// [`BLOCK`] support vectors, within a block feature-major
+/// (`d × BLOCK`, one feature of the block contiguous) and
+/// learner-major (`n_learners × BLOCK`), so that the distance, the `exp`
+/// and the coefficient sums all run as vector loops over the block with one kernel
+/// evaluation per support vector shared by every learner. The last block is
+/// padded with zero vectors of coefficient 0. Derived from `sv` and `coef`
+/// (not serialised).
+#[derive(Debug, Clone, PartialEq, Default)]
+struct Packed {
+    sv: Vec<f64>,
+    coef: Vec<f64>,
+}
+
+impl Packed {
+    /// Packs row-major `sv` (`d` columns) and `coef` (`nl` columns); empty
+    /// when the shapes are inconsistent (then [`SvmModel::validate`] fails).
+    fn new(sv: &[f64], coef: &[f64], d: usize, nl: usize) -> Self {
+        if d == 0 || nl == 0 || !sv.len().is_multiple_of(d) || coef.len() != sv.len() / d * nl {
+            return Packed::default();
+        }
+        let n = sv.len() / d;
+        let nb = n.div_ceil(BLOCK);
+        let mut psv = vec![0.0; nb * d * BLOCK];
+        let mut pcoef = vec![0.0; nb * nl * BLOCK];
+        for i in 0..n {
+            let (b, lane) = (i / BLOCK, i % BLOCK);
+            for j in 0..d {
+                psv[(b * d + j) * BLOCK + lane] = sv[i * d + j];
+            }
+            for l in 0..nl {
+                pcoef[(b * nl + l) * BLOCK + lane] = coef[i * nl + l];
+            }
+        }
+        Packed {
+            sv: psv,
+            coef: pcoef,
+        }
+    }
+}
+
+/// The serialised form of [`SvmModel`] (everything but the packed layout).
+#[derive(Serialize, Deserialize)]
+struct SvmRepr {
+    n_classes: usize,
+    n_features: usize,
+    kernel_scale: f64,
+    box_constraint: f64,
+    gamma: f64,
+    loss: BinaryLoss,
+    sv: Vec<f64>,
+    coef: Vec<f64>,
+    rho: Vec<f64>,
+    code: Vec<i8>,
+}
+
+impl From<SvmRepr> for SvmModel {
+    fn from(r: SvmRepr) -> Self {
+        let packed = Packed::new(&r.sv, &r.coef, r.n_features, r.rho.len());
+        SvmModel {
+            n_classes: r.n_classes,
+            n_features: r.n_features,
+            kernel_scale: r.kernel_scale,
+            box_constraint: r.box_constraint,
+            gamma: r.gamma,
+            loss: r.loss,
+            sv: r.sv,
+            coef: r.coef,
+            rho: r.rho,
+            code: r.code,
+            packed,
+        }
+    }
+}
+
+impl From<SvmModel> for SvmRepr {
+    fn from(m: SvmModel) -> Self {
+        SvmRepr {
+            n_classes: m.n_classes,
+            n_features: m.n_features,
+            kernel_scale: m.kernel_scale,
+            box_constraint: m.box_constraint,
+            gamma: m.gamma,
+            loss: m.loss,
+            sv: m.sv,
+            coef: m.coef,
+            rho: m.rho,
+            code: m.code,
+        }
+    }
+}
+
 /// Fitted SVM-ECOC: support vectors and coefficients stored flat.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(from = "SvmRepr", into = "SvmRepr")]
 pub struct SvmModel {
     n_classes: usize,
     n_features: usize,
@@ -475,6 +573,8 @@ pub struct SvmModel {
     rho: Vec<f64>,
     /// Code matrix, row-major `n_classes × n_learners`.
     code: Vec<i8>,
+    /// `sv` and `coef` in the scoring layout.
+    packed: Packed,
 }
 
 impl SvmModel {
@@ -503,32 +603,71 @@ impl SvmModel {
     }
 
     /// Writes the raw learner scores `s_l(x)` into `out` (`n_learners` long).
+    ///
+    /// One kernel value per support vector of the union, shared by all
+    /// learners; allocation-free.
     pub fn learner_scores(&self, x: &[f64], out: &mut [f64]) {
-        const BLOCK: usize = 8;
+        if self.rho.len() <= 8 {
+            self.learner_scores_with::<8>(x, out);
+        } else {
+            self.learner_scores_with::<MAX_CLASSES>(x, out);
+        }
+    }
+
+    /// [`Self::learner_scores`] with per-learner lane accumulators for up
+    /// to `L` learners on the stack (small `L`: less to zero per call).
+    /// Runs the AVX2 build of the same loop when the CPU has it: no fused
+    /// multiply-adds are formed (Rust does not contract `a * b + c`), so
+    /// both builds give bit-identical scores.
+    #[inline]
+    fn learner_scores_with<const L: usize>(&self, x: &[f64], out: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe { self.kernel_sums_avx2::<L>(x, out) };
+            return;
+        }
+        self.kernel_sums::<L>(x, out);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn kernel_sums_avx2<const L: usize>(&self, x: &[f64], out: &mut [f64]) {
+        self.kernel_sums::<L>(x, out);
+    }
+
+    #[inline(always)]
+    fn kernel_sums<const L: usize>(&self, x: &[f64], out: &mut [f64]) {
         let nl = self.rho.len();
         let d = self.n_features;
-        out.iter_mut().zip(&self.rho).for_each(|(o, r)| *o = -r);
-        // Kernel values in blocks of 8 support vectors so that the exp
-        // polynomial runs as a vector loop.
-        let mut k = [0.0f64; BLOCK];
-        for (rows, coefs) in self.sv.chunks(BLOCK * d).zip(self.coef.chunks(BLOCK * nl)) {
-            let m = rows.len() / d;
-            for (kj, row) in k.iter_mut().zip(rows.chunks_exact(d)) {
-                let mut s = 0.0;
-                for (u, v) in row.iter().zip(x) {
-                    let t = u - v;
-                    s += t * t;
-                }
-                *kj = -self.gamma * s;
-            }
-            for kj in k.iter_mut().take(m) {
-                *kj = smo::exp_neg(*kj);
-            }
-            for (&kj, c) in k.iter().zip(coefs.chunks_exact(nl)) {
-                for (o, &a) in out.iter_mut().zip(c) {
-                    *o += a * kj;
+        let mut acc = [[0.0f64; BLOCK]; L];
+        let acc = &mut acc[..nl];
+        let x = &x[..d];
+        for (svs, coefs) in self
+            .packed
+            .sv
+            .chunks_exact(d * BLOCK)
+            .zip(self.packed.coef.chunks_exact(nl * BLOCK))
+        {
+            let mut s = [0.0f64; BLOCK];
+            for (col, &xj) in svs.chunks_exact(BLOCK).zip(x) {
+                for (sl, &v) in s.iter_mut().zip(col) {
+                    let t = v - xj;
+                    *sl += t * t;
                 }
             }
+            let mut k = [0.0f64; BLOCK];
+            for (kl, &sl) in k.iter_mut().zip(&s) {
+                *kl = smo::exp_neg(-self.gamma * sl);
+            }
+            for (a, c) in acc.iter_mut().zip(coefs.chunks_exact(BLOCK)) {
+                for ((al, &cl), &kl) in a.iter_mut().zip(c).zip(&k) {
+                    *al += cl * kl;
+                }
+            }
+        }
+        for ((o, a), r) in out.iter_mut().zip(acc.iter()).zip(&self.rho) {
+            *o = a.iter().sum::<f64>() - r;
         }
     }
 
@@ -540,6 +679,8 @@ impl SvmModel {
             && nl <= MAX_CLASSES
             && self.sv.len().is_multiple_of(self.n_features)
             && self.coef.len() == self.n_support() * nl
+            && self.packed.sv.len() == self.n_support().div_ceil(BLOCK) * BLOCK * self.n_features
+            && self.packed.coef.len() == self.n_support().div_ceil(BLOCK) * BLOCK * nl
             && self.code.len() == self.n_classes * nl
             && self.code.iter().all(|c| (-1..=1).contains(c))
             && self.gamma.is_finite()
@@ -576,6 +717,97 @@ impl Classifier for SvmModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A fitted model on 4 overlapping classes (many support vectors, not
+    /// a multiple of the block size).
+    fn overlapping_model(n: usize) -> (SvmModel, TrainSet) {
+        use rand::{Rng, SeedableRng};
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut x = Vec::new();
+        let mut y = Vec::new();
+        for i in 0..n {
+            let c = i % 4;
+            let a = c as f64 * std::f64::consts::FRAC_PI_2;
+            x.push(a.cos() + rng.random_range(-1.5..1.5));
+            x.push(a.sin() + rng.random_range(-1.5..1.5));
+            x.push(rng.random_range(-1.0..1.0));
+            y.push(c);
+        }
+        let data = TrainSet::new(x, 3, y, 4, (0..n).map(|i| (i / 10) as u32).collect()).unwrap();
+        let m = SvmParams::fixed(KernelScale::Auto, 1.0)
+            .check()
+            .unwrap()
+            .fit(&data, &mut ChaCha8Rng::seed_from_u64(0))
+            .unwrap();
+        (m, data)
+    }
+
+    /// The shared-kernel, packed scorer gives each binary learner's own
+    /// decision function `Σ_i α_i y_i K(x_i, x) − ρ_l`, computed here one
+    /// learner at a time over the row-major support vectors with `f64::exp`.
+    #[test]
+    fn shared_packed_scores_equal_per_learner_sums() {
+        let (m, data) = overlapping_model(300);
+        let (d, nl) = (m.n_features, m.n_learners());
+        assert!(m.n_support() % BLOCK != 0 && m.n_support() > 2 * BLOCK);
+        let mut got = vec![0.0; nl];
+        for i in 0..data.len() {
+            let x = data.row(i);
+            m.learner_scores(x, &mut got);
+            for (l, &g) in got.iter().enumerate() {
+                let mut want = -m.rho[l];
+                for (sv, c) in m.sv.chunks_exact(d).zip(m.coef.chunks_exact(nl)) {
+                    let d2: f64 = sv.iter().zip(x).map(|(a, b)| (a - b) * (a - b)).sum();
+                    want += c[l] * (-m.gamma * d2).exp();
+                }
+                assert!(
+                    (g - want).abs() < 1e-10,
+                    "row {i} learner {l}: {g} vs {want}"
+                );
+            }
+        }
+    }
+
+    /// The AVX2 build and the portable build of the scorer agree exactly.
+    #[test]
+    fn avx2_and_portable_scores_are_identical() {
+        let (m, data) = overlapping_model(200);
+        let nl = m.n_learners();
+        let (mut a, mut b) = (vec![0.0; nl], vec![0.0; nl]);
+        for i in 0..data.len() {
+            m.kernel_sums::<8>(data.row(i), &mut a);
+            m.learner_scores(data.row(i), &mut b);
+            assert_eq!(a, b, "row {i}");
+        }
+    }
+
+    /// Packing pads the last block with coefficient-0 vectors and keeps
+    /// every support vector's features and coefficients.
+    #[test]
+    fn packing_layout() {
+        let (d, nl) = (2, 3);
+        let n = BLOCK + 3;
+        let sv: Vec<f64> = (0..n * d).map(|v| v as f64).collect();
+        let coef: Vec<f64> = (0..n * nl).map(|v| 1000.0 + v as f64).collect();
+        let p = Packed::new(&sv, &coef, d, nl);
+        assert_eq!(p.sv.len(), 2 * BLOCK * d);
+        assert_eq!(p.coef.len(), 2 * BLOCK * nl);
+        for i in 0..n {
+            let (b, lane) = (i / BLOCK, i % BLOCK);
+            for j in 0..d {
+                assert_eq!(p.sv[(b * d + j) * BLOCK + lane], sv[i * d + j]);
+            }
+            for l in 0..nl {
+                assert_eq!(p.coef[(b * nl + l) * BLOCK + lane], coef[i * nl + l]);
+            }
+        }
+        for l in 0..nl {
+            assert!(p.coef[(nl + l) * BLOCK + 3..(nl + l + 1) * BLOCK]
+                .iter()
+                .all(|&c| c == 0.0));
+        }
+        assert_eq!(Packed::new(&sv[1..], &coef, d, nl), Packed::default());
+    }
 
     /// Hand-worked decoding: 3 classes, one-vs-all, scores (0.5, −2, 0.8).
     /// Hinge losses per class k: ([1 − s_k]_+ + Σ_{l≠k} [1 + s_l]_+) / 2 / 3.
