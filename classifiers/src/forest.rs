@@ -280,9 +280,8 @@ impl Classifier for ForestModel {
 
     fn scores(&self, x: &[f64], out: &mut [f64]) {
         out.fill(0.0);
-        for t in &self.trees {
-            out[t.leaf_class(x)] += 1.0;
-        }
+        // Integer vote counts (exact in any order), then the fractions.
+        crate::tree::leaf_classes_interleaved(&self.trees, x, |c| out[c] += 1.0);
         let inv = 1.0 / self.trees.len() as f64;
         for o in out.iter_mut() {
             *o *= inv;

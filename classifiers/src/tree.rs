@@ -458,6 +458,42 @@ impl DecisionTree {
     }
 }
 
+/// Calls `vote` with the leaf majority class of `x` in every tree, walking
+/// up to 8 trees in lockstep: one level of each tree per round, so that the
+/// node loads of different trees (mostly cache misses in a large forest)
+/// overlap instead of waiting on each other. The classes are the same as
+/// [`DecisionTree::leaf_class`] tree by tree; only the order of the calls
+/// may differ.
+pub(crate) fn leaf_classes_interleaved(
+    trees: &[DecisionTree],
+    x: &[f64],
+    mut vote: impl FnMut(usize),
+) {
+    const W: usize = 8;
+    for group in trees.chunks(W) {
+        let mut node = [0u32; W];
+        let mut active: u32 = (1u32 << group.len()) - 1;
+        while active != 0 {
+            for (t, tree) in group.iter().enumerate() {
+                if active & (1 << t) == 0 {
+                    continue;
+                }
+                let n = &tree.nodes[node[t] as usize];
+                if n.feature == LEAF {
+                    vote(n.b as usize);
+                    active &= !(1 << t);
+                } else {
+                    node[t] = if x[n.feature as usize] <= n.threshold {
+                        n.a
+                    } else {
+                        n.b
+                    };
+                }
+            }
+        }
+    }
+}
+
 impl Classifier for DecisionTree {
     fn n_classes(&self) -> usize {
         self.n_classes

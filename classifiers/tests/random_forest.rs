@@ -86,6 +86,26 @@ fn scores_are_vote_fractions() {
     }
 }
 
+/// The forest's scores (trees walked 8 at a time in lockstep) are exactly
+/// the per-tree leaf-class votes counted one tree at a time, for a tree
+/// count that is not a multiple of 8.
+#[test]
+fn scores_equal_tree_by_tree_votes() {
+    let train = xor_set(300, 0.2, 11);
+    let forest = fit(&ForestParams::default().n_trees(21), &train, 12);
+    let mut s = [0.0; 2];
+    for i in 0..train.len() {
+        let x = train.row(i);
+        forest.scores(x, &mut s);
+        let mut want = [0.0; 2];
+        for t in forest.trees() {
+            want[t.leaf_class(x)] += 1.0;
+        }
+        let inv = 1.0 / 21.0;
+        assert_eq!(s, [want[0] * inv, want[1] * inv], "row {i}");
+    }
+}
+
 #[test]
 fn without_bootstrap_there_is_no_oob_error() {
     let train = xor_set(200, 0.0, 9);
