@@ -101,8 +101,8 @@ pub(crate) fn exp_neg(x: f64) -> f64 {
     p * scale
 }
 
-/// Gaussian kernel `exp(−γ‖a − b‖²)`.
-#[inline]
+/// Gaussian kernel `exp(−γ‖a − b‖²)` (the reference of the column fill).
+#[cfg(test)]
 pub(crate) fn rbf(a: &[f64], b: &[f64], gamma: f64) -> f64 {
     let mut s = 0.0;
     for (u, v) in a.iter().zip(b) {
@@ -116,14 +116,63 @@ pub(crate) fn rbf(a: &[f64], b: &[f64], gamma: f64) -> f64 {
 fn column<'a>(cache: &'a mut ColumnCache, q: &RbfQ, i: usize, len: usize) -> &'a [f64] {
     let (start, col) = cache.get(i, len);
     if start < len {
-        let d = q.d;
-        let xi = &q.x[i * d..(i + 1) * d];
-        let yi = q.y[i];
-        for (j, c) in col.iter_mut().enumerate().skip(start) {
-            *c = yi * q.y[j] * rbf(xi, &q.x[j * d..(j + 1) * d], q.gamma);
-        }
+        fill_column(q, i, start, col);
     }
     col
+}
+
+/// Fills `col[start..]` with `Q_ij = y_i y_j K(x_i, x_j)`, with the AVX2
+/// build of the loop when the CPU has it (the same operations in the same
+/// order, no fused multiply-adds: bit-identical to the portable build).
+fn fill_column(q: &RbfQ, i: usize, start: usize, col: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        unsafe { fill_column_avx2(q, i, start, col) };
+        return;
+    }
+    fill_column_portable(q, i, start, col);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn fill_column_avx2(q: &RbfQ, i: usize, start: usize, col: &mut [f64]) {
+    fill_column_portable(q, i, start, col);
+}
+
+/// Blocks of 16 entries: the squared distances first (one row at a time),
+/// then the `exp` of the whole block as a vector loop.
+#[inline(always)]
+fn fill_column_portable(q: &RbfQ, i: usize, start: usize, col: &mut [f64]) {
+    const B: usize = 16;
+    let d = q.d;
+    let xi = &q.x[i * d..(i + 1) * d];
+    let yi = q.y[i];
+    let end = col.len();
+    let rows = &q.x[start * d..end * d];
+    let ys = &q.y[start..end];
+    for ((cb, xb), yb) in col[start..]
+        .chunks_mut(B)
+        .zip(rows.chunks(B * d))
+        .zip(ys.chunks(B))
+    {
+        let mut s = [0.0f64; B];
+        for (sl, row) in s.iter_mut().zip(xb.chunks_exact(d)) {
+            let mut acc = 0.0;
+            for (u, v) in xi.iter().zip(row) {
+                let t = u - v;
+                acc += t * t;
+            }
+            *sl = acc;
+        }
+        let mut k = [0.0f64; B];
+        for (kl, &sl) in k.iter_mut().zip(&s) {
+            *kl = exp_neg(-q.gamma * sl);
+        }
+        for ((c, &kl), &yj) in cb.iter_mut().zip(&k).zip(yb) {
+            *c = yi * yj * kl;
+        }
+    }
 }
 
 impl RbfQ {
@@ -565,6 +614,36 @@ impl Solver {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The blocked (and AVX2) column fill gives exactly `y_i y_j K(x_i, x_j)`
+    /// entry by entry, for any start and a length that is not a multiple of
+    /// the block.
+    #[test]
+    fn column_fill_equals_entrywise_kernel() {
+        let (l, d) = (53, 3);
+        let x: Vec<f64> = (0..l * d)
+            .map(|v| ((v * 37 % 101) as f64) / 25.0 - 2.0)
+            .collect();
+        let y: Vec<f64> = (0..l)
+            .map(|i| if i % 3 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        let q = RbfQ {
+            x: x.clone(),
+            d,
+            y: y.clone(),
+            gamma: 0.7,
+            qd: vec![1.0; l],
+        };
+        for (i, start, len) in [(0, 0, l), (5, 17, l), (52, 3, 40), (9, 0, 1)] {
+            let mut col = vec![f64::NAN; len];
+            col[..start.min(len)].fill(0.0);
+            fill_column(&q, i, start, &mut col);
+            for j in start..len {
+                let want = y[i] * y[j] * rbf(&x[i * d..(i + 1) * d], &x[j * d..(j + 1) * d], 0.7);
+                assert_eq!(col[j].to_bits(), want.to_bits(), "i {i} j {j}");
+            }
+        }
+    }
 
     #[test]
     fn exp_neg_matches_std() {
