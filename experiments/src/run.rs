@@ -259,13 +259,15 @@ pub fn run_cells_keep(
     let out: Vec<Result<(CellResult, Option<Pipeline<AnyModel>>)>> = keys
         .par_iter()
         .map(|k| {
+            let t0 = std::time::Instant::now();
             let r = run_cell(trials, base, k, mp, seed);
             let i = done.fetch_add(1, Ordering::Relaxed) + 1;
             match &r {
                 Ok((r, _)) => progress.say(format!(
-                    "{i}/{n} {}: macro-F1 {:.4}",
+                    "{i}/{n} {}: macro-F1 {:.4} ({:.1} s)",
                     k.describe(),
-                    r.metrics.macro_f1_goals
+                    r.metrics.macro_f1_goals,
+                    t0.elapsed().as_secs_f64()
                 )),
                 Err(e) => progress.say(format!("{i}/{n} {}: FAILED {e}", k.describe())),
             }

@@ -7,7 +7,8 @@ use anyhow::Context;
 use rayon::prelude::*;
 use recognizer::pipeline::{train, PipelineParams};
 use recognizer::reduce::ReduceSpec;
-use recognizer::{fit_model, FeatureSet, ModelFile, Trial};
+use recognizer::classifiers::ModelParams;
+use recognizer::{FeatureSet, ModelFile, Trial};
 
 /// Arguments of `comanip train`.
 #[derive(Debug, clap::Args)]
@@ -34,6 +35,12 @@ pub struct Args {
     /// Seed of the split, the sampling and the fitting.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Hyper-parameters of the models (TOML with sections `[adaboost]`,
+    /// `[svm]`, `[forest]`, `[mlp]`; unlisted keys keep their defaults, e.g.
+    /// `[svm] tuning = "none"` to skip the cross-validated tuning). Default:
+    /// the paper's choices.
+    #[arg(long)]
+    pub params: Option<PathBuf>,
     /// Model file to write (JSON).
     #[arg(long)]
     pub out: PathBuf,
@@ -79,6 +86,16 @@ pub fn params_from(
     Ok(p)
 }
 
+/// Model hyper-parameters from a TOML file, or the defaults.
+pub fn model_params(path: Option<&Path>) -> anyhow::Result<ModelParams> {
+    let Some(path) = path else {
+        return Ok(ModelParams::default());
+    };
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read model parameters {}", path.display()))?;
+    toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
+}
+
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let kind: recognizer::classifiers::ModelKind = args
@@ -86,15 +103,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .parse()
         .map_err(|e: String| anyhow::anyhow!("--model: {e}"))?;
     let params = params_from(args.feature_set, args.window, &args.reduce, &args.labels)?;
+    let mp = model_params(args.params.as_deref())?;
     let trials = load_trials(&args.data)?;
     let (pipe, prep) = train(&trials, &params, args.seed, |ts, rng| {
-        fit_model(kind, ts, rng)
+        Ok(recognizer::classifiers::fit(kind, &mp, ts, rng)?)
     })?;
     let n_test = prep.is_test.iter().filter(|&&t| t).count();
-    ModelFile::new(
-        pipe.clone(),
-        recognizer::classifiers::ModelParams::default(),
-    )
+    ModelFile::new(pipe.clone(), mp)
     .save(&args.out)
     .with_context(|| format!("cannot write model {}", args.out.display()))?;
     println!(
