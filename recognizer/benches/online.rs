@@ -1,6 +1,7 @@
 //! Per-sample latency of the online recognizer (both partners): AdaBoost,
 //! feature set 1, window 60, LDA — the paper's configuration. Target: about
-//! 2 µs per sample. Also the feature function alone.
+//! 2 µs per sample. Also the sliding window stream alone and the batch
+//! feature function (the pre-sliding per-sample cost) alone.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -10,6 +11,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use recognizer::features::{FeatureSet, WindowScratch};
 use recognizer::pipeline::{train, PipelineParams};
 use recognizer::power::dyad_sample;
+use recognizer::window::WindowStream;
 use recognizer::{fit_model, OnlineRecognizer};
 use std::hint::black_box;
 
@@ -42,6 +44,16 @@ fn bench(c: &mut Criterion) {
     let rows: Vec<f64> = (0..61 * s).map(|i| (i as f64 * 0.37).sin()).collect();
     let mut scratch = WindowScratch::new(s);
     let mut out = vec![0.0; 8 * s];
+    let mut stream = WindowStream::new(s, 60, 200.0).unwrap();
+    let mut k = 0;
+    c.bench_function("WindowStream push + features fs1 w60 (one partner)", |b| {
+        b.iter(|| {
+            k = (k + 1) % 61;
+            stream.push(black_box(&rows[k * s..(k + 1) * s]));
+            stream.features(&mut out);
+            black_box(out[0])
+        })
+    });
     c.bench_function("window_features fs1 w60 (one partner)", |b| {
         b.iter(|| {
             recognizer::features::window_features(

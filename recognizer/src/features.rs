@@ -24,8 +24,11 @@
 //! standard deviation (sample, `n - 1`) of each of the `2S` channels: 8S
 //! features (192, 120, 80).
 //!
-//! [`window_features`] is the one function both the offline (training,
-//! evaluation) and the online path call.
+//! Both the offline path (training, evaluation: [`features_at`]) and the
+//! online recognizer compute window features with the same sliding-window
+//! code, [`crate::window::WindowStream`], so they agree bit for bit; its
+//! anchor windows (ends `W, 2W, …`) equal the batch [`window_features`]
+//! exactly and the windows in between differ from it only by rounding.
 //!
 //! Feature names are stable: `fs<set>.<signal>.<d0|d1>.<min|max|mean|std>`,
 //! e.g. `fs1.v_x.d0.mean`, `fs2.Fstr_g2.d1.std`.
@@ -33,6 +36,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::power::{goal_unit, proj, DyadSample};
+use crate::window::WindowStream;
 use crate::{Error, Result};
 
 /// One of the paper's three feature sets (Table 1).
@@ -350,22 +354,27 @@ pub fn signal_matrix(rec: &recording::Recording, k: usize, set: FeatureSet) -> V
 }
 
 /// Features of the window ending at sample `end` (inclusive) of a signal
-/// matrix; `None` when the window does not fit (`end < window`).
+/// matrix (row-major, `stream.n_signals()` columns), computed as the online
+/// recognizer computes them: `stream` is reset and fed the rows from the
+/// last anchor window before `end` (see [`crate::window`]) up to `end`, at
+/// most `2 W` rows. `None` when the window does not fit (`end < window`) or
+/// the matrix is too short.
 pub fn features_at(
     matrix: &[f64],
-    n_signals: usize,
-    window: usize,
     end: usize,
-    rate_hz: f64,
-    scratch: &mut WindowScratch,
+    stream: &mut WindowStream,
     out: &mut [f64],
 ) -> Option<()> {
-    if end < window || (end + 1) * n_signals > matrix.len() {
+    let (s, w) = (stream.n_signals(), stream.window());
+    if end < w || (end + 1) * s > matrix.len() {
         return None;
     }
-    let rows = &matrix[(end - window) * n_signals..(end + 1) * n_signals];
-    window_features(rows, n_signals, rate_hz, scratch, out);
-    Some(())
+    let anchor = w + (end - w) / w * w;
+    stream.reset();
+    for row in matrix[(anchor - w) * s..(end + 1) * s].chunks_exact(s) {
+        stream.push(row);
+    }
+    stream.features(out)
 }
 
 #[cfg(test)]

@@ -13,7 +13,7 @@
 //!   ─► classifiers  AdaBoost.M2 | SVM | forest | MLP           (3.2)
 //!   ─► vote         majority over 25 predictions               (3.3)
 //!   ─► eval         confusion, P/R/F1, transitions, delay      (3.3)
-//! OnlineRecognizer: the same feature function, ring buffers, no allocation
+//! OnlineRecognizer: the same sliding-window code (window::WindowStream), no allocation
 //! ```
 //!
 //! The crate never depends on the simulator: ground truth is read only to
@@ -34,6 +34,7 @@ pub mod reduce;
 pub mod sampling;
 mod trial;
 pub mod vote;
+pub mod window;
 
 /// The classifiers crate, re-exported so that front ends need one dependency.
 pub use classifiers;

@@ -1,25 +1,46 @@
 //! The online recognizer: one sample of both handles in, each partner's
 //! voted intent out, as a robot's control loop would run it.
 //!
-//! Per partner it keeps a *mirrored* ring buffer of the last `W + 1`
-//! base-signal rows (each row is written twice, at `p` and `p + W + 1`, so
-//! the latest `W + 1` rows are always one contiguous slice) and hands that
-//! slice to [`crate::features::window_features`], the same function the
-//! offline path uses; then scaler, reducer (a matrix-vector product),
-//! classifier and [`crate::vote::Voter`]. Nothing allocates after
-//! [`OnlineRecognizer::new`].
+//! Per partner it keeps a [`WindowStream`] (ring buffer plus sliding
+//! min/max/mean/std, see [`crate::window`]): a sample costs O(signals) for
+//! the window statistics instead of O(window x signals), plus the scaler,
+//! the reducer (a matrix-vector product), the classifier and the
+//! [`crate::vote::Voter`]. Nothing allocates after [`OnlineRecognizer::new`].
+//!
+//! # Same answers as offline
+//!
+//! The offline feature extraction ([`crate::features::features_at`], used
+//! for training and evaluation, and [`crate::Pipeline::predict_stream`])
+//! runs the very same [`WindowStream`] code over the same rows, so online
+//! and offline features are identical bit for bit, not merely close; scaler,
+//! reducer, classifier and voter are shared too, so the raw and voted labels
+//! are identical. `tests/online_matches_offline.rs` checks both (features
+//! with `==`, labels sample by sample). The sliding sums differ from a
+//! from-scratch batch computation ([`crate::features::window_features`])
+//! only by rounding between anchor windows (unit tests in
+//! [`crate::window`]); this was chosen over recomputing mean/std from the
+//! ring each sample because that recomputation alone is O(W S) per sample.
+//!
+//! # Latency
+//!
+//! `cargo bench -p recognizer --bench online -- --warm-up-time 1
+//! --measurement-time 3` (AdaBoost, feature set 1, window 60, LDA, both
+//! partners per push; 2 shared cores, other builds running): see
+//! `benches/README.md` for the figures before and after the sliding window.
 
 use classifiers::Classifier;
 use recording::{Goal, Label};
 
-use crate::features::{base_signals, window_features, WindowScratch};
+use crate::features::base_signals;
 use crate::pipeline::{Pipeline, PredictScratch};
 use crate::power::DyadSample;
 use crate::vote::Voter;
+use crate::window::WindowStream;
 use crate::{Error, Result};
 
 struct PartnerState {
-    ring: Vec<f64>,
+    stream: WindowStream,
+    feat: Vec<f64>,
     voter: Voter,
     last_raw: Option<Label>,
 }
@@ -28,15 +49,8 @@ struct PartnerState {
 pub struct OnlineRecognizer<'a, M> {
     pipe: &'a Pipeline<M>,
     goals: Vec<[f64; 2]>,
-    s: usize,
-    cap: usize,
-    pos: usize,
-    filled: usize,
-    rate_hz: f64,
     partners: [PartnerState; 2],
     row: Vec<f64>,
-    feat: Vec<f64>,
-    wscratch: WindowScratch,
     pscratch: PredictScratch,
 }
 
@@ -66,25 +80,20 @@ impl<'a, M: Classifier> OnlineRecognizer<'a, M> {
             .map_err(|m| Error::param("model", m))?;
         let fp = pipe.params.features;
         let s = fp.set.n_signals(goals.len());
-        let cap = fp.window + 1;
         let nc = pipe.n_classes();
-        let mk = || PartnerState {
-            ring: vec![0.0; 2 * cap * s],
-            voter: Voter::new(pipe.params.evaluation.vote_buffer, nc),
-            last_raw: None,
+        let mk = || -> Result<PartnerState> {
+            Ok(PartnerState {
+                stream: WindowStream::new(s, fp.window, rate_hz)?,
+                feat: vec![0.0; fp.n_features(goals.len())],
+                voter: Voter::new(pipe.params.evaluation.vote_buffer, nc),
+                last_raw: None,
+            })
         };
         Ok(OnlineRecognizer {
             pipe,
             goals: goals.iter().map(|g| g.position).collect(),
-            s,
-            cap,
-            pos: 0,
-            filled: 0,
-            rate_hz,
-            partners: [mk(), mk()],
+            partners: [mk()?, mk()?],
             row: vec![0.0; s],
-            feat: vec![0.0; fp.n_features(goals.len())],
-            wscratch: WindowScratch::new(s),
             pscratch: pipe.scratch(),
         })
     }
@@ -92,29 +101,29 @@ impl<'a, M: Classifier> OnlineRecognizer<'a, M> {
     /// Pushes one sample of both handles; returns each partner's voted
     /// intent (idle until the first window is full).
     pub fn push(&mut self, sample: &DyadSample) -> [Label; 2] {
-        let (s, cap) = (self.s, self.cap);
         let set = self.pipe.params.features.set;
-        let p = self.pos;
-        self.filled = (self.filled + 1).min(cap);
-        let full = self.filled == cap;
         let mut out = [Label::IDLE; 2];
         for (k, st) in self.partners.iter_mut().enumerate() {
             base_signals(set, k, sample, &self.goals, &mut self.row);
-            st.ring[p * s..(p + 1) * s].copy_from_slice(&self.row);
-            st.ring[(p + cap) * s..(p + cap + 1) * s].copy_from_slice(&self.row);
-            if full {
-                let start = p + 1;
-                let rows = &st.ring[start * s..(start + cap) * s];
-                window_features(rows, s, self.rate_hz, &mut self.wscratch, &mut self.feat);
-                let l = self.pipe.classify(&self.feat, &mut self.pscratch);
+            if st.stream.push(&self.row) {
+                st.stream.features(&mut st.feat);
+                let l = self.pipe.classify(&st.feat, &mut self.pscratch);
                 st.last_raw = Some(l);
                 out[k] = st.voter.push(l);
             } else {
                 out[k] = st.voter.current();
             }
         }
-        self.pos = (p + 1) % cap;
         out
+    }
+
+    /// Partner `k`'s features of the current window (`None` until the
+    /// first window is full), in [`crate::FeatureParams::feature_names`]
+    /// order.
+    #[must_use]
+    pub fn features(&self, k: usize) -> Option<&[f64]> {
+        let st = &self.partners[k];
+        st.stream.is_full().then_some(&st.feat[..])
     }
 
     /// The last raw (un-voted) prediction per partner.
@@ -125,12 +134,11 @@ impl<'a, M: Classifier> OnlineRecognizer<'a, M> {
 
     /// Forgets all history (new trial).
     pub fn reset(&mut self) {
-        self.pos = 0;
-        self.filled = 0;
         let nc = self.pipe.n_classes();
         for st in &mut self.partners {
             st.voter = Voter::new(self.pipe.params.evaluation.vote_buffer, nc);
             st.last_raw = None;
+            st.stream.reset();
         }
     }
 }

@@ -17,11 +17,12 @@ use serde::{Deserialize, Serialize};
 
 use crate::action_phase::ActionPhaseParams;
 use crate::annotate::{annotate, window_label, AnnotationParams, Instance, LabelSource};
-use crate::features::{features_at, signal_matrix, FeatureParams, WindowScratch};
+use crate::features::{features_at, signal_matrix, FeatureParams};
 use crate::power::validate_recording;
 use crate::reduce::{ReduceSpec, Reducer, Scaler};
 use crate::sampling::{sample_instance, SamplingParams};
 use crate::trial::{derive_seed, Purpose, Trial};
+use crate::window::WindowStream;
 use crate::{Error, Result};
 
 /// Evaluation parameters (paper section 3.3).
@@ -294,7 +295,7 @@ pub fn sample_windows(
                 ..WindowSet::default()
             };
             let s = fp.set.n_signals(n_goals);
-            let mut scratch = WindowScratch::new(s);
+            let mut stream = WindowStream::new(s, fp.window, rec.sample_rate_hz)?;
             let mut row = vec![0.0; d];
             for inst in &instances[ti] {
                 if !instance_used(inst, params.labels, usage) {
@@ -315,17 +316,7 @@ pub fn sample_windows(
                 let m = signal_matrix(rec, inst.partner, fp.set);
                 for p in pos {
                     let label = window_label(trial, inst, p.segment_label, p.end, params.labels)?;
-                    if features_at(
-                        &m,
-                        s,
-                        fp.window,
-                        p.end,
-                        rec.sample_rate_hz,
-                        &mut scratch,
-                        &mut row,
-                    )
-                    .is_none()
-                    {
+                    if features_at(&m, p.end, &mut stream, &mut row).is_none() {
                         continue;
                     }
                     ws.x.extend_from_slice(&row);
@@ -490,24 +481,22 @@ impl<M: Classifier> Pipeline<M> {
         }
         let fp = self.params.features;
         let s = fp.set.n_signals(self.n_goals());
-        let mut scratch = WindowScratch::new(s);
+        let mut stream = WindowStream::new(s, fp.window, self.sample_rate_hz)?;
         let mut ps = self.scratch();
         let mut row = vec![0.0; fp.n_features(self.n_goals())];
         let mut out: [Vec<Option<Label>>; 2] = [Vec::new(), Vec::new()];
         for (k, o) in out.iter_mut().enumerate() {
+            // Sequential replay: the same state machine as the online
+            // recognizer, hence the same features as `features_at` per end.
             let m = signal_matrix(rec, k, fp.set);
-            *o = (0..rec.len())
-                .map(|e| {
-                    features_at(
-                        &m,
-                        s,
-                        fp.window,
-                        e,
-                        rec.sample_rate_hz,
-                        &mut scratch,
-                        &mut row,
-                    )
-                    .map(|()| self.classify(&row, &mut ps))
+            stream.reset();
+            *o = m
+                .chunks_exact(s)
+                .map(|r| {
+                    stream.push(r);
+                    stream
+                        .features(&mut row)
+                        .map(|()| self.classify(&row, &mut ps))
                 })
                 .collect();
         }

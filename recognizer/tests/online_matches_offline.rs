@@ -1,15 +1,17 @@
-//! The online recognizer gives the same voted intents, sample by sample, as
-//! the offline path (signal matrix + window features + voting) on the same
-//! stream.
+//! The online recognizer gives the same features (bit for bit), raw labels
+//! and voted intents, sample by sample, as the offline path (signal matrix +
+//! `features_at`, the feature extraction of training, + classify + voting)
+//! on the same stream.
 
 mod common;
 
 use proptest::prelude::*;
-use recognizer::features::FeatureSet;
+use recognizer::features::{features_at, signal_matrix, FeatureSet};
 use recognizer::pipeline::{train, PipelineParams};
 use recognizer::power::dyad_sample;
 use recognizer::reduce::ReduceSpec;
 use recognizer::vote::vote_sequence;
+use recognizer::window::WindowStream;
 use recognizer::OnlineRecognizer;
 
 fn check(set: FeatureSet, window: usize, reduce: ReduceSpec, goal: usize, seed: u64) {
@@ -27,12 +29,31 @@ fn check(set: FeatureSet, window: usize, reduce: ReduceSpec, goal: usize, seed: 
         vote_sequence(&raw[0], params.evaluation.vote_buffer, nc),
         vote_sequence(&raw[1], params.evaluation.vote_buffer, nc),
     ];
+    let s = set.n_signals(rec.n_goals());
+    let m = [signal_matrix(rec, 0, set), signal_matrix(rec, 1, set)];
+    let mut stream = WindowStream::new(s, window, rec.sample_rate_hz).unwrap();
+    let mut off = vec![0.0; params.features.n_features(rec.n_goals())];
     let mut online = OnlineRecognizer::new(&pipe, &rec.goals).unwrap();
     for i in 0..rec.len() {
         let v = online.push(&dyad_sample(rec, i));
+        for k in 0..2 {
+            match features_at(&m[k], i, &mut stream, &mut off) {
+                Some(()) => {
+                    let on = online.features(k).expect("online window full");
+                    // bit for bit (`==` would let -0.0 pass for 0.0)
+                    let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(on), bits(&off), "partner {k} sample {i}");
+                }
+                None => assert!(online.features(k).is_none(), "sample {i}"),
+            }
+        }
         assert_eq!(
             online.last_raw()[0],
             if i >= window { raw[0][i] } else { None }
+        );
+        assert_eq!(
+            online.last_raw()[1],
+            if i >= window { raw[1][i] } else { None }
         );
         assert_eq!(v, [offline[0][i], offline[1][i]], "sample {i}");
     }

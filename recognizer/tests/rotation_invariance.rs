@@ -5,7 +5,8 @@
 mod common;
 
 use proptest::prelude::*;
-use recognizer::features::{features_at, signal_matrix, FeatureParams, FeatureSet, WindowScratch};
+use recognizer::features::{features_at, signal_matrix, FeatureParams, FeatureSet};
+use recognizer::window::WindowStream;
 use recording::Recording;
 
 fn rotate(rec: &Recording, a: f64, c: [f64; 2]) -> Recording {
@@ -34,16 +35,8 @@ fn features(rec: &Recording, set: FeatureSet, k: usize, end: usize) -> Vec<f64> 
     let s = set.n_signals(rec.n_goals());
     let m = signal_matrix(rec, k, set);
     let mut out = vec![0.0; p.n_features(rec.n_goals())];
-    features_at(
-        &m,
-        s,
-        40,
-        end,
-        rec.sample_rate_hz,
-        &mut WindowScratch::new(s),
-        &mut out,
-    )
-    .unwrap();
+    let mut stream = WindowStream::new(s, 40, rec.sample_rate_hz).unwrap();
+    features_at(&m, end, &mut stream, &mut out).unwrap();
     out
 }
 
