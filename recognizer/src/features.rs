@@ -323,12 +323,13 @@ pub fn window_features(
         }
     }
     let n = w as f64;
+    let inv_dof = 1.0 / (n - 1.0);
     for j in 0..s {
         let o = &mut out[8 * j..8 * j + 8];
         let m0 = sm0[j] / n;
-        let v0 = ((sq0[j] - sm0[j] * m0) / (n - 1.0)).max(0.0);
+        let v0 = ((sq0[j] - sm0[j] * m0) * inv_dof).max(0.0);
         let m1 = sm1[j] / n;
-        let v1 = ((sq1[j] - sm1[j] * m1) / (n - 1.0)).max(0.0);
+        let v1 = ((sq1[j] - sm1[j] * m1) * inv_dof).max(0.0);
         o[0] = mn0[j];
         o[1] = mx0[j];
         o[2] = sh0[j] + m0;

@@ -221,13 +221,33 @@ impl Reducer {
             out.copy_from_slice(x);
             return;
         }
+        // Eight independent partial sums per output: a single running sum is
+        // one long dependency chain of additions (the latency, not the
+        // arithmetic, dominated the online recognizer's latency).
+        const L: usize = 8;
+        let d = self.d;
+        let (xc, xt) = x[..d].split_at(d - d % L);
+        let (mc, mt) = self.mu[..d].split_at(d - d % L);
         for (r, o) in out.iter_mut().enumerate() {
-            let row = &self.w[r * self.d..(r + 1) * self.d];
-            let mut acc = 0.0;
-            for ((wv, xv), m) in row.iter().zip(x).zip(&self.mu) {
-                acc += wv * (xv - m);
+            let row = &self.w[r * d..(r + 1) * d];
+            let (wc, wt) = row.split_at(d - d % L);
+            let mut acc = [0.0f64; L];
+            for ((wv, xv), m) in wc
+                .chunks_exact(L)
+                .zip(xc.chunks_exact(L))
+                .zip(mc.chunks_exact(L))
+            {
+                for l in 0..L {
+                    acc[l] += wv[l] * (xv[l] - m[l]);
+                }
             }
-            *o = acc;
+            let mut tail = 0.0;
+            for ((wv, xv), m) in wt.iter().zip(xt).zip(mt) {
+                tail += wv * (xv - m);
+            }
+            *o = ((acc[0] + acc[4]) + (acc[1] + acc[5]))
+                + ((acc[2] + acc[6]) + (acc[3] + acc[7]))
+                + tail;
         }
     }
 }

@@ -86,6 +86,8 @@ pub struct WindowStream {
     m2: Vec<f64>,
     /// Scratch: the channels of the newest row.
     new: Vec<f64>,
+    /// Scratch: min, max, mean, std per channel.
+    stats: Vec<f64>,
 }
 
 impl WindowStream {
@@ -123,6 +125,7 @@ impl WindowStream {
             mean: vec![0.0; c],
             m2: vec![0.0; c],
             new: vec![0.0; c],
+            stats: vec![0.0; 4 * c],
         })
     }
 
@@ -267,7 +270,7 @@ impl WindowStream {
     /// Writes the `8 * n_signals` features of the current window into
     /// `out`, in [`crate::FeatureParams::feature_names`] order; `None`
     /// (and `out` untouched) until [`Self::is_full`].
-    pub fn features(&self, out: &mut [f64]) -> Option<()> {
+    pub fn features(&mut self, out: &mut [f64]) -> Option<()> {
         if !self.is_full() {
             return None;
         }
@@ -275,25 +278,81 @@ impl WindowStream {
         let c = 2 * s;
         assert_eq!(out.len(), 8 * s, "feature row length");
         let start = (self.count % self.w) * c; // slot of the oldest row
-        let dof = self.w as f64 - 1.0;
-        let smin = &self.suf_min[start..start + c];
-        let smax = &self.suf_max[start..start + c];
-        for (ch, o) in out.chunks_exact_mut(4).enumerate() {
-            // feature order: signal j, d0 then d1 -> channel j then s + j
-            let k = (ch % 2) * s + ch / 2;
-            let mn = fmin(smin[k], self.pre_min[k]);
-            let mx = fmax(smax[k], self.pre_max[k]);
-            let (mean, std) = if mn == mx {
-                (mn, 0.0)
-            } else {
-                (self.mean[k], (self.m2[k] / dof).max(0.0).sqrt())
-            };
-            o[0] = mn;
-            o[1] = mx;
-            o[2] = mean;
-            o[3] = std;
+        let inv_dof = 1.0 / (self.w as f64 - 1.0);
+        // Channel-major pass (vectorisable: the square roots and divisions
+        // dominate), then interleave into feature order.
+        let (fmn, rest) = self.stats.split_at_mut(c);
+        let (fmx, rest) = rest.split_at_mut(c);
+        let (fme, fsd) = rest.split_at_mut(c);
+        channel_stats(
+            [
+                &self.suf_min[start..start + c],
+                &self.suf_max[start..start + c],
+            ],
+            [&self.pre_min, &self.pre_max],
+            [&self.mean, &self.m2],
+            inv_dof,
+            fmn,
+            fmx,
+            fme,
+            fsd,
+        );
+        for (j, o) in out.chunks_exact_mut(8).enumerate() {
+            let (a, b) = (j, s + j); // d0 and d1 channels of signal j
+            o.copy_from_slice(&[
+                fmn[a], fmx[a], fme[a], fsd[a], fmn[b], fmx[b], fme[b], fsd[b],
+            ]);
         }
         Some(())
+    }
+}
+
+/// Per channel: window min, max, mean, std. A separate function so that
+/// the output slices are known not to alias the inputs (then it
+/// vectorises; in `features` they all hang off `self`).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn channel_stats(
+    [smin, smax]: [&[f64]; 2],
+    [pmin, pmax]: [&[f64]; 2],
+    [mean, m2]: [&[f64]; 2],
+    inv_dof: f64,
+    fmn: &mut [f64],
+    fmx: &mut [f64],
+    fme: &mut [f64],
+    fsd: &mut [f64],
+) {
+    let c = fmn.len();
+    let (smin, smax, pmin, pmax) = (&smin[..c], &smax[..c], &pmin[..c], &pmax[..c]);
+    let (mean, m2) = (&mean[..c], &m2[..c]);
+    let (fmx, fme, fsd) = (&mut fmx[..c], &mut fme[..c], &mut fsd[..c]);
+    let stat = |mn: f64, mx: f64, mean: f64, m2: f64| {
+        let constant = mn == mx;
+        let sd = fmax(m2 * inv_dof, 0.0).sqrt();
+        (
+            if constant { mn } else { mean },
+            if constant { 0.0 } else { sd },
+        )
+    };
+    for (((((((((omn, omx), ome), osd), a), b), pa), pb), me), q) in fmn
+        .iter_mut()
+        .zip(fmx.iter_mut())
+        .zip(fme.iter_mut())
+        .zip(fsd.iter_mut())
+        .zip(smin)
+        .zip(smax)
+        .zip(pmin)
+        .zip(pmax)
+        .zip(mean)
+        .zip(m2)
+    {
+        let mn = fmin(*a, *pa);
+        let mx = fmax(*b, *pb);
+        let (e, d) = stat(mn, mx, *me, *q);
+        *omn = mn;
+        *omx = mx;
+        *ome = e;
+        *osd = d;
     }
 }
 
