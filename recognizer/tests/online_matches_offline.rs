@@ -36,8 +36,8 @@ fn check(set: FeatureSet, window: usize, reduce: ReduceSpec, goal: usize, seed: 
     let mut online = OnlineRecognizer::new(&pipe, &rec.goals).unwrap();
     for i in 0..rec.len() {
         let v = online.push(&dyad_sample(rec, i));
-        for k in 0..2 {
-            match features_at(&m[k], i, &mut stream, &mut off) {
+        for (k, mk) in m.iter().enumerate() {
+            match features_at(mk, i, &mut stream, &mut off) {
                 Some(()) => {
                     let on = online.features(k).expect("online window full");
                     // bit for bit (`==` would let -0.0 pass for 0.0)
