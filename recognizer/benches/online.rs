@@ -6,7 +6,7 @@
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use classifiers::ModelKind;
+use classifiers::{Classifier, ModelKind};
 use criterion::{criterion_group, criterion_main, Criterion};
 use recognizer::features::{FeatureSet, WindowScratch};
 use recognizer::pipeline::{train, PipelineParams};
@@ -39,6 +39,25 @@ fn bench(c: &mut Criterion) {
             })
         },
     );
+
+    // The stages after the window statistics, one partner: scaler + LDA +
+    // AdaBoost (`classify`), and AdaBoost's class scores alone.
+    let feat = online.features(0).expect("window full").to_vec();
+    let mut ps = pipe.scratch();
+    c.bench_function("classify: scaler + lda + adaboost (one partner)", |b| {
+        b.iter(|| black_box(pipe.classify(black_box(&feat), &mut ps)))
+    });
+    let mut scaled = vec![0.0; feat.len()];
+    let mut reduced = vec![0.0; pipe.reducer.out_dim()];
+    pipe.scaler.apply(&feat, &mut scaled);
+    pipe.reducer.apply(&scaled, &mut reduced);
+    let mut scores = vec![0.0; pipe.n_classes()];
+    c.bench_function("adaboost scores alone (one partner)", |b| {
+        b.iter(|| {
+            pipe.model.scores(black_box(&reduced), &mut scores);
+            black_box(scores[0])
+        })
+    });
 
     let s = FeatureSet::One.n_signals(3);
     let rows: Vec<f64> = (0..61 * s).map(|i| (i as f64 * 0.37).sin()).collect();

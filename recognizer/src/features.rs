@@ -259,7 +259,10 @@ impl WindowScratch {
     }
 }
 
-/// The features of one window.
+/// The features of one window, computed from scratch (the batch
+/// reference; the pipeline and the online recognizer use
+/// [`WindowStream`] via [`features_at`], which equals this at anchor
+/// windows and differs by rounding in between).
 ///
 /// `rows` holds `window + 1` consecutive base-signal rows, row-major with
 /// `n_signals` columns, oldest first; the last `window` rows are the window,

@@ -14,19 +14,26 @@
 //! runs the very same [`WindowStream`] code over the same rows, so online
 //! and offline features are identical bit for bit, not merely close; scaler,
 //! reducer, classifier and voter are shared too, so the raw and voted labels
-//! are identical. `tests/online_matches_offline.rs` checks both (features
-//! with `==`, labels sample by sample). The sliding sums differ from a
-//! from-scratch batch computation ([`crate::features::window_features`])
-//! only by rounding between anchor windows (unit tests in
-//! [`crate::window`]); this was chosen over recomputing mean/std from the
-//! ring each sample because that recomputation alone is O(W S) per sample.
+//! are identical. `tests/online_matches_offline.rs` checks both, sample by
+//! sample: every feature's bits against a fresh `features_at` replay, raw
+//! and voted labels against `predict_stream` + `vote_sequence`. (Chosen
+//! over "features to a tolerance, labels exactly": equal arithmetic makes
+//! equal labels a guarantee instead of a likely outcome, and recomputing
+//! mean/std exactly from the ring each sample would be O(W S) again.) The
+//! sliding sums differ from a from-scratch batch computation
+//! ([`crate::features::window_features`]) only by rounding between anchor
+//! windows, and not at all at anchors (unit tests in [`crate::window`]).
 //!
 //! # Latency
 //!
 //! `cargo bench -p recognizer --bench online -- --warm-up-time 1
 //! --measurement-time 3` (AdaBoost, feature set 1, window 60, LDA, both
-//! partners per push; 2 shared cores, other builds running): see
-//! `benches/README.md` for the figures before and after the sliding window.
+//! partners per push; 2 shared cores under load): median 11.65 µs per push
+//! with the former batch window statistics, 3.23 µs with [`WindowStream`]
+//! (window statistics 0.33 µs per partner; AdaBoost class scores alone
+//! 0.85 µs per partner, scaler + LDA about 0.39 µs). Once every `W` samples
+//! the anchor recomputation costs about one batch window. Details:
+//! `benches/README.md`.
 
 use classifiers::Classifier;
 use recording::{Goal, Label};

@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! trials ─► split 85/15 by interaction ─► annotate (Alg. 1 + re-annotation)
-//!        ─► neighborhood sampling ─► window_features ─► Scaler ─► Reducer
+//!        ─► neighborhood sampling ─► features_at (WindowStream) ─► Scaler ─► Reducer
 //!        ─► TrainSet ─► fit ─► Pipeline
 //! ```
 

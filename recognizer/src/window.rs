@@ -26,6 +26,9 @@
 //!   minimum is `min(suffix_min[window start], prefix_min)` (the window is
 //!   the tail of the previous block plus the head of the current one).
 //!
+//! (The unit tests bound the difference to a from-scratch batch window by
+//! `1e-12` times the window's magnitude; min and max are exact.)
+//!
 //! All of it is branch free over the channels (vectorisable), so a sample
 //! costs O(signals); once per `W` samples the anchor pass costs O(W
 //! signals). Rounding error of the sliding sums is bounded because it never
