@@ -7,7 +7,7 @@
 mod common;
 
 use classifiers::{Classifier, ModelKind};
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use recognizer::features::{FeatureSet, WindowScratch};
 use recognizer::pipeline::{train, PipelineParams};
 use recognizer::power::dyad_sample;
@@ -72,6 +72,24 @@ fn bench(c: &mut Criterion) {
             stream.features(&mut out);
             black_box(out[0])
         })
+    });
+    // Worst case: the anchor sample (once per W), which recomputes the
+    // window's sums and suffix min/max from the ring.
+    let mut poised = WindowStream::new(s, 60, 200.0).unwrap();
+    for k in 0..120 {
+        poised.push(&rows[(k % 61) * s..(k % 61 + 1) * s]);
+    }
+    assert_eq!(poised.len() % 60, 0, "next push is an anchor");
+    c.bench_function("WindowStream anchor push + features (worst case)", |b| {
+        b.iter_batched_ref(
+            || poised.clone(),
+            |st| {
+                st.push(black_box(&rows[..s]));
+                st.features(&mut out);
+                black_box(out[0])
+            },
+            BatchSize::SmallInput,
+        )
     });
     c.bench_function("window_features fs1 w60 (one partner)", |b| {
         b.iter(|| {

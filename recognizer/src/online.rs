@@ -29,10 +29,11 @@
 //! `cargo bench -p recognizer --bench online -- --warm-up-time 1
 //! --measurement-time 3` (AdaBoost, feature set 1, window 60, LDA, both
 //! partners per push; 2 shared cores under load): median 11.65 µs per push
-//! with the former batch window statistics, 3.23 µs with [`WindowStream`]
-//! (window statistics 0.33 µs per partner; AdaBoost class scores alone
-//! 0.85 µs per partner, scaler + LDA about 0.39 µs). Once every `W` samples
-//! the anchor recomputation costs about one batch window. Details:
+//! with the former batch window statistics, 3.10 µs with [`WindowStream`]
+//! (window statistics 0.34 µs per partner amortised; AdaBoost class scores
+//! alone 0.79 µs per partner, scaler + LDA about 0.33 µs). Once every `W`
+//! samples the anchor recomputation costs about one batch window per
+//! partner (≤ 7.4 µs measured cache-cold). Details:
 //! `benches/README.md`.
 
 use classifiers::Classifier;

@@ -231,16 +231,7 @@ impl WindowStream {
         sq.fill(0.0);
         for i in 2..=w {
             let r = row(i);
-            for (((&v, &sh), a), b) in self.ring[r..r + c]
-                .iter()
-                .zip(&self.ring[first..first + c])
-                .zip(sm.iter_mut())
-                .zip(sq.iter_mut())
-            {
-                let d = v - sh;
-                *a += d;
-                *b += d * d;
-            }
+            shifted_sums(&self.ring[r..r + c], &self.ring[first..first + c], sm, sq);
         }
         for ((((mean, m2), &a), &b), &sh) in self
             .mean
@@ -260,10 +251,14 @@ impl WindowStream {
         self.suf_max[last..last + c].copy_from_slice(&self.ring[last..last + c]);
         for i in (1..w).rev() {
             let (r, nr) = (row(i), row(i + 1));
-            for j in 0..c {
-                let v = self.ring[r + j];
-                self.suf_min[r + j] = fmin(v, self.suf_min[nr + j]);
-                self.suf_max[r + j] = fmax(v, self.suf_max[nr + j]);
+            let v = &self.ring[r..r + c];
+            let (dmin, nmin) = two_rows(&mut self.suf_min, r, nr, c);
+            for ((d, &n), &x) in dmin.iter_mut().zip(nmin).zip(v) {
+                *d = fmin(x, n);
+            }
+            let (dmax, nmax) = two_rows(&mut self.suf_max, r, nr, c);
+            for ((d, &n), &x) in dmax.iter_mut().zip(nmax).zip(v) {
+                *d = fmax(x, n);
             }
         }
         self.pre_min.fill(f64::INFINITY);
@@ -307,6 +302,27 @@ impl WindowStream {
             ]);
         }
         Some(())
+    }
+}
+
+/// `sm += v - sh`, `sq += (v - sh)²` (a function of its own so that the
+/// outputs are known not to alias the inputs: it vectorises).
+fn shifted_sums(v: &[f64], sh: &[f64], sm: &mut [f64], sq: &mut [f64]) {
+    for (((&v, &sh), a), b) in v.iter().zip(sh).zip(sm.iter_mut()).zip(sq.iter_mut()) {
+        let d = v - sh;
+        *a += d;
+        *b += d * d;
+    }
+}
+
+/// Rows `r` (mutable) and `nr` (`r != nr`) of width `c` of one buffer.
+fn two_rows(buf: &mut [f64], r: usize, nr: usize, c: usize) -> (&mut [f64], &[f64]) {
+    if r < nr {
+        let (lo, hi) = buf.split_at_mut(nr);
+        (&mut lo[r..r + c], &hi[..c])
+    } else {
+        let (lo, hi) = buf.split_at_mut(r);
+        (&mut hi[..c], &lo[nr..nr + c])
     }
 }
 
