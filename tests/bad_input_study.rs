@@ -64,8 +64,8 @@ fn value_out_of_range() {
 #[test]
 fn wrong_type() {
     let tmp = tempfile::tempdir().unwrap();
-    let text = QUICK.replacen("dyads = 6", "dyads = \"six\"", 1);
-    assert_refused(tmp.path(), &text, "dyads", "dyads = \"six\"");
+    let text = QUICK.replacen("dyads = 12", "dyads = \"twelve\"", 1);
+    assert_refused(tmp.path(), &text, "dyads", "dyads = \"twelve\"");
 }
 
 #[test]

@@ -39,8 +39,11 @@ pub struct ActionPhaseParams {
     /// Peaks closer than this are combined, seconds (paper: the fastest
     /// human reaction time, `delta_T = 0.25 s`).
     pub delta_t: f64,
-    /// A peak smaller than this fraction of the signal's largest peak is an
-    /// outlier and removed (not given in the paper; 0.2).
+    /// A peak smaller than this fraction of the signal's largest peak is
+    /// not dominant and removed (not given in the paper; 0.5: with 0.2 the
+    /// gait ripple before the main hump was taken as the first dominant
+    /// peak, and the action phase ended a fraction of a second into the
+    /// push; docs/calibration.md).
     pub min_peak_fraction: f64,
     /// A peak below this absolute power is removed, watts (not given in the
     /// paper; 0.3 W, a few times the sensor-noise power floor).
@@ -56,7 +59,7 @@ impl Default for ActionPhaseParams {
         ActionPhaseParams {
             tau: 0.1,
             delta_t: 0.25,
-            min_peak_fraction: 0.2,
+            min_peak_fraction: 0.5,
             min_peak_abs: 0.3,
             frame_s: 5.0,
         }

@@ -26,7 +26,7 @@ pub use error::{Error, Location, Result};
 pub use runner::{run_study, RunOptions, RunSummary};
 pub use study::{ConfigClass, ConfigurationWeights, GoalLayout, Study, Timing, Variability};
 
-/// The built-in `quick.toml` study (~60 interactions), for tests and
+/// The built-in `quick.toml` study (150 interactions), for tests and
 /// `reproduce --quick`.
 pub const QUICK_TOML: &str = include_str!("../studies/quick.toml");
 /// The built-in `five_goals.toml` study.

@@ -90,7 +90,7 @@ fn out_of_range_value_is_named_with_its_line() {
         "{e}"
     );
 
-    let t = replace("dyads = 6", "dyads = 0");
+    let t = replace("dyads = 12", "dyads = 0");
     let e = err(&t);
     assert!(
         e.contains("`dyads`") && e.contains(&format!(":{}:", line_of(&t, "dyads = 0"))),
@@ -159,7 +159,7 @@ fn wrong_type_is_named_with_its_line() {
     assert!(e.contains("timing.max_duration"), "{e}");
     assert!(e.contains("string") && e.contains("expected"), "{e}");
 
-    let t = replace("interactions = 60", "interactions = 6.5");
+    let t = replace("interactions = 150", "interactions = 6.5");
     let e = err(&t);
     assert!(
         e.contains("interactions") && e.contains(&format!(":{}:", line_of(&t, "interactions ="))),
@@ -173,7 +173,7 @@ fn wrong_type_is_named_with_its_line() {
 
 #[test]
 fn missing_key_and_syntax_error() {
-    let t = replace("interactions = 60\n", "");
+    let t = replace("interactions = 150\n", "");
     let e = err(&t);
     assert!(e.contains("interactions") && e.contains("missing"), "{e}");
     let t = replace("seed = 2023", "seed = = 2023");

@@ -17,7 +17,7 @@ fn built_in_studies_are_valid() {
     assert_eq!(d.goals.distance, 2.4);
     assert_eq!(d.rig.log_rate_hz, 200.0);
     let q = quick();
-    assert_eq!(q.interactions, 60);
+    assert_eq!(q.interactions, 150);
     let f = Study::from_toml(FIVE_GOALS_TOML, "five_goals.toml").unwrap();
     assert_eq!(f.goals.angles_deg.len(), 5);
     let specs = f.trial_specs(Some(20));

@@ -5,9 +5,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use rayon::prelude::*;
+use recognizer::classifiers::ModelParams;
 use recognizer::pipeline::{train, PipelineParams};
 use recognizer::reduce::ReduceSpec;
-use recognizer::classifiers::ModelParams;
 use recognizer::{FeatureSet, ModelFile, Trial};
 
 /// Arguments of `comanip train`.
@@ -110,8 +110,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     })?;
     let n_test = prep.is_test.iter().filter(|&&t| t).count();
     ModelFile::new(pipe.clone(), mp)
-    .save(&args.out)
-    .with_context(|| format!("cannot write model {}", args.out.display()))?;
+        .save(&args.out)
+        .with_context(|| format!("cannot write model {}", args.out.display()))?;
     println!(
         "trained {kind} on {} training interactions ({} held out), {} windows, {} features -> {} ({}); wrote {}",
         trials.len() - n_test,
