@@ -33,6 +33,14 @@
 //! round. The fitted model stores the stumps as flat arrays; its
 //! [`Classifier::scores`] are the weighted plausibility sums divided by
 //! `Σ_t ν log(1/β_t)` (so in `[0, 1]`), computed without allocating.
+//!
+//! For scoring, the stumps are compiled (at fit time and on load, not
+//! serialised) into one step function per used feature: the feature's
+//! sorted distinct thresholds and, per interval between them, the summed
+//! `alpha_t h_t[leaf]` vector of that feature's stumps. A score is then one
+//! binary search and `k` additions per used feature (3 after the
+//! recognizer's LDA) instead of `k` multiply-adds per stump (200). Written
+//! by hand: no crate compiles boosted stumps this way.
 
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -149,8 +157,155 @@ impl AdaBoostValidParams {
     }
 }
 
+/// The serialised form of [`AdaBoostModel`] (everything but the compiled
+/// step functions); the field names and order are the model file format.
+#[derive(Serialize, Deserialize)]
+struct AdaBoostRepr {
+    n_classes: usize,
+    n_features: usize,
+    feature: Vec<u32>,
+    threshold: Vec<f64>,
+    alpha: Vec<f64>,
+    plausibility: Vec<f64>,
+    pseudo_loss: Vec<f64>,
+    inv_alpha_sum: f64,
+}
+
+impl From<AdaBoostRepr> for AdaBoostModel {
+    fn from(r: AdaBoostRepr) -> Self {
+        let compiled = Compiled::new(
+            r.n_classes,
+            &r.feature,
+            &r.threshold,
+            &r.alpha,
+            &r.plausibility,
+        );
+        AdaBoostModel {
+            n_classes: r.n_classes,
+            n_features: r.n_features,
+            feature: r.feature,
+            threshold: r.threshold,
+            alpha: r.alpha,
+            plausibility: r.plausibility,
+            pseudo_loss: r.pseudo_loss,
+            inv_alpha_sum: r.inv_alpha_sum,
+            compiled,
+        }
+    }
+}
+
+impl From<AdaBoostModel> for AdaBoostRepr {
+    fn from(m: AdaBoostModel) -> Self {
+        AdaBoostRepr {
+            n_classes: m.n_classes,
+            n_features: m.n_features,
+            feature: m.feature,
+            threshold: m.threshold,
+            alpha: m.alpha,
+            plausibility: m.plausibility,
+            pseudo_loss: m.pseudo_loss,
+            inv_alpha_sum: m.inv_alpha_sum,
+        }
+    }
+}
+
+/// The stumps compiled into one step function per used feature (derived
+/// from the stumps at fit time and on load, not serialised).
+///
+/// For used feature `j` (`feature[j]`), `thresholds[start[j]..start[j + 1]]`
+/// are the distinct thresholds of its stumps, ascending; the number `b` of
+/// them strictly below `x` selects row `start[j] + j + b` of `table`
+/// (`k` values): `Σ alpha_t h_t[leaf_t(x)]` over that feature's stumps,
+/// summed in boosting order. A stump sends `x` right when
+/// `x > threshold`, i.e. when its threshold is among the `b` below `x`, so
+/// the rows reproduce the stumps' boundaries exactly (`x` equal to a
+/// threshold goes left; NaN is below no threshold and goes left, as in
+/// the stumps).
+#[derive(Debug, Clone, PartialEq, Default)]
+struct Compiled {
+    feature: Vec<u32>,
+    start: Vec<u32>,
+    thresholds: Vec<f64>,
+    table: Vec<f64>,
+}
+
+impl Compiled {
+    /// Compiles the stumps; empty when the shapes are inconsistent (then
+    /// [`AdaBoostModel::validate`] fails).
+    fn new(k: usize, feature: &[u32], threshold: &[f64], alpha: &[f64], h: &[f64]) -> Self {
+        let t = alpha.len();
+        if k == 0 || feature.len() != t || threshold.len() != t || h.len() != 2 * k * t {
+            return Compiled::default();
+        }
+        let mut used: Vec<u32> = feature.to_vec();
+        used.sort_unstable();
+        used.dedup();
+        let mut c = Compiled {
+            start: vec![0],
+            ..Compiled::default()
+        };
+        for &f in &used {
+            let stumps: Vec<usize> = (0..t).filter(|&s| feature[s] == f).collect();
+            let mut thr: Vec<f64> = stumps.iter().map(|&s| threshold[s]).collect();
+            thr.sort_unstable_by(f64::total_cmp);
+            // `==` merges -0 and +0 (`x > -0.0` iff `x > 0.0`); NaN stays
+            // (rejected by validate).
+            thr.dedup_by(|a, b| a == b);
+            for b in 0..=thr.len() {
+                let mut row = vec![0.0; k];
+                for &s in &stumps {
+                    // Right iff the stump's threshold is one of the b below x.
+                    let right = b > 0 && threshold[s] <= thr[b - 1];
+                    let leaf = &h[(2 * s + usize::from(right)) * k..][..k];
+                    for (r, &v) in row.iter_mut().zip(leaf) {
+                        *r += alpha[s] * v;
+                    }
+                }
+                c.table.extend_from_slice(&row);
+            }
+            c.feature.push(f);
+            c.thresholds.extend_from_slice(&thr);
+            c.start.push(c.thresholds.len() as u32);
+        }
+        c
+    }
+
+    /// Whether the tables have the shape of `k` classes over features
+    /// `< n_features`.
+    fn is_consistent(&self, k: usize, n_features: usize) -> bool {
+        let n = self.feature.len();
+        n > 0
+            && self.start.len() == n + 1
+            && self.start[0] == 0
+            && self.start.windows(2).all(|w| w[0] <= w[1])
+            && self.start[n] as usize == self.thresholds.len()
+            && self.table.len() == (self.thresholds.len() + n) * k
+            && self.feature.iter().all(|&f| (f as usize) < n_features)
+    }
+}
+
+/// Number of values of ascending `t` strictly below `x` (0 for NaN):
+/// branchless binary search.
+#[inline(always)]
+fn count_below(t: &[f64], x: f64) -> usize {
+    if t.is_empty() {
+        return 0;
+    }
+    let mut base = 0;
+    let mut size = t.len();
+    while size > 1 {
+        let half = size / 2;
+        let mid = base + half;
+        // `t[base] < x` holds or base == 0; the answer is in base..=base + size.
+        base = if t[mid] < x { mid } else { base };
+        size -= half;
+    }
+    base + usize::from(t[base] < x)
+}
+
 /// Fitted AdaBoost.M2: stumps as flat arrays.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(from = "AdaBoostRepr", into = "AdaBoostRepr")]
 pub struct AdaBoostModel {
     n_classes: usize,
     n_features: usize,
@@ -166,6 +321,8 @@ pub struct AdaBoostModel {
     pseudo_loss: Vec<f64>,
     /// `1 / Σ_t alpha_t`.
     inv_alpha_sum: f64,
+    /// The stumps as per-feature step functions, for scoring.
+    compiled: Compiled,
 }
 
 impl AdaBoostModel {
@@ -228,6 +385,9 @@ impl AdaBoostModel {
         {
             return bad("NaN threshold or non-finite plausibility / vote weight".into());
         }
+        if !self.compiled.is_consistent(k, self.n_features) {
+            return bad("compiled step functions inconsistent with the stumps".into());
+        }
         Ok(())
     }
 
@@ -254,10 +414,68 @@ impl Classifier for AdaBoostModel {
         self.n_features
     }
 
+    /// `Σ_f table_f[bin_f(x_f)] / Σ_t alpha_t` over the compiled step
+    /// functions: one binary search and `k` additions per used feature
+    /// instead of `k` multiply-adds per stump. Equal to the stump-by-stump
+    /// sum up to rounding (the terms are grouped per feature).
     fn scores(&self, x: &[f64], out: &mut [f64]) {
-        let k = self.n_classes;
-        debug_assert_eq!(out.len(), k);
+        debug_assert_eq!(out.len(), self.n_classes);
         debug_assert_eq!(x.len(), self.n_features);
+        match self.n_classes {
+            2 => self.compiled_scores::<2>(x, out),
+            3 => self.compiled_scores::<3>(x, out),
+            4 => self.compiled_scores::<4>(x, out),
+            5 => self.compiled_scores::<5>(x, out),
+            6 => self.compiled_scores::<6>(x, out),
+            _ => self.compiled_scores_dyn(x, out),
+        }
+    }
+}
+
+impl AdaBoostModel {
+    /// [`Classifier::scores`] for exactly `K` classes (accumulator on the
+    /// stack, loops unrolled).
+    #[inline]
+    fn compiled_scores<const K: usize>(&self, x: &[f64], out: &mut [f64]) {
+        let c = &self.compiled;
+        let mut acc = [0.0f64; K];
+        for (j, (&f, w)) in c.feature.iter().zip(c.start.windows(2)).enumerate() {
+            let (lo, hi) = (w[0] as usize, w[1] as usize);
+            let b = count_below(&c.thresholds[lo..hi], x[f as usize]);
+            let row: &[f64; K] = c.table[(lo + j + b) * K..][..K]
+                .try_into()
+                .expect("row of K values");
+            for (a, &v) in acc.iter_mut().zip(row) {
+                *a += v;
+            }
+        }
+        for (o, a) in out[..K].iter_mut().zip(acc) {
+            *o = a * self.inv_alpha_sum;
+        }
+    }
+
+    /// [`Classifier::scores`] for any number of classes.
+    fn compiled_scores_dyn(&self, x: &[f64], out: &mut [f64]) {
+        let k = self.n_classes;
+        let c = &self.compiled;
+        out.fill(0.0);
+        for (j, (&f, w)) in c.feature.iter().zip(c.start.windows(2)).enumerate() {
+            let (lo, hi) = (w[0] as usize, w[1] as usize);
+            let b = count_below(&c.thresholds[lo..hi], x[f as usize]);
+            for (o, &v) in out.iter_mut().zip(&c.table[(lo + j + b) * k..][..k]) {
+                *o += v;
+            }
+        }
+        for o in out.iter_mut() {
+            *o *= self.inv_alpha_sum;
+        }
+    }
+
+    /// The scores summed stump by stump in boosting order (the definition;
+    /// the reference the compiled scorer is tested against).
+    #[cfg(test)]
+    fn reference_scores(&self, x: &[f64], out: &mut [f64]) {
+        let k = self.n_classes;
         out.fill(0.0);
         for t in 0..self.alpha.len() {
             let leaf = usize::from(x[self.feature[t] as usize] > self.threshold[t]);
@@ -305,6 +523,7 @@ fn fit_m2(p: &AdaBoostParams, data: &TrainSet, sorted: &Presorted) -> Result<Ada
         plausibility: Vec::new(),
         pseudo_loss: Vec::new(),
         inv_alpha_sum: 0.0,
+        compiled: Compiled::default(),
     };
 
     for _round in 0..p.n_rounds {
@@ -407,6 +626,13 @@ fn fit_m2(p: &AdaBoostParams, data: &TrainSet, sorted: &Presorted) -> Result<Ada
     }
     let sum: f64 = model.alpha.iter().sum();
     model.inv_alpha_sum = 1.0 / sum;
+    model.compiled = Compiled::new(
+        k,
+        &model.feature,
+        &model.threshold,
+        &model.alpha,
+        &model.plausibility,
+    );
     Ok(model)
 }
 
@@ -657,5 +883,214 @@ mod tests {
         let back: AdaBoostModel =
             serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
         assert_eq!(back, m);
+    }
+
+    /// Stump-by-stump reference vs compiled scores on `x`: relative 1e-12
+    /// and the same argmax.
+    fn assert_matches_reference(m: &AdaBoostModel, x: &[f64]) {
+        let k = m.n_classes();
+        let (mut a, mut b) = (vec![0.0; k], vec![0.0; k]);
+        m.scores(x, &mut a);
+        m.reference_scores(x, &mut b);
+        for (&u, &v) in a.iter().zip(&b) {
+            assert!(
+                (u - v).abs() <= 1e-12 * v.abs().max(u.abs()),
+                "x {x:?}: compiled {a:?} reference {b:?}"
+            );
+        }
+        assert_eq!(
+            crate::model::argmax(&a),
+            crate::model::argmax(&b),
+            "x {x:?}: {a:?} vs {b:?}"
+        );
+    }
+
+    /// Inputs for `m`: random rows, plus every threshold exactly, one ulp
+    /// either side, ±0, ±inf and NaN in each feature.
+    fn probe_inputs(m: &AdaBoostModel, rng: &mut ChaCha8Rng) -> Vec<Vec<f64>> {
+        use rand::Rng;
+        let d = m.n_features();
+        let mut out = Vec::new();
+        let thr: Vec<f64> = (0..m.n_stumps()).map(|t| m.stump(t).1).collect();
+        for _ in 0..300 {
+            out.push((0..d).map(|_| rng.random_range(-4.0..4.0)).collect());
+        }
+        let special = [
+            0.0,
+            -0.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            f64::MAX,
+        ];
+        for &t in thr.iter().chain(&special) {
+            for v in [t, t.next_up(), t.next_down()] {
+                for f in 0..d {
+                    let mut x: Vec<f64> = (0..d).map(|_| rng.random_range(-4.0..4.0)).collect();
+                    x[f] = v;
+                    out.push(x.clone());
+                    // The other features at a random threshold too.
+                    for (g, xg) in x.iter_mut().enumerate() {
+                        if g != f {
+                            *xg = thr[rng.random_range(0..thr.len())];
+                        }
+                    }
+                    out.push(x);
+                }
+            }
+        }
+        out
+    }
+
+    /// `n` rows of `d` features, `k` overlapping classes; integer-rounded
+    /// values so that many rows sit exactly on shared thresholds' neighbours.
+    fn cloud_set(n: usize, d: usize, k: usize, coarse: bool, seed: u64) -> TrainSet {
+        use rand::Rng;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut x = Vec::with_capacity(n * d);
+        let mut y = Vec::with_capacity(n);
+        for i in 0..n {
+            let c = i % k;
+            for j in 0..d {
+                let centre = ((c * (j + 1)) % k) as f64;
+                let v: f64 = centre + rng.random_range(-1.5..1.5);
+                x.push(if coarse { (v * 4.0).round() / 4.0 } else { v });
+            }
+            y.push(c);
+        }
+        set(x, d, y, k)
+    }
+
+    #[test]
+    fn compiled_scores_equal_the_stumpwise_reference() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for (n, d, k, coarse) in [
+            (600, 3, 4, false),
+            (600, 3, 4, true),
+            (400, 2, 2, true),
+            (500, 4, 3, false),
+            (700, 3, 7, true),
+        ] {
+            let data = cloud_set(n, d, k, coarse, n as u64 + k as u64);
+            for crit in [StumpCriterion::PseudoLoss, StumpCriterion::Gini] {
+                let m = AdaBoostParams::default()
+                    .criterion(crit)
+                    .check()
+                    .unwrap()
+                    .fit(&data, &mut ChaCha8Rng::seed_from_u64(0))
+                    .unwrap();
+                for i in 0..data.len() {
+                    assert_matches_reference(&m, data.row(i));
+                }
+                for x in probe_inputs(&m, &mut rng) {
+                    assert_matches_reference(&m, &x);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn no_split_stump_sends_only_plus_infinity_right() {
+        // Threshold f64::MAX on feature 0: x > MAX only for +inf.
+        let data = set(vec![1.0; 4], 1, vec![0, 0, 0, 1], 2);
+        let mut m = AdaBoostParams::default()
+            .check()
+            .unwrap()
+            .fit(&data, &mut ChaCha8Rng::seed_from_u64(0))
+            .unwrap();
+        // Give the right leaf other plausibilities so the side shows.
+        m.plausibility = vec![1.0, 0.0, 0.0, 1.0];
+        m.compiled = Compiled::new(2, &m.feature, &m.threshold, &m.alpha, &m.plausibility);
+        for (v, class) in [
+            (f64::MAX, 0),
+            (f64::INFINITY, 1),
+            (f64::NAN, 0),
+            (f64::NEG_INFINITY, 0),
+        ] {
+            assert_eq!(m.predict(&[v]), class, "{v}");
+            assert_matches_reference(&m, &[v]);
+        }
+    }
+
+    #[test]
+    fn count_below_is_a_strict_lower_bound() {
+        let t = [-3.0, -1.0, 0.0, 0.5, 2.0, 7.0, f64::MAX];
+        for n in 0..=t.len() {
+            let t = &t[..n];
+            for x in [
+                -5.0,
+                -3.0,
+                -2.0,
+                -0.0,
+                0.0,
+                0.25,
+                0.5,
+                7.0,
+                8.0,
+                f64::MAX,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::NAN,
+            ] {
+                assert_eq!(
+                    count_below(t, x),
+                    t.iter().filter(|&&v| v < x).count(),
+                    "{t:?} {x}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn old_model_files_load_and_write_back_unchanged() {
+        // The model file format from before the compiled step functions:
+        // two stumps on feature 1, one on feature 0, one tie at 0.5.
+        let json = concat!(
+            r#"{"n_classes":2,"n_features":2,"feature":[1,0,1],"#,
+            r#""threshold":[0.5,-1.0,0.5],"alpha":[2.0,1.0,0.5],"#,
+            r#""plausibility":[1.0,0.0,0.0,1.0,0.0,1.0,1.0,0.0,0.25,0.75,0.5,0.5],"#,
+            r#""pseudo_loss":[0.1,0.2,0.3],"inv_alpha_sum":0.2857142857142857}"#
+        );
+        let m: AdaBoostModel = serde_json::from_str(json).unwrap();
+        m.validate().unwrap();
+        assert_eq!(serde_json::to_string(&m).unwrap(), json);
+        // Feature 1 has one distinct threshold (two intervals), feature 0 one.
+        assert_eq!(m.compiled.feature, vec![0, 1]);
+        assert_eq!(m.compiled.thresholds, vec![-1.0, 0.5]);
+        for x in [
+            [-2.0, 0.5],
+            [-1.0, 0.6],
+            [0.0, 0.5],
+            [0.0, -7.0],
+            [f64::NAN, 1.0],
+        ] {
+            assert_matches_reference(&m, &x);
+        }
+        let mut s = [0.0; 2];
+        m.scores(&[-1.0, 0.5], &mut s);
+        // Left everywhere: 2 (1, 0) + 1 (0, 1) + 0.5 (0.25, 0.75), / 3.5.
+        assert!((s[0] - 2.125 / 3.5).abs() < 1e-15 && (s[1] - 1.375 / 3.5).abs() < 1e-15);
+        let back: AdaBoostModel =
+            serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
+        assert_eq!(back, m);
+    }
+
+    #[test]
+    fn validate_rejects_missing_step_functions() {
+        let data = cloud_set(200, 2, 3, false, 1);
+        let mut m = AdaBoostParams::default()
+            .n_rounds(10)
+            .check()
+            .unwrap()
+            .fit(&data, &mut ChaCha8Rng::seed_from_u64(0))
+            .unwrap();
+        m.validate().unwrap();
+        m.compiled = Compiled::default();
+        assert!(m.validate().is_err());
+        // Inconsistent stump arrays compile to nothing instead of panicking.
+        assert_eq!(
+            Compiled::new(3, &m.feature[1..], &m.threshold, &m.alpha, &m.plausibility),
+            Compiled::default()
+        );
     }
 }

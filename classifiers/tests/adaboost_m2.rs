@@ -202,3 +202,68 @@ fn pseudo_loss_stumps_beat_gini_stumps_at_equal_rounds() {
     assert!(pl > gini + 0.1, "pseudo-loss {pl:.3}, gini {gini:.3}");
     assert!(pl > 0.5, "pseudo-loss {pl:.3}");
 }
+
+/// The class scores by definition, stump by stump through the public
+/// accessors: `Σ_t alpha_t h_t[leaf] / Σ_t alpha_t`.
+fn stumpwise_scores(m: &AdaBoostModel, x: &[f64]) -> Vec<f64> {
+    let alpha = m.vote_weights();
+    let mut out = vec![0.0; m.n_classes()];
+    for (t, &a) in alpha.iter().enumerate() {
+        let (f, thr, l, r) = m.stump(t);
+        let h = if x[f] > thr { r } else { l };
+        for (o, &v) in out.iter_mut().zip(h) {
+            *o += a * v;
+        }
+    }
+    let inv = 1.0 / alpha.iter().sum::<f64>();
+    out.iter().map(|o| o * inv).collect()
+}
+
+#[test]
+fn scores_and_predictions_match_the_stumpwise_definition_on_every_test_set() {
+    let three_blocks = TrainSet::new(
+        (0..90).map(f64::from).collect(),
+        1,
+        (0..90).map(|i| i / 30).collect(),
+        3,
+        vec![0; 90],
+    )
+    .unwrap();
+    let sets = [
+        threshold_set(300, 7),
+        noisy_set(800, 11),
+        noisy_set(800, 12),
+        windows_like(2000, 1),
+        windows_like(2000, 2),
+        three_blocks,
+    ];
+    for crit in [StumpCriterion::PseudoLoss, StumpCriterion::Gini] {
+        for (j, data) in sets.iter().enumerate() {
+            let m = fit(&AdaBoostParams::default().criterion(crit), data);
+            let mut s = vec![0.0; m.n_classes()];
+            // Every training row, and every row moved onto each threshold.
+            let mut rows: Vec<Vec<f64>> = (0..data.len()).map(|i| data.row(i).to_vec()).collect();
+            for t in 0..m.n_stumps() {
+                let (f, thr, _, _) = m.stump(t);
+                let mut x = data.row(t % data.len()).to_vec();
+                x[f] = thr;
+                rows.push(x);
+            }
+            for x in &rows {
+                m.scores(x, &mut s);
+                let r = stumpwise_scores(&m, x);
+                for (&a, &b) in s.iter().zip(&r) {
+                    assert!(
+                        (a - b).abs() <= 1e-12 * a.abs().max(b.abs()),
+                        "{crit:?} set {j} x {x:?}: {s:?} vs {r:?}"
+                    );
+                }
+                assert_eq!(
+                    m.predict(x),
+                    classifiers::argmax(&r),
+                    "{crit:?} set {j} x {x:?}: {s:?} vs {r:?}"
+                );
+            }
+        }
+    }
+}
