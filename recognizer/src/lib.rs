@@ -9,7 +9,7 @@
 //!   ─► annotate     idle / goal, re-annotation, opposing, weak (3.1.2)
 //!   ─► sampling     uniform + half-normal window positions     (3.1.4)
 //!   ─► features     sets 1/2/3, d0+d1, min/max/mean/std        (Table 1)
-//!   ─► reduce       standardise, PCA (linfa) | LDA (nalgebra)  (4)
+//!   ─► reduce       standardise, PCA | LDA (nalgebra)       (4)
 //!   ─► classifiers  AdaBoost.M2 | SVM | forest | MLP           (3.2)
 //!   ─► vote         majority over 25 predictions               (3.3)
 //!   ─► eval         confusion, P/R/F1, transitions, delay      (3.3)
