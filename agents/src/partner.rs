@@ -20,7 +20,8 @@
 //!   a first-order lag `body_lag`. `v_goal` is an accelerate-cruise-slow
 //!   profile toward a goal (minimum-jerk ramp, slowing within
 //!   `slowdown_distance`) walked along a heading that starts as the facing
-//!   direction and turns toward the goal with `heading_lag`; `v_follow` an admittance on the felt horizontal
+//!   direction and turns toward the goal with `heading_lag`; `v_follow` an
+//!   admittance on the felt horizontal
 //!   force with a deadband, and `v_yield` makes the body give way when the
 //!   felt force exceeds the leading strength. Both compliance terms act on
 //!   the (lightly smoothed) current felt force: a loop through the reaction
@@ -46,9 +47,12 @@
 //!   `concession_threshold` it ramps `a_own` to 0 and adopts the goal it
 //!   infers from the felt force and the handle's motion (its own excluded).
 //!   The opposing effort is the felt force across the own goal direction
-//!   (a speed difference along it is not a goal conflict).
+//!   (a speed difference along it is not a goal conflict) while the tray
+//!   makes progress toward the goal, and the whole felt force when it does
+//!   not; nothing counts while the tray comes along toward the own goal.
 //!   A hard partner does the same past `hard_concession_factor` times its
-//!   threshold (a long struggle). *Follower*: `a_own = 0`, lower stiffness,
+//!   threshold, with a memory that many times longer (a long struggle).
+//!   At release the arm relaxes onto the handle beyond the follow deadband. *Follower*: `a_own = 0`, lower stiffness,
 //!   follows the felt force; it infers the goal from the perceived direction
 //!   and, once confident, assists toward it (`follower_assist`).
 //!   Nothing in the policies names a winner or a time: who concedes and when
@@ -209,6 +213,11 @@ const COMPLIANCE_SMOOTHING: f64 = 0.05;
 /// Speed toward the own goal (m/s) above which the partner perceives the
 /// dyad as making progress toward it.
 const PROGRESS_SPEED: f64 = 0.2;
+
+/// Speed (m/s) and cosine to the own goal above which a partner feels the
+/// tray come along toward its goal (the other is yielding).
+const COMING_SPEED: f64 = 0.15;
+const COMING_COSINE: f64 = 0.9;
 
 /// Time constant with which the arm relaxes onto the handle once the
 /// partner sets the tray down, s.
@@ -526,8 +535,8 @@ impl Partner {
                 // A partner who feels the tray come along toward its own goal
                 // does not count the remaining force as disagreement: the
                 // other is already yielding.
-                let speed = seen.velocity.norm();
-                let coming = speed > 0.15 && self.cosine_to(g, seen.velocity, seen.centre) > 0.9;
+                let coming = seen.velocity.norm() > COMING_SPEED
+                    && self.cosine_to(g, seen.velocity, seen.centre) > COMING_COSINE;
                 let drive = if coming {
                     0.0
                 } else {
@@ -550,7 +559,7 @@ impl Partner {
                     self.pulse_start = None;
                     // Adopt the goal the other pulls toward: the felt force
                     // (during a stalemate the motion points between goals).
-                    let dir = seen.velocity / 1.0 + felt / 3.0;
+                    let dir = seen.velocity + felt / 3.0;
                     self.inferred = self.infer(dir, seen.centre);
                     self.perceived = dir;
                     self.agree_timer = 0.0;
