@@ -52,8 +52,8 @@
 //!   not; nothing counts while the tray comes along toward the own goal.
 //!   A hard partner does the same past `hard_concession_factor` times its
 //!   threshold, with a memory that many times longer (a long struggle).
-//!   At release the arm relaxes onto the handle beyond the follow deadband. *Follower*: `a_own = 0`, lower stiffness,
-//!   follows the felt force; it infers the goal from the perceived direction
+//!   At release the arm relaxes onto the handle beyond the follow deadband.
+//!   *Follower*: `a_own = 0`, lower stiffness, follows the felt force; it infers the goal from the perceived direction
 //!   and, once confident, assists toward it (`follower_assist`).
 //!   Nothing in the policies names a winner or a time: who concedes and when
 //!   comes out of the force exchange through the tray.
