@@ -10,7 +10,6 @@ use crate::run::Progress;
 use crate::{Error, Result};
 use rayon::prelude::*;
 use recognizer::Trial;
-use recording::TrialMeta;
 use scenarios::Study;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -138,17 +137,7 @@ pub fn simulate_subset(
             if i.is_multiple_of(step) || i == n {
                 progress.say(format!("simulated {i}/{n} interactions"));
             }
-            let meta = TrialMeta {
-                id: spec.id.clone(),
-                index: spec.index,
-                dyad: spec.dyad.clone(),
-                partners: spec.partners,
-                beep_time: out.recording.beep_time,
-                n_samples: out.recording.len(),
-                goals: out.recording.goals.clone(),
-                outcome: out.outcome.clone(),
-                has_truth: true,
-            };
+            let meta = out.meta(spec);
             Ok(Trial {
                 meta,
                 recording: out.recording,

@@ -7,7 +7,8 @@
 //! variance, each signed so that its largest entry is positive. It was
 //! `linfa-reduction`'s PCA, whose truncated SVD took 147 s for 96 of 192
 //! components on 4,500 windows (dev build) against milliseconds here; a test
-//! checks that both span the same subspace. LDA (Fisher) is written here on nalgebra, since no
+//! checks ours is the covariance's eigenbasis and keeps at least the
+//! variance linfa's (iterative, approximate) components keep. LDA (Fisher) is written here on nalgebra, since no
 //! well-kept Rust crate offers it: within-class scatter `S_w` and
 //! between-class scatter `S_b`, the generalised symmetric eigenproblem
 //! `S_b w = λ S_w w` solved through the Cholesky factor `S_w = L Lᵀ`
@@ -492,7 +493,7 @@ mod tests {
     }
 
     #[test]
-    fn pca_spans_the_same_subspace_as_linfa() {
+    fn pca_is_the_covariance_eigenbasis_and_keeps_at_least_linfas_variance() {
         use linfa::traits::Fit;
         let (n, d, k) = (300, 8, 3);
         let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(5);

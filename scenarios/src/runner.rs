@@ -103,17 +103,7 @@ pub fn run_study(
                     trial: spec.id.clone(),
                     source: e,
                 })?;
-                let meta = TrialMeta {
-                    id: spec.id.clone(),
-                    index: spec.index,
-                    dyad: spec.dyad.clone(),
-                    partners: spec.partners,
-                    beep_time: out.recording.beep_time,
-                    n_samples: out.recording.len(),
-                    goals: out.recording.goals.clone(),
-                    outcome: out.outcome.clone(),
-                    has_truth: true,
-                };
+                let meta = out.meta(spec);
                 writer.write_trial(&meta, &out.recording, Some(&out.truth))?;
                 if let Some(b) = &bar {
                     b.inc(1);

@@ -40,3 +40,21 @@ pub struct TrialOutput {
     /// How the trial ended.
     pub outcome: Outcome,
 }
+
+impl TrialOutput {
+    /// The dataset metadata of this trial, simulated from `spec`.
+    #[must_use]
+    pub fn meta(&self, spec: &TrialSpec) -> recording::TrialMeta {
+        recording::TrialMeta {
+            id: spec.id.clone(),
+            index: spec.index,
+            dyad: spec.dyad.clone(),
+            partners: spec.partners,
+            beep_time: self.recording.beep_time,
+            n_samples: self.recording.len(),
+            goals: self.recording.goals.clone(),
+            outcome: self.outcome.clone(),
+            has_truth: true,
+        }
+    }
+}
