@@ -30,8 +30,7 @@ fn adaboost_macro_f1_and_transition_rate_do_not_regress() {
         .unwrap_or_else(|| panic!("{}: no quick adaboost fs1 w60 lda cell", path.display()));
 
     let loaded = load(&StudySource::Quick).unwrap();
-    let mut quiet = Progress::new("regression");
-    quiet.quiet = true;
+    let quiet = Progress::new("regression").silenced();
     let trials = simulate(&loaded, quick.seed, &quiet).unwrap();
     assert_eq!(trials.len(), quick.n_trials, "the quick study changed size");
     let (result, _) = run_cell(

@@ -85,15 +85,7 @@ pub fn run_sweep(
     for &v in values {
         progress.say(format!("sweep {param} = {v}: simulating"));
         let level = loaded.with_param(param, v)?;
-        let lt = study::simulate_subset(
-            &level,
-            seed,
-            Some(test),
-            &Progress {
-                quiet: true,
-                ..progress.clone()
-            },
-        )?;
+        let lt = study::simulate_subset(&level, seed, Some(test), &progress.silenced())?;
         let scored: Vec<Result<recognizer::Metrics>> = pipes
             .par_iter()
             .map(|pipe| {

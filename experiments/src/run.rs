@@ -12,7 +12,7 @@ use crate::table::{Cell, Table};
 use crate::traces::PartnerTrace;
 use crate::{Error, Result};
 use classifiers::{AnyModel, ModelKind, ModelParams};
-use rayon::prelude::*;
+
 use recognizer::annotate::{Instance, LabelSource};
 use recognizer::eval::{evaluate, Metrics};
 use recognizer::features::FeatureSet;
@@ -24,29 +24,52 @@ use recognizer::Trial;
 use recording::{Importance, Label};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// Progress lines on stderr (`[reproduce] ...`); silent when `quiet`.
+/// Progress lines on stderr (`[reproduce 12.3 s] ...`, the time since the
+/// printer was made); silent when `quiet`.
 #[derive(Debug, Clone)]
 pub struct Progress {
     /// Prefix of every line.
     pub prefix: String,
     /// Print nothing.
     pub quiet: bool,
+    start: std::time::Instant,
 }
 
 impl Progress {
-    /// A progress printer with this prefix.
+    /// A progress printer with this prefix; its clock starts now.
     #[must_use]
     pub fn new(prefix: &str) -> Self {
         Progress {
             prefix: prefix.to_owned(),
             quiet: false,
+            start: std::time::Instant::now(),
         }
+    }
+
+    /// The same printer, silenced (same clock).
+    #[must_use]
+    pub fn silenced(&self) -> Self {
+        Progress {
+            quiet: true,
+            ..self.clone()
+        }
+    }
+
+    /// Seconds since the printer was made.
+    #[must_use]
+    pub fn elapsed_s(&self) -> f64 {
+        self.start.elapsed().as_secs_f64()
     }
 
     /// Prints one line.
     pub fn say(&self, msg: impl AsRef<str>) {
         if !self.quiet {
-            eprintln!("[{}] {}", self.prefix, msg.as_ref());
+            eprintln!(
+                "[{} {:.1} s] {}",
+                self.prefix,
+                self.elapsed_s(),
+                msg.as_ref()
+            );
         }
     }
 }
@@ -230,6 +253,28 @@ pub fn tune_once(
     Ok((out, notes))
 }
 
+/// A rough relative cost of a cell, for scheduling only (longest first):
+/// fitted on the wall times of the default study's cells. Never affects a
+/// result.
+fn estimated_cost(k: &CellKey) -> f64 {
+    let full = match k.feature_set {
+        1 => 192.0,
+        2 => 120.0,
+        _ => 80.0,
+    };
+    let d = match k.reduce.split_once(':') {
+        _ if k.reduce == "none" => full,
+        Some(("pca", n)) => n.parse().unwrap_or(full),
+        _ => 3.0,
+    };
+    match k.model.as_str() {
+        "mlp" => 1.0 + d * d / 270.0,
+        "svm" => 8.0 + d / 4.0,
+        "forest" => 3.0 + d / 25.0,
+        _ => 1.0 + d / 60.0,
+    }
+}
+
 /// Runs many cells in parallel (rayon); results in input order, so the
 /// output does not depend on the thread count.
 pub fn run_cells(
@@ -256,22 +301,44 @@ pub fn run_cells_keep(
 ) -> Result<(ResultSet, Vec<Pipeline<AnyModel>>)> {
     let done = AtomicUsize::new(0);
     let n = keys.len();
-    let out: Vec<Result<(CellResult, Option<Pipeline<AnyModel>>)>> = keys
-        .par_iter()
-        .map(|k| {
-            let t0 = std::time::Instant::now();
-            let r = run_cell(trials, base, k, mp, seed);
-            let i = done.fetch_add(1, Ordering::Relaxed) + 1;
-            match &r {
-                Ok((r, _)) => progress.say(format!(
-                    "{i}/{n} {}: macro-F1 {:.4} ({:.1} s)",
-                    k.describe(),
-                    r.metrics.macro_f1_goals,
-                    t0.elapsed().as_secs_f64()
-                )),
-                Err(e) => progress.say(format!("{i}/{n} {}: FAILED {e}", k.describe())),
-            }
-            r.map(|(r, p)| (r, keep.contains(k).then_some(p)))
+    // Longest cells first, handed out one at a time from a shared queue, so
+    // that no core idles on a long cell started last. The order of execution
+    // does not touch the results: each cell is seeded on its own and results
+    // are stored at their input position.
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| estimated_cost(&keys[b]).total_cmp(&estimated_cost(&keys[a])));
+    let next = AtomicUsize::new(0);
+    type Slot = Option<Result<(CellResult, Option<Pipeline<AnyModel>>)>>;
+    let slots: Vec<std::sync::Mutex<Slot>> = (0..n).map(|_| std::sync::Mutex::new(None)).collect();
+    rayon::scope(|s| {
+        for _ in 0..rayon::current_num_threads().min(n) {
+            s.spawn(|_| loop {
+                let j = next.fetch_add(1, Ordering::Relaxed);
+                let Some(&c) = order.get(j) else { break };
+                let k = &keys[c];
+                let t0 = std::time::Instant::now();
+                let r = run_cell(trials, base, k, mp, seed);
+                let i = done.fetch_add(1, Ordering::Relaxed) + 1;
+                match &r {
+                    Ok((r, _)) => progress.say(format!(
+                        "{i}/{n} {}: macro-F1 {:.4} ({:.1} s)",
+                        k.describe(),
+                        r.metrics.macro_f1_goals,
+                        t0.elapsed().as_secs_f64()
+                    )),
+                    Err(e) => progress.say(format!("{i}/{n} {}: FAILED {e}", k.describe())),
+                }
+                let r = r.map(|(r, p)| (r, keep.contains(k).then_some(p)));
+                *slots[c].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+            });
+        }
+    });
+    let out: Vec<Result<(CellResult, Option<Pipeline<AnyModel>>)>> = slots
+        .into_iter()
+        .map(|m| {
+            m.into_inner()
+                .unwrap_or_else(|e| e.into_inner())
+                .unwrap_or_else(|| Err(Error::Invalid("a cell was not run".into())))
         })
         .collect();
     let mut rs = ResultSet::default();

@@ -7,8 +7,7 @@ use experiments::study::{load, simulate_subset, StudySource};
 #[test]
 fn same_seed_same_metrics_for_one_or_two_threads() {
     let loaded = load(&StudySource::Quick).unwrap();
-    let mut quiet = Progress::new("test");
-    quiet.quiet = true;
+    let quiet = Progress::new("test").silenced();
     let only: Vec<usize> = (0..24).collect();
     let trials = simulate_subset(&loaded, 11, Some(&only), &quiet).unwrap();
     let keys = vec![
