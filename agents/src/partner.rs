@@ -52,7 +52,17 @@
 //!   not; nothing counts while the tray comes along toward the own goal.
 //!   A hard partner does the same past `hard_concession_factor` times its
 //!   threshold, with a memory that many times longer (a long struggle).
-//!   At release the arm relaxes onto the handle beyond the follow deadband.
+//!   At release the arm relaxes onto the handle beyond the follow deadband
+//!   and both stop walking with one shared time constant.
+//! * **Keeping formation while agreeing.** When the tray moves within ~14°
+//!   of the way the partner walks, outside any push-pull and with little
+//!   disagreement on its mind, the partner keeps the tray square (yaw
+//!   keeping, `yaw_keeping_gain`: it steps toward where its handle would be
+//!   had the tray kept its orientation, so the one ahead eases off) and
+//!   keeps its stance along the tray axis (length keeping,
+//!   `length_keeping_gain`: it steps in or out to relieve the change of the
+//!   axial load since the lift, also at the goal, there by at most 4 cm).
+//!   In a conflict neither acts: the partner holds its ground.
 //!   *Follower*: `a_own = 0`, lower stiffness, follows the felt force; it infers the goal from the perceived direction
 //!   and, once confident, assists toward it (`follower_assist`).
 //!   Nothing in the policies names a winner or a time: who concedes and when
@@ -172,7 +182,17 @@ pub struct Partner {
     walk_vel: Vector2<f64>,
     /// Walking direction (unit, horizontal): starts as the facing direction.
     heading: Vector2<f64>,
+    /// The tray's long axis (toward the other handle) when the dyad last
+    /// began to agree on the way: the orientation that yaw keeping holds.
+    axis0: Vector2<f64>,
     felt_now: Vector2<f64>,
+    /// Sidestep along the tray axis taken by length keeping since the
+    /// release began, m (bounded by `RELEASE_STEP_MAX`).
+    release_step: f64,
+    /// The axial load (felt along the tray axis toward the partner) at the
+    /// end of the lift: the grips' balance the dyad settled on, which length
+    /// keeping leaves alone. `None` until the lift ends.
+    axial_ref: Option<f64>,
     rest_target: Vector3<f64>,
     z_base: f64,
     load_ff: f64,
@@ -196,6 +216,12 @@ pub struct Partner {
     disagreement: f64,
     effort_timer: f64,
     in_conflict: bool,
+    /// The tray comes along toward where the partner walks (delayed
+    /// percept): the dyad agrees on the way, so the body accommodates the
+    /// partner's position along the tray axis (length keeping).
+    coming: bool,
+    /// `coming` at the previous step (its rising edge resets `axis0`).
+    was_coming: bool,
     calm_timer: f64,
     pulse_start: Option<f64>,
     next_pulse: f64,
@@ -219,9 +245,19 @@ const PROGRESS_SPEED: f64 = 0.2;
 const COMING_SPEED: f64 = 0.15;
 const COMING_COSINE: f64 = 0.9;
 
+/// Cosine between the tray's motion and the way to the partner's goal above
+/// which the partner takes the dyad to agree on the way (about 14 degrees):
+/// stricter than `COMING_COSINE`, so that a dyad between two adjacent goals
+/// (20 degrees off each) still negotiates rather than keeps formation.
+const AGREE_COSINE: f64 = 0.97;
+
 /// Time constant with which the arm relaxes onto the handle once the
 /// partner sets the tray down, s.
 const RELEASE_RELAX: f64 = 0.3;
+
+/// Largest sidestep along the tray axis that length keeping takes after the
+/// release began, m.
+const RELEASE_STEP_MAX: f64 = 0.04;
 
 /// Largest vertical load the partner will learn to hold, N.
 const MAX_LOAD: f64 = 100.0;
@@ -303,7 +339,10 @@ impl Partner {
             body_vel: Vector2::zeros(),
             walk_vel: Vector2::zeros(),
             heading: Vector2::new(1.0, 0.0),
+            axis0: Vector2::new(0.0, 1.0),
             felt_now: Vector2::zeros(),
+            release_step: 0.0,
+            axial_ref: None,
             rest_target: Vector3::zeros(),
             z_base: 0.0,
             load_ff: 0.0,
@@ -320,6 +359,8 @@ impl Partner {
             disagreement: 0.0,
             effort_timer: 0.0,
             in_conflict: false,
+            coming: false,
+            was_coming: false,
             calm_timer: 0.0,
             pulse_start: None,
             next_pulse: 0.0,
@@ -487,6 +528,7 @@ impl Partner {
             // Facing: horizontal across the tray, toward the +x side (the
             // carrying configuration: both partners face the goals).
             self.heading = if w.x >= 0.0 { w } else { -w };
+            self.axis0 = u;
             self.z_base = h.z;
             self.perception.fill(Percept {
                 applied: Vector2::zeros(),
@@ -504,6 +546,20 @@ impl Partner {
         let since = time - self.onset;
         // ---------------- decision layer (delayed percepts) ----------------
         let felt = -seen.applied;
+        let walking_to = if self.a_own > 0.0 {
+            self.own_goal
+        } else {
+            self.inferred.filter(|_| self.a_inf > 0.0)
+        };
+        // Nor while a disagreement is still on the partner's mind: after a
+        // struggle the winner takes a while to trust the agreement.
+        let calm = self.disagreement < 0.2 * t.concession_threshold;
+        self.coming = !self.in_conflict
+            && calm
+            && walking_to.is_some_and(|g| {
+                seen.velocity.norm() > COMING_SPEED
+                    && self.cosine_to(g, seen.velocity, seen.centre) > AGREE_COSINE
+            });
         // Disagreement effort. While the tray makes progress toward the own
         // goal, only the part of the interaction force across the goal
         // direction counts: a difference in preferred speed (force along the
@@ -667,6 +723,8 @@ impl Partner {
         // Compliance acts from the partner's reaction on; its own walking
         // starts with the push.
         let pushing = since >= t.lift_duration * t.push_onset_fraction;
+        // Share of the body that follows the felt force (the rest walks).
+        let mut follow_w = 1.0_f64;
         if acting && self.phase == Phase::Release {
             // Setting the tray down: no more walking, and the arm relaxes
             // toward where the handle is, so the hands come to rest without a
@@ -680,7 +738,6 @@ impl Partner {
                     (horizontal(h) - self.body) * ((1.0 - t.follow_deadband / fm) / RELEASE_RELAX);
             }
         } else if acting {
-            let mut follow_w = 1.0;
             if let (Some(g), true) = (self.own_goal, self.a_own > 0.0 && pushing) {
                 v_d += self.a_own * self.goal_velocity(g, centre, time);
                 follow_w -= self.a_own;
@@ -715,6 +772,59 @@ impl Partner {
                 v_c += t.yield_gain * (fm - t.leading_force) * felt_c / fm;
             }
         }
+        if acting {
+            // Keeping the tray square: step toward where the own handle
+            // would be if the tray had kept its orientation (`-axis0 r` from
+            // the centre instead of `-u r`). The partner ahead eases off, the
+            // one behind catches up; the pace difference otherwise turns the
+            // tray and the arms, fixed to walking bodies, stretch it.
+            // Like length keeping below, only while the dyad agrees on the
+            // way (a turn of the tray in a negotiation is not undone), and
+            // from the orientation the tray had when the agreement began.
+            if self.coming {
+                if !self.was_coming {
+                    self.axis0 = u;
+                }
+                v_c += t.yaw_keeping_gain * self.ctx.handle_to_centre * (u - self.axis0);
+            }
+            self.was_coming = self.coming;
+            // Length keeping: while the tray comes along the way the partner
+            // walks, and while setting it down at the goal, a squeeze or
+            // stretch along the tray axis beyond the deadband is a matter of
+            // where the bodies are, not of the goal, and the walker steps in
+            // or out to relieve it (with the part of the body not already
+            // following the felt force). What is relieved is the change of
+            // the axial load since the end of the lift: the balance of the
+            // two grips found then is left alone (relieving all of it, one
+            // partner's firmer grip would push the dyad sideways). In a conflict the tray does not come
+            // along and the partner holds its ground. At the goal the step is
+            // bounded (`RELEASE_STEP_MAX`): nobody walks sideways after the
+            // tray is set down, whatever the imbalance of the two grips
+            // (while walking, the goal direction corrects such drift).
+            let walker = if self.phase == Phase::Release {
+                1.0
+            } else if self.coming {
+                (1.0 - follow_w).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let axial = self.felt_now.dot(&u);
+            if self.axial_ref.is_none() && since >= t.lift_duration {
+                self.axial_ref = Some(axial);
+            }
+            let along = self.axial_ref.map_or(0.0, |r| axial - r);
+            if walker > 0.0 && along.abs() > t.follow_deadband {
+                let mut step =
+                    walker * t.length_keeping_gain * (along - t.follow_deadband * along.signum());
+                if self.phase == Phase::Release {
+                    let next =
+                        (self.release_step + step * dt).clamp(-RELEASE_STEP_MAX, RELEASE_STEP_MAX);
+                    step = (next - self.release_step) / dt;
+                    self.release_step = next;
+                }
+                v_c += step * u;
+            }
+        }
         // Goal-directed walking follows its command with the body lag; the
         // compliance adds directly.
         // The body walks along its heading, which turns toward the commanded
@@ -733,7 +843,16 @@ impl Partner {
             );
         }
         let v_d = self.heading * v_cmd;
-        self.walk_vel += (v_d - self.walk_vel) * (dt / t.body_lag);
+        // Setting the tray down at the goal, both stop together: the walk
+        // dies out with one shared time constant rather than each body's
+        // own lag (which would have the one in front stop first and squeeze
+        // the tray).
+        let lag = if self.phase == Phase::Release {
+            RELEASE_RELAX
+        } else {
+            t.body_lag
+        };
+        self.walk_vel += (v_d - self.walk_vel) * (dt / lag);
         self.body_vel = self.walk_vel + v_c;
         self.body += self.body_vel * dt;
 

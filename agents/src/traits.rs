@@ -57,6 +57,17 @@ pub struct PartnerTraits {
     /// commanded one, s (est; people start walking the way they face and
     /// steer, ~0.3-0.7 s for a 40 degree turn).
     pub heading_lag: f64,
+    /// Gain with which the body keeps the tray square, 1/s (est; 1-3): each
+    /// partner steps to hold the tray's long axis where it was when the
+    /// partner took hold of it, so a partner who gets ahead eases off and
+    /// one who lags catches up (side-by-side carriers keep pace by the
+    /// tray's turn, felt at the wrist and seen). 0 disables it.
+    pub yaw_keeping_gain: f64,
+    /// Admittance with which a walking partner steps in or out along the
+    /// tray axis to relieve a squeeze or stretch while the dyad agrees on
+    /// the way, m/s per N beyond `follow_deadband` (est; like
+    /// `follow_gain`). 0 disables it.
+    pub length_keeping_gain: f64,
     /// Leading-force strength: horizontal hand force the partner sustains
     /// before its body gives way, N (lit: Sawers 2017; 10-30).
     pub leading_force: f64,
@@ -143,6 +154,8 @@ impl Default for PartnerTraits {
             slowdown_distance: 0.6,
             body_lag: 0.4,
             heading_lag: 0.3,
+            yaw_keeping_gain: 2.0,
+            length_keeping_gain: 0.15,
             leading_force: 12.0,
             yield_gain: 0.1,
             follow_gain: 0.15,
@@ -220,6 +233,8 @@ impl PartnerTraits {
         pos("slowdown_distance", self.slowdown_distance)?;
         pos("body_lag", self.body_lag)?;
         pos("heading_lag", self.heading_lag)?;
+        nonneg("yaw_keeping_gain", self.yaw_keeping_gain)?;
+        nonneg("length_keeping_gain", self.length_keeping_gain)?;
         pos("leading_force", self.leading_force)?;
         nonneg("yield_gain", self.yield_gain)?;
         nonneg("follow_gain", self.follow_gain)?;

@@ -33,7 +33,6 @@ fn hard_vs_hard_conflicts_exceed_5_newtons() {
 }
 
 #[test]
-#[ignore = "known gap of the agent model: side-by-side walkers with a fore-aft offset stretch the tray (same-goal peaks 3-9 N); run with --ignored"]
 fn same_goal_dyads_stay_below_5_newtons() {
     let configs = [
         [hard(1), hard(1)],

@@ -65,15 +65,17 @@ pub fn median(x: &[f64]) -> f64 {
     s[s.len() / 2]
 }
 
-/// Peak of |stretch - median stretch| once both handles are lifted (10 cm
-/// above their start height, from the recorded positions): before the lift
-/// the partners do not grip yet, and the median removes the trial's grasp
-/// (squeeze) baseline.
+/// Peak of |stretch - median stretch| while the tray is carried: from the
+/// moment both handles are up (90 % of the default lift height above their
+/// start, from the recorded positions) to the end. Before that the partners
+/// are still closing their grip (it builds up with the lift), and the median
+/// removes the trial's grasp (squeeze) baseline.
 pub fn peak_stretch(r: &Recording) -> f64 {
     let s = stretch(r);
+    let up = 0.9 * agents::PartnerTraits::default().lift_height;
     let z0 = [r.handles[0].position[0][2], r.handles[1].position[0][2]];
     let i0 = (0..r.len())
-        .find(|&i| (0..2).all(|k| r.handles[k].position[i][2] > z0[k] + 0.10))
+        .find(|&i| (0..2).all(|k| r.handles[k].position[i][2] > z0[k] + up))
         .expect("the tray is lifted");
     let m = median(&s[i0..]);
     s[i0..].iter().map(|v| (v - m).abs()).fold(0.0, f64::max)
