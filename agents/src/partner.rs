@@ -216,12 +216,12 @@ pub struct Partner {
     disagreement: f64,
     effort_timer: f64,
     in_conflict: bool,
-    /// The tray comes along toward where the partner walks (delayed
-    /// percept): the dyad agrees on the way, so the body accommodates the
-    /// partner's position along the tray axis (length keeping).
-    coming: bool,
-    /// `coming` at the previous step (its rising edge resets `axis0`).
-    was_coming: bool,
+    /// The partner takes the dyad to agree on the way (delayed percepts: the
+    /// tray moves within `AGREE_COSINE` of where it walks, no push-pull, a
+    /// calm disagreement integral): yaw and length keeping act.
+    agreeing: bool,
+    /// `agreeing` at the previous step (its rising edge resets `axis0`).
+    was_agreeing: bool,
     calm_timer: f64,
     pulse_start: Option<f64>,
     next_pulse: f64,
@@ -254,6 +254,9 @@ const AGREE_COSINE: f64 = 0.97;
 /// Time constant with which the arm relaxes onto the handle once the
 /// partner sets the tray down, s.
 const RELEASE_RELAX: f64 = 0.3;
+
+/// Time constant with which both partners' walk dies out at the goal, s.
+const STOP_TOGETHER: f64 = 0.3;
 
 /// Largest sidestep along the tray axis that length keeping takes after the
 /// release began, m.
@@ -359,8 +362,8 @@ impl Partner {
             disagreement: 0.0,
             effort_timer: 0.0,
             in_conflict: false,
-            coming: false,
-            was_coming: false,
+            agreeing: false,
+            was_agreeing: false,
             calm_timer: 0.0,
             pulse_start: None,
             next_pulse: 0.0,
@@ -551,10 +554,11 @@ impl Partner {
         } else {
             self.inferred.filter(|_| self.a_inf > 0.0)
         };
-        // Nor while a disagreement is still on the partner's mind: after a
-        // struggle the winner takes a while to trust the agreement.
+        // Agreement on the way: the tray goes where the partner walks, no
+        // push-pull is on, and no disagreement is still on its mind (after a
+        // struggle the winner takes a while to trust the agreement).
         let calm = self.disagreement < 0.2 * t.concession_threshold;
-        self.coming = !self.in_conflict
+        self.agreeing = !self.in_conflict
             && calm
             && walking_to.is_some_and(|g| {
                 seen.velocity.norm() > COMING_SPEED
@@ -781,29 +785,29 @@ impl Partner {
             // Like length keeping below, only while the dyad agrees on the
             // way (a turn of the tray in a negotiation is not undone), and
             // from the orientation the tray had when the agreement began.
-            if self.coming {
-                if !self.was_coming {
+            if self.agreeing {
+                if !self.was_agreeing {
                     self.axis0 = u;
                 }
                 v_c += t.yaw_keeping_gain * self.ctx.handle_to_centre * (u - self.axis0);
             }
-            self.was_coming = self.coming;
-            // Length keeping: while the tray comes along the way the partner
-            // walks, and while setting it down at the goal, a squeeze or
-            // stretch along the tray axis beyond the deadband is a matter of
-            // where the bodies are, not of the goal, and the walker steps in
-            // or out to relieve it (with the part of the body not already
-            // following the felt force). What is relieved is the change of
-            // the axial load since the end of the lift: the balance of the
-            // two grips found then is left alone (relieving all of it, one
-            // partner's firmer grip would push the dyad sideways). In a conflict the tray does not come
-            // along and the partner holds its ground. At the goal the step is
-            // bounded (`RELEASE_STEP_MAX`): nobody walks sideways after the
-            // tray is set down, whatever the imbalance of the two grips
-            // (while walking, the goal direction corrects such drift).
+            self.was_agreeing = self.agreeing;
+            // Length keeping: while the dyad agrees on the way, and while
+            // setting the tray down at the goal, a squeeze or stretch along
+            // the tray axis beyond the deadband is a matter of where the
+            // bodies are, not of the goal, and the walker steps in or out to
+            // relieve it (with the part of the body not already following
+            // the felt force). What is relieved is the change of the axial
+            // load since the end of the lift: the balance of the two grips
+            // found then is left alone (relieving all of it, one partner's
+            // firmer grip would push the dyad sideways). In a conflict the
+            // partner holds its ground. At the goal the step is bounded
+            // (`RELEASE_STEP_MAX`): nobody walks sideways after the tray is
+            // set down, whatever the imbalance of the two grips (while
+            // walking, the goal direction corrects such drift).
             let walker = if self.phase == Phase::Release {
                 1.0
-            } else if self.coming {
+            } else if self.agreeing {
                 (1.0 - follow_w).clamp(0.0, 1.0)
             } else {
                 0.0
@@ -848,7 +852,7 @@ impl Partner {
         // own lag (which would have the one in front stop first and squeeze
         // the tray).
         let lag = if self.phase == Phase::Release {
-            RELEASE_RELAX
+            STOP_TOGETHER
         } else {
             t.body_lag
         };
