@@ -198,3 +198,32 @@ fn set_param_overrides_and_validates() {
     // A failed override leaves the study as it was.
     assert_eq!(s.variability.gait_lock_probability, 0.55);
 }
+
+/// The quick and five-goal studies are the default study shortened or laid
+/// out with other goals: the same people, artifacts, noise, rig and timing.
+/// A calibration change made in one study file and not in the others fails
+/// here (the three files repeat these sections).
+#[test]
+fn quick_and_five_goal_studies_share_the_default_population() {
+    let d = Study::default_study();
+    let five = Study::from_toml(FIVE_GOALS_TOML, "five_goals.toml").unwrap();
+    for s in [quick(), five] {
+        assert_eq!(
+            s.traits, d.traits,
+            "{}: [traits] differ from icmi23",
+            s.name
+        );
+        assert_eq!(
+            s.variability, d.variability,
+            "{}: [variability] differs from icmi23",
+            s.name
+        );
+        assert_eq!(s.noise, d.noise, "{}: [noise] differs from icmi23", s.name);
+        assert_eq!(s.rig, d.rig, "{}: [rig] differs from icmi23", s.name);
+        assert_eq!(
+            s.timing, d.timing,
+            "{}: [timing] differs from icmi23",
+            s.name
+        );
+    }
+}
