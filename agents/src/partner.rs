@@ -531,7 +531,6 @@ impl Partner {
             // Facing: horizontal across the tray, toward the +x side (the
             // carrying configuration: both partners face the goals).
             self.heading = if w.x >= 0.0 { w } else { -w };
-            self.axis0 = u;
             self.z_base = h.z;
             self.perception.fill(Percept {
                 applied: Vector2::zeros(),

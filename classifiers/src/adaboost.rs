@@ -157,55 +157,43 @@ impl AdaBoostValidParams {
     }
 }
 
-/// The serialised form of [`AdaBoostModel`] (everything but the compiled
-/// step functions); the field names and order are the model file format.
-#[derive(Serialize, Deserialize)]
-struct AdaBoostRepr {
+/// What a fit produces and a model file holds (the field names and order
+/// are the model file format); [`AdaBoostModel`] adds the compiled step
+/// functions, derived from it on construction and on load.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct AdaBoostFit {
     n_classes: usize,
     n_features: usize,
+    /// Feature of stump `t`.
     feature: Vec<u32>,
+    /// Threshold of stump `t` (left when `x[feature] <= threshold`).
     threshold: Vec<f64>,
+    /// Vote weight `ν log(1/β_t)` of stump `t`.
     alpha: Vec<f64>,
+    /// Plausibilities, `[t][leaf: 0 = left, 1 = right][class]`.
     plausibility: Vec<f64>,
+    /// Pseudo-loss `ε_t` of each kept stump.
     pseudo_loss: Vec<f64>,
+    /// `1 / Σ_t alpha_t`.
     inv_alpha_sum: f64,
 }
 
-impl From<AdaBoostRepr> for AdaBoostModel {
-    fn from(r: AdaBoostRepr) -> Self {
+impl From<AdaBoostFit> for AdaBoostModel {
+    fn from(fit: AdaBoostFit) -> Self {
         let compiled = Compiled::new(
-            r.n_classes,
-            &r.feature,
-            &r.threshold,
-            &r.alpha,
-            &r.plausibility,
+            fit.n_classes,
+            &fit.feature,
+            &fit.threshold,
+            &fit.alpha,
+            &fit.plausibility,
         );
-        AdaBoostModel {
-            n_classes: r.n_classes,
-            n_features: r.n_features,
-            feature: r.feature,
-            threshold: r.threshold,
-            alpha: r.alpha,
-            plausibility: r.plausibility,
-            pseudo_loss: r.pseudo_loss,
-            inv_alpha_sum: r.inv_alpha_sum,
-            compiled,
-        }
+        AdaBoostModel { fit, compiled }
     }
 }
 
-impl From<AdaBoostModel> for AdaBoostRepr {
+impl From<AdaBoostModel> for AdaBoostFit {
     fn from(m: AdaBoostModel) -> Self {
-        AdaBoostRepr {
-            n_classes: m.n_classes,
-            n_features: m.n_features,
-            feature: m.feature,
-            threshold: m.threshold,
-            alpha: m.alpha,
-            plausibility: m.plausibility,
-            pseudo_loss: m.pseudo_loss,
-            inv_alpha_sum: m.inv_alpha_sum,
-        }
+        m.fit
     }
 }
 
@@ -305,22 +293,9 @@ fn count_below(t: &[f64], x: f64) -> usize {
 
 /// Fitted AdaBoost.M2: stumps as flat arrays.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(from = "AdaBoostRepr", into = "AdaBoostRepr")]
+#[serde(from = "AdaBoostFit", into = "AdaBoostFit")]
 pub struct AdaBoostModel {
-    n_classes: usize,
-    n_features: usize,
-    /// Feature of stump `t`.
-    feature: Vec<u32>,
-    /// Threshold of stump `t` (left when `x[feature] <= threshold`).
-    threshold: Vec<f64>,
-    /// Vote weight `ν log(1/β_t)` of stump `t`.
-    alpha: Vec<f64>,
-    /// Plausibilities, `[t][leaf: 0 = left, 1 = right][class]`.
-    plausibility: Vec<f64>,
-    /// Pseudo-loss `ε_t` of each kept stump.
-    pseudo_loss: Vec<f64>,
-    /// `1 / Σ_t alpha_t`.
-    inv_alpha_sum: f64,
+    fit: AdaBoostFit,
     /// The stumps as per-feature step functions, for scoring.
     compiled: Compiled,
 }
@@ -329,63 +304,67 @@ impl AdaBoostModel {
     /// Number of stumps kept.
     #[must_use]
     pub fn n_stumps(&self) -> usize {
-        self.alpha.len()
+        self.fit.alpha.len()
     }
 
     /// Pseudo-loss `ε_t` of each kept stump, in boosting order.
     #[must_use]
     pub fn pseudo_losses(&self) -> &[f64] {
-        &self.pseudo_loss
+        &self.fit.pseudo_loss
     }
 
     /// Vote weights `ν log(1/β_t)`, in boosting order.
     #[must_use]
     pub fn vote_weights(&self) -> &[f64] {
-        &self.alpha
+        &self.fit.alpha
     }
 
     /// Checks the consistency of a model read from a file (array lengths,
     /// features in range, finite positive vote weights), so that
     /// [`Classifier::scores`] cannot panic.
     pub fn validate(&self) -> Result<()> {
-        let t = self.alpha.len();
-        let k = self.n_classes;
+        let t = self.fit.alpha.len();
+        let k = self.fit.n_classes;
         let bad = |m: String| Err(Error::InvalidData(format!("AdaBoost model: {m}")));
-        if !(2..=64).contains(&k) || self.n_features == 0 || t == 0 {
+        if !(2..=64).contains(&k) || self.fit.n_features == 0 || t == 0 {
             return bad(format!(
                 "{k} classes, {} features, {t} stumps (expected 2..=64, >= 1, >= 1)",
-                self.n_features
+                self.fit.n_features
             ));
         }
-        if self.feature.len() != t
-            || self.threshold.len() != t
-            || self.pseudo_loss.len() != t
-            || self.plausibility.len() != 2 * k * t
+        if self.fit.feature.len() != t
+            || self.fit.threshold.len() != t
+            || self.fit.pseudo_loss.len() != t
+            || self.fit.plausibility.len() != 2 * k * t
         {
             return bad(format!(
                 "array lengths {} features, {} thresholds, {} losses, {} plausibilities \
                  for {t} stumps x {k} classes",
-                self.feature.len(),
-                self.threshold.len(),
-                self.pseudo_loss.len(),
-                self.plausibility.len()
+                self.fit.feature.len(),
+                self.fit.threshold.len(),
+                self.fit.pseudo_loss.len(),
+                self.fit.plausibility.len()
             ));
         }
         if let Some(f) = self
+            .fit
             .feature
             .iter()
-            .find(|&&f| f as usize >= self.n_features)
+            .find(|&&f| f as usize >= self.fit.n_features)
         {
-            return bad(format!("stump feature {f} out of 0..{}", self.n_features));
+            return bad(format!(
+                "stump feature {f} out of 0..{}",
+                self.fit.n_features
+            ));
         }
-        if self.threshold.iter().any(|v| v.is_nan())
-            || self.plausibility.iter().any(|v| !v.is_finite())
-            || self.alpha.iter().any(|a| !(a.is_finite() && *a > 0.0))
-            || !(self.inv_alpha_sum.is_finite() && self.inv_alpha_sum > 0.0)
+        if self.fit.threshold.iter().any(|v| v.is_nan())
+            || self.fit.plausibility.iter().any(|v| !v.is_finite())
+            || self.fit.alpha.iter().any(|a| !(a.is_finite() && *a > 0.0))
+            || !(self.fit.inv_alpha_sum.is_finite() && self.fit.inv_alpha_sum > 0.0)
         {
             return bad("NaN threshold or non-finite plausibility / vote weight".into());
         }
-        if !self.compiled.is_consistent(k, self.n_features) {
+        if !self.compiled.is_consistent(k, self.fit.n_features) {
             return bad("compiled step functions inconsistent with the stumps".into());
         }
         Ok(())
@@ -394,11 +373,11 @@ impl AdaBoostModel {
     /// Stump `t`: `(feature, threshold, left plausibilities, right plausibilities)`.
     #[must_use]
     pub fn stump(&self, t: usize) -> (usize, f64, &[f64], &[f64]) {
-        let k = self.n_classes;
-        let p = &self.plausibility[t * 2 * k..(t + 1) * 2 * k];
+        let k = self.fit.n_classes;
+        let p = &self.fit.plausibility[t * 2 * k..(t + 1) * 2 * k];
         (
-            self.feature[t] as usize,
-            self.threshold[t],
+            self.fit.feature[t] as usize,
+            self.fit.threshold[t],
             &p[..k],
             &p[k..],
         )
@@ -407,11 +386,11 @@ impl AdaBoostModel {
 
 impl Classifier for AdaBoostModel {
     fn n_classes(&self) -> usize {
-        self.n_classes
+        self.fit.n_classes
     }
 
     fn n_features(&self) -> usize {
-        self.n_features
+        self.fit.n_features
     }
 
     /// `Σ_f table_f[bin_f(x_f)] / Σ_t alpha_t` over the compiled step
@@ -419,9 +398,9 @@ impl Classifier for AdaBoostModel {
     /// instead of `k` multiply-adds per stump. Equal to the stump-by-stump
     /// sum up to rounding (the terms are grouped per feature).
     fn scores(&self, x: &[f64], out: &mut [f64]) {
-        debug_assert_eq!(out.len(), self.n_classes);
-        debug_assert_eq!(x.len(), self.n_features);
-        match self.n_classes {
+        debug_assert_eq!(out.len(), self.fit.n_classes);
+        debug_assert_eq!(x.len(), self.fit.n_features);
+        match self.fit.n_classes {
             2 => self.compiled_scores::<2>(x, out),
             3 => self.compiled_scores::<3>(x, out),
             4 => self.compiled_scores::<4>(x, out),
@@ -450,13 +429,13 @@ impl AdaBoostModel {
             }
         }
         for (o, a) in out[..K].iter_mut().zip(acc) {
-            *o = a * self.inv_alpha_sum;
+            *o = a * self.fit.inv_alpha_sum;
         }
     }
 
     /// [`Classifier::scores`] for any number of classes.
     fn compiled_scores_dyn(&self, x: &[f64], out: &mut [f64]) {
-        let k = self.n_classes;
+        let k = self.fit.n_classes;
         let c = &self.compiled;
         out.fill(0.0);
         for (j, (&f, w)) in c.feature.iter().zip(c.start.windows(2)).enumerate() {
@@ -467,7 +446,7 @@ impl AdaBoostModel {
             }
         }
         for o in out.iter_mut() {
-            *o *= self.inv_alpha_sum;
+            *o *= self.fit.inv_alpha_sum;
         }
     }
 
@@ -475,18 +454,18 @@ impl AdaBoostModel {
     /// the reference the compiled scorer is tested against).
     #[cfg(test)]
     fn reference_scores(&self, x: &[f64], out: &mut [f64]) {
-        let k = self.n_classes;
+        let k = self.fit.n_classes;
         out.fill(0.0);
-        for t in 0..self.alpha.len() {
-            let leaf = usize::from(x[self.feature[t] as usize] > self.threshold[t]);
+        for t in 0..self.fit.alpha.len() {
+            let leaf = usize::from(x[self.fit.feature[t] as usize] > self.fit.threshold[t]);
             let base = (2 * t + leaf) * k;
-            let a = self.alpha[t];
-            for (o, &h) in out.iter_mut().zip(&self.plausibility[base..base + k]) {
+            let a = self.fit.alpha[t];
+            for (o, &h) in out.iter_mut().zip(&self.fit.plausibility[base..base + k]) {
                 *o += a * h;
             }
         }
         for o in out.iter_mut() {
-            *o *= self.inv_alpha_sum;
+            *o *= self.fit.inv_alpha_sum;
         }
     }
 }
@@ -514,7 +493,7 @@ fn fit_m2(p: &AdaBoostParams, data: &TrainSet, sorted: &Presorted) -> Result<Ada
     let mut leaf = vec![0u8; n];
     let mut factor = vec![0.0; 2 * k * k];
 
-    let mut model = AdaBoostModel {
+    let mut fit = AdaBoostFit {
         n_classes: k,
         n_features: data.n_features,
         feature: Vec::new(),
@@ -523,7 +502,6 @@ fn fit_m2(p: &AdaBoostParams, data: &TrainSet, sorted: &Presorted) -> Result<Ada
         plausibility: Vec::new(),
         pseudo_loss: Vec::new(),
         inv_alpha_sum: 0.0,
-        compiled: Compiled::default(),
     };
 
     for _round in 0..p.n_rounds {
@@ -568,7 +546,7 @@ fn fit_m2(p: &AdaBoostParams, data: &TrainSet, sorted: &Presorted) -> Result<Ada
         if !eps.is_finite() {
             return Err(Error::Fit(format!(
                 "non-finite pseudo-loss at round {}",
-                model.alpha.len()
+                fit.alpha.len()
             )));
         }
         if eps >= 0.5 - 1e-12 {
@@ -579,11 +557,11 @@ fn fit_m2(p: &AdaBoostParams, data: &TrainSet, sorted: &Presorted) -> Result<Ada
         let beta = eps_c / (1.0 - eps_c);
         let alpha = p.learning_rate * (1.0 / beta).ln();
 
-        model.feature.push(stump.feature as u32);
-        model.threshold.push(stump.threshold);
-        model.alpha.push(alpha);
-        model.plausibility.extend_from_slice(&stump.h);
-        model.pseudo_loss.push(eps);
+        fit.feature.push(stump.feature as u32);
+        fit.threshold.push(stump.threshold);
+        fit.alpha.push(alpha);
+        fit.plausibility.extend_from_slice(&stump.h);
+        fit.pseudo_loss.push(eps);
 
         if eps <= MIN_PSEUDO_LOSS {
             // Perfect on every mislabel pair: the update would leave D unchanged.
@@ -610,7 +588,7 @@ fn fit_m2(p: &AdaBoostParams, data: &TrainSet, sorted: &Presorted) -> Result<Ada
         if !(total > 0.0 && total.is_finite()) {
             return Err(Error::Fit(format!(
                 "mislabel distribution degenerate after round {}",
-                model.alpha.len()
+                fit.alpha.len()
             )));
         }
         let inv = 1.0 / total;
@@ -619,21 +597,14 @@ fn fit_m2(p: &AdaBoostParams, data: &TrainSet, sorted: &Presorted) -> Result<Ada
         }
     }
 
-    if model.alpha.is_empty() {
+    if fit.alpha.is_empty() {
         return Err(Error::Fit(
             "no decision stump beats chance on this data (pseudo-loss >= 0.5 at round 0)".into(),
         ));
     }
-    let sum: f64 = model.alpha.iter().sum();
-    model.inv_alpha_sum = 1.0 / sum;
-    model.compiled = Compiled::new(
-        k,
-        &model.feature,
-        &model.threshold,
-        &model.alpha,
-        &model.plausibility,
-    );
-    Ok(model)
+    let sum: f64 = fit.alpha.iter().sum();
+    fit.inv_alpha_sum = 1.0 / sum;
+    Ok(AdaBoostModel::from(fit))
 }
 
 /// Reused buffers of the stump search.
@@ -999,8 +970,14 @@ mod tests {
             .fit(&data, &mut ChaCha8Rng::seed_from_u64(0))
             .unwrap();
         // Give the right leaf other plausibilities so the side shows.
-        m.plausibility = vec![1.0, 0.0, 0.0, 1.0];
-        m.compiled = Compiled::new(2, &m.feature, &m.threshold, &m.alpha, &m.plausibility);
+        m.fit.plausibility = vec![1.0, 0.0, 0.0, 1.0];
+        m.compiled = Compiled::new(
+            2,
+            &m.fit.feature,
+            &m.fit.threshold,
+            &m.fit.alpha,
+            &m.fit.plausibility,
+        );
         for (v, class) in [
             (f64::MAX, 0),
             (f64::INFINITY, 1),
@@ -1089,7 +1066,13 @@ mod tests {
         assert!(m.validate().is_err());
         // Inconsistent stump arrays compile to nothing instead of panicking.
         assert_eq!(
-            Compiled::new(3, &m.feature[1..], &m.threshold, &m.alpha, &m.plausibility),
+            Compiled::new(
+                3,
+                &m.fit.feature[1..],
+                &m.fit.threshold,
+                &m.fit.alpha,
+                &m.fit.plausibility
+            ),
             Compiled::default()
         );
     }

@@ -450,19 +450,18 @@ fn fit_ecoc(data: &TrainSet, scale: f64, c: f64, p: &SvmParams) -> Result<SvmMod
     for i in 0..k {
         code[i * k + i] = 1;
     }
-    Ok(SvmModel {
+    Ok(SvmModel::from(SvmFit {
         n_classes: k,
         n_features: d,
         kernel_scale: scale,
         box_constraint: c,
         gamma,
         loss: p.loss,
-        packed: Packed::new(&sv, &coef, d, k),
         sv,
         coef,
         rho: learners.iter().map(|b| b.rho).collect(),
         code,
-    })
+    }))
 }
 
 /// Support vectors per block of the packed scoring layout (16: four
@@ -510,61 +509,11 @@ impl Packed {
     }
 }
 
-/// The serialised form of [`SvmModel`] (everything but the packed layout).
-#[derive(Serialize, Deserialize)]
-struct SvmRepr {
-    n_classes: usize,
-    n_features: usize,
-    kernel_scale: f64,
-    box_constraint: f64,
-    gamma: f64,
-    loss: BinaryLoss,
-    sv: Vec<f64>,
-    coef: Vec<f64>,
-    rho: Vec<f64>,
-    code: Vec<i8>,
-}
-
-impl From<SvmRepr> for SvmModel {
-    fn from(r: SvmRepr) -> Self {
-        let packed = Packed::new(&r.sv, &r.coef, r.n_features, r.rho.len());
-        SvmModel {
-            n_classes: r.n_classes,
-            n_features: r.n_features,
-            kernel_scale: r.kernel_scale,
-            box_constraint: r.box_constraint,
-            gamma: r.gamma,
-            loss: r.loss,
-            sv: r.sv,
-            coef: r.coef,
-            rho: r.rho,
-            code: r.code,
-            packed,
-        }
-    }
-}
-
-impl From<SvmModel> for SvmRepr {
-    fn from(m: SvmModel) -> Self {
-        SvmRepr {
-            n_classes: m.n_classes,
-            n_features: m.n_features,
-            kernel_scale: m.kernel_scale,
-            box_constraint: m.box_constraint,
-            gamma: m.gamma,
-            loss: m.loss,
-            sv: m.sv,
-            coef: m.coef,
-            rho: m.rho,
-            code: m.code,
-        }
-    }
-}
-
-/// Fitted SVM-ECOC: support vectors and coefficients stored flat.
+/// What a fit produces and a model file holds (the field names and order
+/// are the model file format); [`SvmModel`] adds the packed scoring layout,
+/// derived from it on construction and on load.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(from = "SvmRepr", into = "SvmRepr")]
-pub struct SvmModel {
+struct SvmFit {
     n_classes: usize,
     n_features: usize,
     kernel_scale: f64,
@@ -579,33 +528,53 @@ pub struct SvmModel {
     rho: Vec<f64>,
     /// Code matrix, row-major `n_classes × n_learners`.
     code: Vec<i8>,
-    /// `sv` and `coef` in the scoring layout.
+}
+
+/// Fitted SVM-ECOC: support vectors and coefficients stored flat.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(from = "SvmFit", into = "SvmFit")]
+pub struct SvmModel {
+    fit: SvmFit,
+    /// `fit.sv` and `fit.coef` in the scoring layout.
     packed: Packed,
+}
+
+impl From<SvmFit> for SvmModel {
+    fn from(fit: SvmFit) -> Self {
+        let packed = Packed::new(&fit.sv, &fit.coef, fit.n_features, fit.rho.len());
+        SvmModel { fit, packed }
+    }
+}
+
+impl From<SvmModel> for SvmFit {
+    fn from(m: SvmModel) -> Self {
+        m.fit
+    }
 }
 
 impl SvmModel {
     /// Kernel scale used (tuned or given).
     #[must_use]
     pub fn kernel_scale(&self) -> f64 {
-        self.kernel_scale
+        self.fit.kernel_scale
     }
 
     /// Box constraint used (tuned or given).
     #[must_use]
     pub fn box_constraint(&self) -> f64 {
-        self.box_constraint
+        self.fit.box_constraint
     }
 
     /// Number of distinct support vectors over all learners.
     #[must_use]
     pub fn n_support(&self) -> usize {
-        self.sv.len() / self.n_features.max(1)
+        self.fit.sv.len() / self.fit.n_features.max(1)
     }
 
     /// Number of binary learners.
     #[must_use]
     pub fn n_learners(&self) -> usize {
-        self.rho.len()
+        self.fit.rho.len()
     }
 
     /// Writes the raw learner scores `s_l(x)` into `out` (`n_learners` long).
@@ -613,7 +582,7 @@ impl SvmModel {
     /// One kernel value per support vector of the union, shared by all
     /// learners; allocation-free.
     pub fn learner_scores(&self, x: &[f64], out: &mut [f64]) {
-        if self.rho.len() <= 8 {
+        if self.fit.rho.len() <= 8 {
             self.learner_scores_with::<8>(x, out);
         } else {
             self.learner_scores_with::<MAX_CLASSES>(x, out);
@@ -644,8 +613,8 @@ impl SvmModel {
 
     #[inline(always)]
     fn kernel_sums<const L: usize>(&self, x: &[f64], out: &mut [f64]) {
-        let nl = self.rho.len();
-        let d = self.n_features;
+        let nl = self.fit.rho.len();
+        let d = self.fit.n_features;
         let mut acc = [[0.0f64; BLOCK]; L];
         let acc = &mut acc[..nl];
         let x = &x[..d];
@@ -664,7 +633,7 @@ impl SvmModel {
             }
             let mut k = [0.0f64; BLOCK];
             for (kl, &sl) in k.iter_mut().zip(&s) {
-                *kl = smo::exp_neg(-self.gamma * sl);
+                *kl = smo::exp_neg(-self.fit.gamma * sl);
             }
             for (a, c) in acc.iter_mut().zip(coefs.chunks_exact(BLOCK)) {
                 for ((al, &cl), &kl) in a.iter_mut().zip(c).zip(&k) {
@@ -672,30 +641,32 @@ impl SvmModel {
                 }
             }
         }
-        for ((o, a), r) in out.iter_mut().zip(acc.iter()).zip(&self.rho) {
+        for ((o, a), r) in out.iter_mut().zip(acc.iter()).zip(&self.fit.rho) {
             *o = a.iter().sum::<f64>() - r;
         }
     }
 
     /// Validates a deserialised model's shapes.
     pub fn validate(&self) -> Result<()> {
-        let nl = self.rho.len();
-        let ok = self.n_features > 0
-            && (2..=MAX_CLASSES).contains(&self.n_classes)
+        let nl = self.fit.rho.len();
+        let ok = self.fit.n_features > 0
+            && (2..=MAX_CLASSES).contains(&self.fit.n_classes)
             && nl <= MAX_CLASSES
-            && self.sv.len().is_multiple_of(self.n_features)
-            && self.coef.len() == self.n_support() * nl
-            && self.packed.sv.len() == self.n_support().div_ceil(BLOCK) * BLOCK * self.n_features
+            && self.fit.sv.len().is_multiple_of(self.fit.n_features)
+            && self.fit.coef.len() == self.n_support() * nl
+            && self.packed.sv.len()
+                == self.n_support().div_ceil(BLOCK) * BLOCK * self.fit.n_features
             && self.packed.coef.len() == self.n_support().div_ceil(BLOCK) * BLOCK * nl
-            && self.code.len() == self.n_classes * nl
-            && self.code.iter().all(|c| (-1..=1).contains(c))
-            && self.gamma.is_finite()
-            && self.gamma > 0.0
+            && self.fit.code.len() == self.fit.n_classes * nl
+            && self.fit.code.iter().all(|c| (-1..=1).contains(c))
+            && self.fit.gamma.is_finite()
+            && self.fit.gamma > 0.0
             && self
+                .fit
                 .sv
                 .iter()
-                .chain(&self.coef)
-                .chain(&self.rho)
+                .chain(&self.fit.coef)
+                .chain(&self.fit.rho)
                 .all(|v| v.is_finite());
         if ok {
             Ok(())
@@ -707,16 +678,16 @@ impl SvmModel {
 
 impl Classifier for SvmModel {
     fn n_classes(&self) -> usize {
-        self.n_classes
+        self.fit.n_classes
     }
     fn n_features(&self) -> usize {
-        self.n_features
+        self.fit.n_features
     }
     fn scores(&self, x: &[f64], out: &mut [f64]) {
         let mut buf = [0.0f64; MAX_CLASSES];
-        let s = &mut buf[..self.rho.len()];
+        let s = &mut buf[..self.fit.rho.len()];
         self.learner_scores(x, s);
-        ecoc_decode(&self.code, s, self.loss, out);
+        ecoc_decode(&self.fit.code, s, self.fit.loss, out);
     }
 }
 
@@ -754,17 +725,17 @@ mod tests {
     #[test]
     fn shared_packed_scores_equal_per_learner_sums() {
         let (m, data) = overlapping_model(300);
-        let (d, nl) = (m.n_features, m.n_learners());
+        let (d, nl) = (m.fit.n_features, m.n_learners());
         assert!(m.n_support() % BLOCK != 0 && m.n_support() > 2 * BLOCK);
         let mut got = vec![0.0; nl];
         for i in 0..data.len() {
             let x = data.row(i);
             m.learner_scores(x, &mut got);
             for (l, &g) in got.iter().enumerate() {
-                let mut want = -m.rho[l];
-                for (sv, c) in m.sv.chunks_exact(d).zip(m.coef.chunks_exact(nl)) {
+                let mut want = -m.fit.rho[l];
+                for (sv, c) in m.fit.sv.chunks_exact(d).zip(m.fit.coef.chunks_exact(nl)) {
                     let d2: f64 = sv.iter().zip(x).map(|(a, b)| (a - b) * (a - b)).sum();
-                    want += c[l] * (-m.gamma * d2).exp();
+                    want += c[l] * (-m.fit.gamma * d2).exp();
                 }
                 assert!(
                     (g - want).abs() < 1e-10,

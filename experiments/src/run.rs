@@ -256,17 +256,16 @@ pub fn tune_once(
 /// A rough relative cost of a cell, for scheduling only (longest first):
 /// fitted on the wall times of the default study's cells. Never affects a
 /// result.
-fn estimated_cost(k: &CellKey) -> f64 {
-    let full = match k.feature_set {
-        1 => 192.0,
-        2 => 120.0,
-        _ => 80.0,
+fn estimated_cost(base: &PipelineParams, k: &CellKey, n_goals: usize) -> f64 {
+    // A cell whose key does not parse fails in `run_cell` with its error.
+    let Ok(p) = cell_params(base, k) else {
+        return 0.0;
     };
-    let d = match k.reduce.split_once(':') {
-        _ if k.reduce == "none" => full,
-        Some(("pca", n)) => n.parse().unwrap_or(full),
-        _ => 3.0,
-    };
+    let d = match p.reduce {
+        ReduceSpec::None => p.features.n_features(n_goals),
+        ReduceSpec::Pca(n) => n,
+        ReduceSpec::Lda(n) => n.unwrap_or(n_goals),
+    } as f64;
     match k.model.as_str() {
         "mlp" => 1.0 + d * d / 270.0,
         "svm" => 8.0 + d / 4.0,
@@ -306,7 +305,12 @@ pub fn run_cells_keep(
     // does not touch the results: each cell is seeded on its own and results
     // are stored at their input position.
     let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&a, &b| estimated_cost(&keys[b]).total_cmp(&estimated_cost(&keys[a])));
+    let n_goals = trials.first().map_or(0, |t| t.recording.n_goals());
+    let cost: Vec<f64> = keys
+        .iter()
+        .map(|k| estimated_cost(base, k, n_goals))
+        .collect();
+    order.sort_by(|&a, &b| cost[b].total_cmp(&cost[a]));
     let next = AtomicUsize::new(0);
     type Slot = Option<Result<(CellResult, Option<Pipeline<AnyModel>>)>>;
     let slots: Vec<std::sync::Mutex<Slot>> = (0..n).map(|_| std::sync::Mutex::new(None)).collect();
