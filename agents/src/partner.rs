@@ -95,6 +95,12 @@ pub struct TrialContext {
     /// Distance from the handle to the tray centre along the tray axis, m
     /// (the partner knows the tray it carries).
     pub handle_to_centre: f64,
+    /// Time of the cue to lift the tray, s, in the paper's protocol: the
+    /// partners lift after their own reaction to it and hold the tray still
+    /// until the beep, which starts the movement toward a goal. `None`: the
+    /// lift follows the reaction to the beep (the lift lies inside the idle
+    /// span; the earlier protocol of this simulator).
+    pub lift_cue: Option<f64>,
 }
 
 /// What the partner senses at one control step.
@@ -173,7 +179,27 @@ pub struct Partner {
     rng: ChaCha8Rng,
     /// 0-based own goal.
     own_goal: Option<usize>,
+    /// Reaction to the beep (the intent is idle before it).
     onset: f64,
+    /// Start of the lift.
+    lift_onset: f64,
+    /// Start of the own walking and of the body's compliance.
+    move_onset: f64,
+    /// The partner has reacted to the beep.
+    reacted: bool,
+    /// Activation (0..1) of the formation-keeping corrections (yaw and
+    /// length keeping): follows `agreeing` with `CORRECTION_ONSET`.
+    agree_w: f64,
+    /// Activation (0..1) of setting the tray down at the goal.
+    release_w: f64,
+    /// How many times the partner gave up a goal it held (its own, or one
+    /// it adopted): each time it commits harder to the next (a change of
+    /// mind costs more the more often one has changed it).
+    concessions: u32,
+    /// Time the dyad has stood still with the partner holding a goal, s.
+    stall_timer: f64,
+    /// How long this person tolerates a stall before taking the lead, s.
+    patience: f64,
     perception: DelayLine,
     started: bool,
     // body and hand
@@ -212,7 +238,12 @@ pub struct Partner {
     a_own: f64,
     a_inf: f64,
     conceded_at: Option<f64>,
-    concession_start: f64,
+    /// The first concession of the trial (reported in the outcome).
+    first_concession: Option<f64>,
+    /// A conceded own goal is excluded from the inference until then.
+    exclude_until: f64,
+    /// Time of the current step.
+    now: f64,
     disagreement: f64,
     effort_timer: f64,
     in_conflict: bool,
@@ -220,8 +251,6 @@ pub struct Partner {
     /// tray moves within `AGREE_COSINE` of where it walks, no push-pull, a
     /// calm disagreement integral): yaw and length keeping act.
     agreeing: bool,
-    /// `agreeing` at the previous step (its rising edge resets `axis0`).
-    was_agreeing: bool,
     calm_timer: f64,
     pulse_start: Option<f64>,
     next_pulse: f64,
@@ -261,6 +290,29 @@ const STOP_TOGETHER: f64 = 0.3;
 /// Largest sidestep along the tray axis that length keeping takes after the
 /// release began, m.
 const RELEASE_STEP_MAX: f64 = 0.04;
+
+/// Onset time constant of a voluntary correction of the stance (formation
+/// keeping, setting the tray down, relaxing the arm after a concession), s:
+/// a motor command builds up over 0.1-0.2 s, it does not switch (est;
+/// voluntary force onsets: rate of force development, Aagaard 2002).
+const CORRECTION_ONSET: f64 = 0.15;
+
+/// Fastest correcting side-step, m/s (est: a side-step while carrying).
+const CORRECTION_SPEED_MAX: f64 = 0.3;
+
+/// Time constant with which the orientation the partner keeps the tray at
+/// follows the tray outside an agreement, s (est).
+const YAW_MEMORY: f64 = 3.0;
+
+/// Time constant with which the body steps after a handle pulled beyond
+/// the stance reach, s (est: a step takes 0.2-0.3 s).
+const STANCE_STEP_TIME: f64 = 0.2;
+
+/// Tray speed below which the dyad stands still, m/s.
+const STALL_SPEED: f64 = 0.05;
+
+/// Time for which a conceded own goal is excluded from the inference, s.
+const EXCLUDE_TIME: f64 = 2.0;
 
 /// Largest vertical load the partner will learn to hold, N.
 const MAX_LOAD: f64 = 100.0;
@@ -333,9 +385,32 @@ impl Partner {
         );
         let gait_phase = rng.random::<f64>() * std::f64::consts::TAU * 2.0;
         let follower = config.importance == Importance::Follower;
+        let onset = ctx.beep_time + onset_delay;
+        let (lift_onset, move_onset) = match ctx.lift_cue {
+            // The paper's protocol: lift on a cue (own reaction to it), hold
+            // still, and start moving on the reaction to the beep.
+            Some(cue) => {
+                let lift_delay = reaction_time(t.reaction_time, t.reaction_time_log_sigma, &mut rng)
+                    .clamp(0.08, 0.8);
+                (cue + lift_delay, onset)
+            }
+            // Lift on the reaction to the beep, push part-way through it.
+            None => (onset, onset + t.push_onset_fraction * t.lift_duration),
+        };
+        // Tolerance of a stall before taking the lead (est: a second or two,
+        // a lognormal spread like reaction times'); see `STALL_SPEED`.
+        let patience = reaction_time(t.stall_patience, 0.3, &mut rng).clamp(0.3, 4.0);
         Ok(Partner {
             step_frequency: t.step_frequency,
-            onset: ctx.beep_time + onset_delay,
+            onset,
+            lift_onset,
+            move_onset,
+            reacted: false,
+            agree_w: 0.0,
+            release_w: 0.0,
+            concessions: 0,
+            stall_timer: 0.0,
+            patience,
             perception: DelayLine::new(delay_steps),
             started: false,
             body: Vector2::zeros(),
@@ -358,12 +433,13 @@ impl Partner {
             a_own: if follower { 0.0 } else { 1.0 },
             a_inf: 0.0,
             conceded_at: None,
-            concession_start: 0.0,
+            first_concession: None,
+            exclude_until: 0.0,
+            now: 0.0,
             disagreement: 0.0,
             effort_timer: 0.0,
             in_conflict: false,
             agreeing: false,
-            was_agreeing: false,
             calm_timer: 0.0,
             pulse_start: None,
             next_pulse: 0.0,
@@ -416,7 +492,7 @@ impl Partner {
     /// believes the dyad is heading to.
     #[must_use]
     pub fn intent(&self) -> Label {
-        if self.phase == Phase::Rest {
+        if !self.reacted {
             return Label::IDLE;
         }
         match self.current_goal() {
@@ -440,7 +516,7 @@ impl Partner {
     /// When the partner conceded its own goal, if it did.
     #[must_use]
     pub fn conceded_at(&self) -> Option<f64> {
-        self.conceded_at
+        self.first_concession
     }
 
     /// 0-based goal the partner currently works toward or believes in.
@@ -449,6 +525,16 @@ impl Partner {
             self.own_goal
         } else {
             self.inferred
+        }
+    }
+
+    /// The goal the partner walks toward: its own while it drives toward
+    /// it, else the one it has inferred and assists.
+    fn walking_goal(&self) -> Option<usize> {
+        if self.a_own > 0.0 {
+            self.own_goal
+        } else {
+            self.inferred.filter(|_| self.a_inf > 0.0)
         }
     }
 
@@ -463,7 +549,7 @@ impl Partner {
         if n < 1e-9 {
             return None;
         }
-        let excluded = if self.conceded_at.is_some() {
+        let excluded = if self.conceded_at.is_some() && self.now < self.exclude_until {
             self.own_goal
         } else {
             None
@@ -502,8 +588,7 @@ impl Partner {
         if d < 1e-6 {
             return Vector2::zeros();
         }
-        let walk_start = self.onset + self.t.push_onset_fraction * self.t.lift_duration;
-        let ramp = minjerk((time - walk_start) / self.t.acceleration_time);
+        let ramp = minjerk((time - self.move_onset) / self.t.acceleration_time);
         let slow = (d / self.t.slowdown_distance).min(1.0);
         to / d * (self.t.peak_speed * ramp * slow)
     }
@@ -531,6 +616,7 @@ impl Partner {
             // Facing: horizontal across the tray, toward the +x side (the
             // carrying configuration: both partners face the goals).
             self.heading = if w.x >= 0.0 { w } else { -w };
+            self.axis0 = u;
             self.z_base = h.z;
             self.perception.fill(Percept {
                 applied: Vector2::zeros(),
@@ -544,15 +630,16 @@ impl Partner {
             centre,
         });
 
-        let acting = time >= self.onset;
-        let since = time - self.onset;
+        // `acting`: hands engaged (from the lift on); `since`: time since the
+        // lift began; `moving`: own walking and body compliance are on.
+        let acting = time >= self.lift_onset;
+        let since = time - self.lift_onset;
+        let moving = time >= self.move_onset;
+        self.reacted = time >= self.onset;
+        self.now = time;
         // ---------------- decision layer (delayed percepts) ----------------
         let felt = -seen.applied;
-        let walking_to = if self.a_own > 0.0 {
-            self.own_goal
-        } else {
-            self.inferred.filter(|_| self.a_inf > 0.0)
-        };
+        let walking_to = self.walking_goal();
         // Agreement on the way: the tray goes where the partner walks, no
         // push-pull is on, and no disagreement is still on its mind (after a
         // struggle the winner takes a while to trust the agreement).
@@ -574,7 +661,9 @@ impl Partner {
                 let to = self.goal_pos(g) - seen.centre;
                 if to.norm() > 1e-6 {
                     let d = to.normalize();
-                    if seen.velocity.dot(&d) > PROGRESS_SPEED {
+                    if seen.velocity.dot(&d) > PROGRESS_SPEED
+                        && self.cosine_to(g, seen.velocity, seen.centre) > COMING_COSINE
+                    {
                         (seen.applied - d * seen.applied.dot(&d)).norm()
                     } else {
                         seen.applied.norm()
@@ -585,10 +674,7 @@ impl Partner {
             }
             _ => seen.applied.norm(),
         };
-        if acting
-            && since >= t.lift_duration * t.push_onset_fraction
-            && self.phase != Phase::Release
-        {
+        if moving && self.phase != Phase::Release {
             // Disagreement: leaky integral of the effort above the deadband.
             if let (None, Some(g)) = (self.conceded_at, self.own_goal) {
                 // A partner who feels the tray come along toward its own goal
@@ -610,10 +696,14 @@ impl Partner {
                     ),
                     _ => (t.concession_threshold, t.disagreement_time),
                 };
+                // Each earlier change of mind makes the next one harder.
+                let threshold = threshold * f64::from(1 + self.concessions);
                 self.disagreement += dt * (drive - self.disagreement / memory);
                 if self.disagreement > threshold {
                     self.conceded_at = Some(time);
-                    self.concession_start = time;
+                    self.first_concession.get_or_insert(time);
+                    self.concessions += 1;
+                    self.exclude_until = time + EXCLUDE_TIME;
                     self.in_conflict = false;
                     self.pulse_start = None;
                     // Adopt the goal the other pulls toward: the felt force
@@ -649,6 +739,32 @@ impl Partner {
                     }
                 }
             }
+            // A stall: the dyad stands still although the partner holds a
+            // goal, and nobody pushes. Past its patience a partner that
+            // follows (a follower, or one that conceded) takes the lead
+            // toward the goal it believes in: a second round, not a frozen
+            // tray (ties between two who both gave in break this way too:
+            // the less patient one leads).
+            let still = seen.velocity.norm() < STALL_SPEED
+                && !self.in_conflict
+                && effort < t.opposition_deadband;
+            if still && self.current_goal().is_some() {
+                self.stall_timer += dt;
+            } else {
+                self.stall_timer = 0.0;
+            }
+            if self.stall_timer > self.patience
+                && (self.own_goal.is_none() || self.conceded_at.is_some())
+            {
+                if let Some(g) = self.inferred {
+                    self.own_goal = Some(g);
+                    self.conceded_at = None;
+                    self.a_own = (self.a_own + self.a_inf).min(1.0);
+                    self.a_inf = 0.0;
+                    self.disagreement = 0.0;
+                    self.stall_timer = 0.0;
+                }
+            }
             // Direction perception (followers and conceded partners).
             if self.own_goal.is_none() || self.conceded_at.is_some() {
                 let signal = seen.velocity / 0.5 + felt / 5.0;
@@ -677,11 +793,20 @@ impl Partner {
         if let Some(tc) = self.conceded_at {
             self.a_own = (1.0 - (time - tc) / t.concession_ramp).max(0.0);
         }
+        if self.conceded_at.is_none() && self.own_goal.is_some() && self.a_own < 1.0 {
+            // Resuming a lead after a stall: the own drive builds up again.
+            self.a_own = (self.a_own + dt / t.concession_ramp).min(1.0);
+        }
         if self.own_goal.is_none() || self.conceded_at.is_some() {
-            let target = if self.inferred.is_some() && self.confident_timer > 0.3 {
-                t.follower_assist * (1.0 - self.a_own)
-            } else {
-                0.0
+            // A conceding partner has chosen the goal it adopts and assists
+            // toward it at once; a follower assists once confident of where
+            // the dyad is heading.
+            let target = match (self.inferred, self.conceded_at) {
+                (Some(_), Some(_)) => t.follower_assist * (1.0 - self.a_own),
+                (Some(_), None) if self.confident_timer > 0.3 => {
+                    t.follower_assist * (1.0 - self.a_own)
+                }
+                _ => 0.0,
             };
             self.a_inf += (target - self.a_inf) * (dt / 0.3);
         }
@@ -692,10 +817,14 @@ impl Partner {
             self.phase = Phase::Rest;
         } else if since < t.lift_duration {
             self.phase = Phase::Lift;
-        } else if self.phase == Phase::Rest || self.phase == Phase::Lift {
-            self.phase = Phase::Negotiate;
+        } else if matches!(self.phase, Phase::Rest | Phase::Lift | Phase::Hold) {
+            self.phase = if self.reacted {
+                Phase::Negotiate
+            } else {
+                Phase::Hold
+            };
         }
-        if acting && since >= t.lift_duration && self.phase != Phase::Release {
+        if moving && since >= t.lift_duration && self.phase != Phase::Release {
             if let Some(g) = goal_now {
                 let speed = seen.velocity.norm();
                 let aligned = speed > 0.15 && self.cosine_to(g, seen.velocity, seen.centre) > 0.94;
@@ -722,13 +851,18 @@ impl Partner {
         // the reaction delay).
         self.felt_now += (-self.last_interaction - self.felt_now) * (dt / COMPLIANCE_SMOOTHING);
         let mut v_d = Vector2::zeros();
+        // Voluntary corrections of the stance (formation keeping, setting
+        // down): motor commands, activated with `CORRECTION_ONSET`.
+        let mut v_corr = Vector2::zeros();
+        // Compliance of the body to the felt force (follow, yield).
         let mut v_c = Vector2::zeros();
-        // Compliance acts from the partner's reaction on; its own walking
-        // starts with the push.
-        let pushing = since >= t.lift_duration * t.push_onset_fraction;
         // Share of the body that follows the felt force (the rest walks).
         let mut follow_w = 1.0_f64;
-        if acting && self.phase == Phase::Release {
+        let releasing = acting && self.phase == Phase::Release;
+        let act = dt / CORRECTION_ONSET;
+        self.release_w += (f64::from(u8::from(releasing)) - self.release_w) * act;
+        self.agree_w += (f64::from(u8::from(self.agreeing && !releasing)) - self.agree_w) * act;
+        if acting && self.release_w > 0.0 {
             // Setting the tray down: no more walking, and the arm relaxes
             // toward where the handle is, so the hands come to rest without a
             // tug of war (and without pushing the tray on). Only the part of
@@ -737,33 +871,53 @@ impl Partner {
             // letting it creep.
             let fm = self.felt_now.norm();
             if fm > t.follow_deadband {
-                v_c +=
-                    (horizontal(h) - self.body) * ((1.0 - t.follow_deadband / fm) / RELEASE_RELAX);
+                v_corr += self.release_w
+                    * (horizontal(h) - self.body)
+                    * ((1.0 - t.follow_deadband / fm) / RELEASE_RELAX);
             }
-        } else if acting {
-            if let (Some(g), true) = (self.own_goal, self.a_own > 0.0 && pushing) {
+        }
+        if let Some(tc) = self.conceded_at {
+            // Giving in: the arm stops resisting and its equilibrium moves
+            // onto the handle during the concession ramp (the equilibrium
+            // point shifts to where the limb is, Feldman 1986), so the force
+            // stops favouring the old goal within the ramp.
+            let x = time - tc;
+            let w = minjerk(x / CORRECTION_ONSET)
+                * (1.0 - minjerk((x - t.concession_ramp) / CORRECTION_ONSET));
+            if w > 0.0 {
+                v_corr += w * (horizontal(h) - self.body) / RELEASE_RELAX;
+            }
+        }
+        if moving && !releasing {
+            if let Some(g) = self.own_goal.filter(|_| self.a_own > 0.0) {
                 v_d += self.a_own * self.goal_velocity(g, centre, time);
                 follow_w -= self.a_own;
             }
-            if let (Some(g), true) = (self.inferred, self.a_inf > 0.0 && pushing) {
+            if let Some(g) = self.inferred.filter(|_| self.a_inf > 0.0) {
                 v_d += self.a_inf * self.goal_velocity(g, centre, time);
                 follow_w -= self.a_inf;
             }
             let felt_c = self.felt_now;
             let fm = felt_c.norm();
+            let walk = 1.0 - self.release_w;
             if follow_w > 0.0 && fm > t.follow_deadband {
-                v_c += follow_w * t.follow_gain * (fm - t.follow_deadband) * felt_c / fm;
+                v_c += walk * follow_w * t.follow_gain * (fm - t.follow_deadband) * felt_c / fm;
             }
             // Speed coordination: a walking partner also lets the felt force
             // along its own direction speed it up or slow it down (preferred
             // speeds differ; the dyad settles on one at low level).
-            if let (Some(g), true) = (self.own_goal, self.a_own > 0.0) {
+            // Only while the dyad agrees on the way: in a conflict the felt
+            // force along the own direction is the other's pull, and the
+            // partner holds its ground.
+            if let (Some(g), true) = (self.walking_goal(), self.a_own + self.a_inf > 0.0) {
                 let to = self.goal_pos(g) - centre;
                 if to.norm() > 1e-6 {
                     let d = to.normalize();
                     let along = felt_c.dot(&d);
                     if along.abs() > t.follow_deadband {
-                        v_c += self.a_own
+                        v_c += walk
+                            * self.agree_w
+                            * (self.a_own + self.a_inf).min(1.0)
                             * t.follow_gain
                             * (along - t.follow_deadband * along.signum())
                             * d;
@@ -772,7 +926,7 @@ impl Partner {
             }
             // The body gives way beyond the leading strength.
             if fm > t.leading_force {
-                v_c += t.yield_gain * (fm - t.leading_force) * felt_c / fm;
+                v_c += walk * t.yield_gain * (fm - t.leading_force) * felt_c / fm;
             }
         }
         if acting {
@@ -783,14 +937,16 @@ impl Partner {
             // tray and the arms, fixed to walking bodies, stretch it.
             // Like length keeping below, only while the dyad agrees on the
             // way (a turn of the tray in a negotiation is not undone), and
-            // from the orientation the tray had when the agreement began.
-            if self.agreeing {
-                if !self.was_agreeing {
-                    self.axis0 = u;
-                }
-                v_c += t.yaw_keeping_gain * self.ctx.handle_to_centre * (u - self.axis0);
+            // from the orientation the tray had when the agreement began:
+            // outside an agreement the reference follows the tray.
+            // Outside an agreement the reference orientation follows the
+            // tray slowly (`YAW_MEMORY`): a dyad may turn, but nobody lets
+            // the tray spin out of its hands or walks round the partner.
+            if !self.agreeing {
+                self.axis0 += (u - self.axis0) * (dt / YAW_MEMORY);
+                self.axis0 = self.axis0.normalize();
             }
-            self.was_agreeing = self.agreeing;
+            let mut v_keep = t.yaw_keeping_gain * self.ctx.handle_to_centre * (u - self.axis0);
             // Length keeping: while the dyad agrees on the way, and while
             // setting the tray down at the goal, a squeeze or stretch along
             // the tray axis beyond the deadband is a matter of where the
@@ -804,13 +960,8 @@ impl Partner {
             // (`RELEASE_STEP_MAX`): nobody walks sideways after the tray is
             // set down, whatever the imbalance of the two grips (while
             // walking, the goal direction corrects such drift).
-            let walker = if self.phase == Phase::Release {
-                1.0
-            } else if self.agreeing {
-                (1.0 - follow_w).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
+            let walker =
+                self.release_w + self.agree_w * (1.0 - follow_w).clamp(0.0, 1.0);
             let axial = self.felt_now.dot(&u);
             if self.axial_ref.is_none() && since >= t.lift_duration {
                 self.axial_ref = Some(axial);
@@ -819,14 +970,42 @@ impl Partner {
             if walker > 0.0 && along.abs() > t.follow_deadband {
                 let mut step =
                     walker * t.length_keeping_gain * (along - t.follow_deadband * along.signum());
-                if self.phase == Phase::Release {
+                if releasing {
                     let next =
                         (self.release_step + step * dt).clamp(-RELEASE_STEP_MAX, RELEASE_STEP_MAX);
                     step = (next - self.release_step) / dt;
                     self.release_step = next;
                 }
-                v_c += step * u;
+                v_keep += step * u;
             }
+            // A correcting step is a step: no faster than a person
+            // side-steps (`CORRECTION_SPEED_MAX`).
+            let n = v_keep.norm();
+            if n > CORRECTION_SPEED_MAX {
+                v_keep *= CORRECTION_SPEED_MAX / n;
+            }
+            v_corr += v_keep;
+        }
+        // Keeping one's own side: the tray lies between the partners, so a
+        // walker cannot step past its own handle toward the other, nor walk
+        // away from the tray beyond its reach: the part of the walking
+        // command along the tray axis fades out as the hand target nears
+        // either bound (the bounds act on the plan, before the body lag, so
+        // the stance changes smoothly).
+        let off = (self.body - horizontal(h)).dot(&u);
+        let along_cmd = v_d.dot(&u);
+        let room = if along_cmd > 0.0 {
+            t.stance_reach - off
+        } else {
+            t.stance_reach + off
+        };
+        let keep = (room / t.stance_reach).clamp(0.0, 1.0);
+        v_d -= u * (along_cmd * (1.0 - keep));
+        // The same bound from the other side: a handle pulled or pushed
+        // along the tray axis beyond the reach takes the body with it (the
+        // person steps rather than let the arm be torn out or folded).
+        if moving && off.abs() > t.stance_reach {
+            v_c -= u * ((off - t.stance_reach * off.signum()) / STANCE_STEP_TIME);
         }
         // Goal-directed walking follows its command with the body lag; the
         // compliance adds directly.
@@ -856,7 +1035,7 @@ impl Partner {
             t.body_lag
         };
         self.walk_vel += (v_d - self.walk_vel) * (dt / lag);
-        self.body_vel = self.walk_vel + v_c;
+        self.body_vel = self.walk_vel + v_c + v_corr;
         self.body += self.body_vel * dt;
 
         // ---------------- hand target ----------------

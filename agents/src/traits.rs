@@ -68,6 +68,15 @@ pub struct PartnerTraits {
     /// the way, m/s per N beyond `follow_deadband` (est; like
     /// `follow_gain`). 0 disables it.
     pub length_keeping_gain: f64,
+    /// How far the hand target may lie from the handle along the tray axis
+    /// before the walker stops walking further that way, m (est): the tray
+    /// is between the partners, so nobody walks past its own handle toward
+    /// the other, or away from the tray beyond its arm's give.
+    pub stance_reach: f64,
+    /// Mean tolerance of a stall (the dyad standing still while the partner
+    /// believes in a goal and nobody pushes) before a following partner
+    /// takes the lead, s (est; lognormal spread).
+    pub stall_patience: f64,
     /// Leading-force strength: horizontal hand force the partner sustains
     /// before its body gives way, N (lit: Sawers 2017; 10-30).
     pub leading_force: f64,
@@ -156,6 +165,8 @@ impl Default for PartnerTraits {
             heading_lag: 0.3,
             yaw_keeping_gain: 2.0,
             length_keeping_gain: 0.15,
+            stance_reach: 0.03,
+            stall_patience: 1.0,
             leading_force: 12.0,
             yield_gain: 0.1,
             follow_gain: 0.15,
@@ -235,6 +246,8 @@ impl PartnerTraits {
         pos("heading_lag", self.heading_lag)?;
         nonneg("yaw_keeping_gain", self.yaw_keeping_gain)?;
         nonneg("length_keeping_gain", self.length_keeping_gain)?;
+        pos("stance_reach", self.stance_reach)?;
+        pos("stall_patience", self.stall_patience)?;
         pos("leading_force", self.leading_force)?;
         nonneg("yield_gain", self.yield_gain)?;
         nonneg("follow_gain", self.follow_gain)?;

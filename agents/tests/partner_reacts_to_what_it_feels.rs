@@ -17,6 +17,7 @@ fn ctx() -> TrialContext {
         grasp_drift_scale: 1.0,
         dt: 0.001,
         handle_to_centre: 0.33,
+        lift_cue: None,
     }
 }
 

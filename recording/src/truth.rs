@@ -17,19 +17,25 @@ pub enum Phase {
     Navigate,
     /// Arrived: stopping and putting the tray down.
     Release,
+    /// Holding the lifted tray still, waiting for the beep (the paper's
+    /// protocol: the lift comes before the beep; code 5, after the older
+    /// codes so that they keep their values).
+    Hold,
 }
 
 impl Phase {
-    /// All phases in protocol order.
-    pub const ALL: [Phase; 5] = [
+    /// All phases in code order (`ALL[c]` has code `c`).
+    pub const ALL: [Phase; 6] = [
         Phase::Rest,
         Phase::Lift,
         Phase::Negotiate,
         Phase::Navigate,
         Phase::Release,
+        Phase::Hold,
     ];
 
-    /// Stable code stored on disk (0..=4 in protocol order).
+    /// Stable code stored on disk: 0..=4 in protocol order, 5 for `Hold`
+    /// (added later; it comes between `Lift` and `Negotiate` in time).
     #[must_use]
     pub fn code(self) -> u8 {
         match self {
@@ -38,6 +44,7 @@ impl Phase {
             Phase::Negotiate => 2,
             Phase::Navigate => 3,
             Phase::Release => 4,
+            Phase::Hold => 5,
         }
     }
 
@@ -56,6 +63,7 @@ impl Phase {
             Phase::Negotiate => "negotiate",
             Phase::Navigate => "navigate",
             Phase::Release => "release",
+            Phase::Hold => "hold",
         }
     }
 }

@@ -13,6 +13,7 @@
 //! | `dyads` | number of dyads; interactions are spread over them in blocks, a person's traits are fixed across its dyad's trials |
 //! | `[goals]` `distance`, `angles_deg` | goal layout: goals on a circle around the start, angle 0 straight ahead, positive to the left |
 //! | `[timing]` `beep_time` (distribution), `max_duration`, `arrival_radius` | protocol timing |
+//! | `[protocol]` `lift` (`"before_beep"`, the paper's and the default, or `"after_beep"`), `preroll` | when the tray is lifted: see [`sim::Protocol`] |
 //! | `[configurations]` | weight of each goal-configuration class (see [`ConfigClass`]) |
 //! | `[variability]` `gait_scale`, `grasp_drift_scale`, `gait_lock_probability` | study-wide multipliers of gait and grasp-drift artifacts |
 //! | `[rig]` | [`sim::RigParams`] fields (tray, rates, ...) |
@@ -189,6 +190,9 @@ pub struct Study {
     pub goals: GoalLayout,
     /// Protocol timing.
     pub timing: Timing,
+    /// The protocol (default: the paper's, lift before the beep).
+    #[serde(default)]
+    pub protocol: sim::Protocol,
     /// Configuration mix.
     pub configurations: ConfigurationWeights,
     /// Artifact multipliers.
@@ -607,6 +611,7 @@ impl Study {
                     gait_scale: self.variability.gait_scale,
                     grasp_drift_scale: self.variability.grasp_drift_scale,
                     gait_lock_probability: self.variability.gait_lock_probability,
+                    protocol: self.protocol,
                     seed: sim::derive_seed(self.seed, &format!("trial{i}/sim")),
                 }
             })

@@ -46,8 +46,59 @@ pub struct TrialSpec {
     /// small phase difference) in this trial (lit: 40-70 %, Lanini 2017).
     #[serde(default = "default_gait_lock")]
     pub gait_lock_probability: f64,
+    /// The trial protocol (when the tray is lifted relative to the beep).
+    #[serde(default)]
+    pub protocol: Protocol,
     /// The seed of every random draw of the trial.
     pub seed: u64,
+}
+
+/// When the partners lift the tray, relative to the beep.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LiftTiming {
+    /// The paper's protocol (section 3.1.1): the partners lift the tray and
+    /// hold it still; the beep starts the movement toward a goal, so the
+    /// idle span (beep to first reaction) never contains the lift. The lift
+    /// happens in a pre-roll that is simulated but not recorded.
+    #[default]
+    BeforeBeep,
+    /// The tray rests on the table until the beep; each partner lifts after
+    /// its reaction to it (the lift lies inside the idle span).
+    AfterBeep,
+}
+
+/// The trial protocol.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Protocol {
+    /// When the tray is lifted.
+    pub lift: LiftTiming,
+    /// With `lift = before_beep`: simulated time before the recording
+    /// starts, s; the lift cue comes at its start (the lift takes about
+    /// 0.7 s after a reaction time, then the grip settles while the tray is
+    /// held still).
+    pub preroll: f64,
+}
+
+impl Default for Protocol {
+    fn default() -> Self {
+        Protocol {
+            lift: LiftTiming::BeforeBeep,
+            preroll: 2.0,
+        }
+    }
+}
+
+impl Protocol {
+    /// Simulated seconds before the recording starts.
+    #[must_use]
+    pub fn preroll_time(&self) -> f64 {
+        match self.lift {
+            LiftTiming::BeforeBeep => self.preroll,
+            LiftTiming::AfterBeep => 0.0,
+        }
+    }
 }
 
 fn default_gait_lock() -> f64 {
@@ -97,6 +148,7 @@ impl TrialSpec {
             gait_scale: 1.0,
             grasp_drift_scale: 1.0,
             gait_lock_probability: default_gait_lock(),
+            protocol: Protocol::default(),
             seed,
         }
     }
@@ -106,6 +158,15 @@ impl TrialSpec {
         let bad = |field: String, message: String| Err(Error::InvalidSpec { field, message });
         if self.goals.is_empty() {
             return bad("goals".into(), "expected at least one goal".into());
+        }
+        if !(self.protocol.preroll.is_finite() && (0.5..=30.0).contains(&self.protocol.preroll)) {
+            return bad(
+                "protocol.preroll".into(),
+                format!(
+                    "{} s: expected 0.5..=30 s (time to lift and settle before the recording)",
+                    self.protocol.preroll
+                ),
+            );
         }
         if self.goals.len() > 250 {
             return bad(

@@ -60,6 +60,10 @@ pub fn run_trial(spec: &TrialSpec) -> Result<TrialOutput, Error> {
         grasp_drift_scale: spec.grasp_drift_scale,
         dt,
         handle_to_centre: rig_p.handle_offset,
+        lift_cue: match spec.protocol.lift {
+            crate::LiftTiming::BeforeBeep => Some(-spec.protocol.preroll),
+            crate::LiftTiming::AfterBeep => None,
+        },
     };
     let mut partners = Vec::with_capacity(2);
     for k in 0..2 {
@@ -84,8 +88,11 @@ pub fn run_trial(spec: &TrialSpec) -> Result<TrialOutput, Error> {
         message: "expected two partners".into(),
     })?;
 
-    let n_steps = (spec.max_duration / dt).ceil() as usize;
-    let cap = n_steps / dec + 2;
+    // Steps before the recording starts (the pre-roll of the paper's
+    // protocol: lift and hold, not logged); time 0 is the recording's start.
+    let i0 = (spec.protocol.preroll_time() / dt).round() as usize;
+    let n_steps = i0 + (spec.max_duration / dt).ceil() as usize;
+    let cap = (n_steps - i0) / dec + 2;
     let mut log = RawLog {
         channels: Vec::with_capacity(cap),
         intent: [Vec::with_capacity(cap), Vec::with_capacity(cap)],
@@ -107,7 +114,7 @@ pub fn run_trial(spec: &TrialSpec) -> Result<TrialOutput, Error> {
     let mut applied = [Vector3::zeros(); 2];
     let mut state = rig.tray();
     for i in 0..n_steps {
-        let time = i as f64 * dt;
+        let time = (i as f64 - i0 as f64) * dt;
         let up = state.orientation * Vector3::z();
         for k in 0..2 {
             let local = handles[k];
@@ -201,7 +208,7 @@ pub fn run_trial(spec: &TrialSpec) -> Result<TrialOutput, Error> {
         for ((o, f), &x) in out.iter_mut().zip(filters.iter_mut()).zip(&ch) {
             *o = f.process(x);
         }
-        if i % dec == 0 {
+        if i >= i0 && (i - i0) % dec == 0 {
             log.channels.push(out);
             for (k, p) in partners.iter().enumerate() {
                 log.intent[k].push(p.intent());

@@ -81,6 +81,7 @@ fn phase_color(p: Phase) -> RGBColor {
     match p {
         Phase::Rest => RGBColor(170, 170, 170),
         Phase::Lift => RGBColor(240, 190, 0),
+        Phase::Hold => RGBColor(200, 160, 90),
         Phase::Negotiate => RGBColor(220, 60, 50),
         Phase::Navigate => RGBColor(40, 130, 220),
         Phase::Release => RGBColor(90, 180, 90),
