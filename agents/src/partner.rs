@@ -302,7 +302,7 @@ const CORRECTION_SPEED_MAX: f64 = 0.3;
 
 /// Time constant with which the orientation the partner keeps the tray at
 /// follows the tray outside an agreement, s (est).
-const YAW_MEMORY: f64 = 3.0;
+const YAW_MEMORY: f64 = 10.0;
 
 /// Time constant with which the body steps after a handle pulled beyond
 /// the stance reach, s (est: a step takes 0.2-0.3 s).
@@ -390,8 +390,9 @@ impl Partner {
             // The paper's protocol: lift on a cue (own reaction to it), hold
             // still, and start moving on the reaction to the beep.
             Some(cue) => {
-                let lift_delay = reaction_time(t.reaction_time, t.reaction_time_log_sigma, &mut rng)
-                    .clamp(0.08, 0.8);
+                let lift_delay =
+                    reaction_time(t.reaction_time, t.reaction_time_log_sigma, &mut rng)
+                        .clamp(0.08, 0.8);
                 (cue + lift_delay, onset)
             }
             // Lift on the reaction to the beep, push part-way through it.
@@ -946,7 +947,8 @@ impl Partner {
                 self.axis0 += (u - self.axis0) * (dt / YAW_MEMORY);
                 self.axis0 = self.axis0.normalize();
             }
-            let mut v_keep = t.yaw_keeping_gain * self.ctx.handle_to_centre * (u - self.axis0);
+            let v_yaw = t.yaw_keeping_gain * self.ctx.handle_to_centre * (u - self.axis0);
+            let mut v_keep = Vector2::zeros();
             // Length keeping: while the dyad agrees on the way, and while
             // setting the tray down at the goal, a squeeze or stretch along
             // the tray axis beyond the deadband is a matter of where the
@@ -960,8 +962,7 @@ impl Partner {
             // (`RELEASE_STEP_MAX`): nobody walks sideways after the tray is
             // set down, whatever the imbalance of the two grips (while
             // walking, the goal direction corrects such drift).
-            let walker =
-                self.release_w + self.agree_w * (1.0 - follow_w).clamp(0.0, 1.0);
+            let walker = self.release_w + self.agree_w * (1.0 - follow_w).clamp(0.0, 1.0);
             let axial = self.felt_now.dot(&u);
             if self.axial_ref.is_none() && since >= t.lift_duration {
                 self.axial_ref = Some(axial);
@@ -984,7 +985,7 @@ impl Partner {
             if n > CORRECTION_SPEED_MAX {
                 v_keep *= CORRECTION_SPEED_MAX / n;
             }
-            v_corr += v_keep;
+            v_corr += v_keep + v_yaw;
         }
         // Keeping one's own side: the tray lies between the partners, so a
         // walker cannot step past its own handle toward the other, nor walk

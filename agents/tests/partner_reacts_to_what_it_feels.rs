@@ -49,7 +49,11 @@ fn against_a_pull(mut p: Partner, secs: f64) -> (f64, Partner) {
             tray_angular_velocity: Vector3::zeros(),
         };
         let a = p.step(&s);
-        fmax = fmax.max(a.force.x.hypot(a.force.y));
+        // After the first half second of the pull (its onset transient is
+        // the same for everyone).
+        if time > 1.5 {
+            fmax = fmax.max(a.force.x.hypot(a.force.y));
+        }
         let pull = if time > 1.0 {
             dir * 15.0
         } else {
@@ -128,8 +132,12 @@ fn follower_moves_along_the_felt_pull_and_infers_the_goal() {
         }
     }
     assert_eq!(p.intent(), Label::goal(3));
+    // It moves along the pull (within 20 degrees of it): walking past its
+    // own handle toward the other is bounded (the stance reach), so not all
+    // the way along it.
+    let cos = v.dot(&dir) / v.norm();
     assert!(
-        v.x > 0.1 && v.y > 0.1,
+        v.dot(&dir) > 0.15 && cos > 20f64.to_radians().cos(),
         "the follower lets itself be led: v = {v:?}"
     );
 }
