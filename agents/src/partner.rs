@@ -308,6 +308,23 @@ const YAW_MEMORY: f64 = 10.0;
 /// the stance reach, s (est: a step takes 0.2-0.3 s).
 const STANCE_STEP_TIME: f64 = 0.2;
 
+/// Range of walking speed relative to `gait_reference_speed` over which
+/// the cadence follows sqrt(v) (outside it the cadence stays at the bound:
+/// at a near stand-still the gait amplitude vanishes anyway).
+const CADENCE_SPEED_MIN: f64 = 0.4;
+const CADENCE_SPEED_MAX: f64 = 1.6;
+
+/// Harmonics of the vertical gait motion `(n, relative amplitude, phase)`:
+/// the ground-reaction-force harmonics' dynamic load factors relative to the
+/// first (0.1 / 0.4 for the 2nd and 3rd; Bachmann & Ammann 1987), over n^2
+/// for displacement; phases as in Bachmann & Ammann (pi/2 for the higher
+/// harmonics).
+const GAIT_HARMONICS: [(f64, f64, f64); 3] = [
+    (1.0, 1.0, 0.0),
+    (2.0, 0.25 / 4.0, std::f64::consts::FRAC_PI_2),
+    (3.0, 0.25 / 9.0, std::f64::consts::FRAC_PI_2),
+];
+
 /// Tray speed below which the dyad stands still, m/s.
 const STALL_SPEED: f64 = 0.05;
 
@@ -741,15 +758,24 @@ impl Partner {
                 }
             }
             // A stall: the dyad stands still although the partner holds a
-            // goal, and nobody pushes. Past its patience a partner that
+            // goal, and nobody pushes; or it follows and the dyad does not
+            // head where it believes. Past its patience a partner that
             // follows (a follower, or one that conceded) takes the lead
             // toward the goal it believes in: a second round, not a frozen
             // tray (ties between two who both gave in break this way too:
             // the less patient one leads).
+            // A following partner whose dyad does not head where it believes
+            // (two who both gave in follow each other round in circles) is
+            // in a stall as much as one whose dyad stands still.
+            let following = self.own_goal.is_none() || self.conceded_at.is_some();
+            let heading_there = self.current_goal().is_some_and(|g| {
+                seen.velocity.norm() > COMING_SPEED
+                    && self.cosine_to(g, seen.velocity, seen.centre) > COMING_COSINE
+            });
             let still = seen.velocity.norm() < STALL_SPEED
                 && !self.in_conflict
                 && effort < t.opposition_deadband;
-            if still && self.current_goal().is_some() {
+            if (still || (following && !heading_there)) && self.current_goal().is_some() {
                 self.stall_timer += dt;
             } else {
                 self.stall_timer = 0.0;
@@ -1057,7 +1083,12 @@ impl Partner {
         // Gait: amplitudes scale with walking speed.
         let speed = self.body_vel.norm();
         let amp = self.ctx.gait_scale * (speed / t.gait_reference_speed).min(1.5);
-        let omega = std::f64::consts::TAU * self.step_frequency;
+        // Cadence rises with walking speed: the walk ratio (step length over
+        // cadence) stays about constant across speeds (Sekiya & Nagasaki
+        // 1998), so with v = W f^2 the step frequency goes as sqrt(v).
+        // `step_frequency` is the person's cadence at `gait_reference_speed`.
+        let v_rel = (speed / t.gait_reference_speed).clamp(CADENCE_SPEED_MIN, CADENCE_SPEED_MAX);
+        let omega = std::f64::consts::TAU * self.step_frequency * v_rel.sqrt();
         self.gait_phase = (self.gait_phase + omega * dt) % (2.0 * std::f64::consts::TAU);
         if amp > 0.0 {
             let ph = self.gait_phase;
@@ -1069,13 +1100,25 @@ impl Partner {
             };
             let lat = Vector3::new(u.x, u.y, 0.0);
             let z = Vector3::z();
+            // The vertical motion is that of the trunk, which the vertical
+            // ground reaction force accelerates: periodic but not a sine.
+            // Its harmonics at 2 and 3 times the step frequency have about a
+            // quarter of the fundamental's dynamic load factor (0.1 against
+            // 0.4 of body weight; Bachmann & Ammann 1987, Rainer et al.
+            // 1988), so in displacement a quarter over n^2.
+            let (z_pos, z_rate) = GAIT_HARMONICS
+                .iter()
+                .fold((0.0, 0.0), |(p, r), &(n, a, th)| {
+                    let x = n * ph + th;
+                    (p + a * x.sin(), r + a * n * x.cos())
+                });
             target += amp
-                * (z * t.gait_vertical * ph.sin()
+                * (z * t.gait_vertical * z_pos
                     + fwd * t.gait_fore_aft * ph.cos()
                     + lat * t.gait_lateral * (0.5 * ph).sin());
             target_vel += amp
                 * omega
-                * (z * t.gait_vertical * ph.cos() - fwd * t.gait_fore_aft * ph.sin()
+                * (z * t.gait_vertical * z_rate - fwd * t.gait_fore_aft * ph.sin()
                     + lat * t.gait_lateral * 0.5 * (0.5 * ph).cos());
         }
 

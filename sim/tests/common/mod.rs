@@ -66,16 +66,19 @@ pub fn median(x: &[f64]) -> f64 {
 }
 
 /// Peak of |stretch - median stretch| while the tray is carried: from the
-/// moment both handles are up (90 % of the default lift height above their
-/// start, from the recorded positions) to the end. Before that the partners
+/// moment both handles are up (90 % of the default lift height above the
+/// tray's resting height, from the recorded positions) to the end. Before that the partners
 /// are still closing their grip (it builds up with the lift), and the median
 /// removes the trial's grasp (squeeze) baseline.
 pub fn peak_stretch(r: &Recording) -> f64 {
     let s = stretch(r);
     let up = 0.9 * agents::PartnerTraits::default().lift_height;
-    let z0 = [r.handles[0].position[0][2], r.handles[1].position[0][2]];
+    // Heights above the tray resting on the table (in the default protocol
+    // the recording starts with the tray already lifted).
+    let rig = sim::RigParams::default();
+    let z_rest = rig.table_height + 0.5 * rig.tray_size[2];
     let i0 = (0..r.len())
-        .find(|&i| (0..2).all(|k| r.handles[k].position[i][2] > z0[k] + up))
+        .find(|&i| (0..2).all(|k| r.handles[k].position[i][2] > z_rest + up))
         .expect("the tray is lifted");
     let m = median(&s[i0..]);
     s[i0..].iter().map(|v| (v - m).abs()).fold(0.0, f64::max)
