@@ -4,7 +4,8 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-const QUICK: &str = include_str!("../scenarios/studies/quick.toml");
+/// A complete study file (no `base`), edited by each test.
+const STUDY: &str = include_str!("../scenarios/studies/icmi23.toml");
 
 fn run_with_study(dir: &Path, text: &str) -> (Output, String) {
     let study = dir.join("bad.toml");
@@ -46,7 +47,7 @@ fn assert_refused(dir: &Path, text: &str, key: &str, needle: &str) {
 #[test]
 fn unknown_key() {
     let tmp = tempfile::tempdir().unwrap();
-    let text = QUICK.replacen(
+    let text = STUDY.replacen(
         "arrival_radius = 0.15",
         "arrival_radius = 0.15\nbeep_volume = 3.0",
         1,
@@ -57,14 +58,14 @@ fn unknown_key() {
 #[test]
 fn value_out_of_range() {
     let tmp = tempfile::tempdir().unwrap();
-    let text = QUICK.replacen("distance = 2.4", "distance = -2.4", 1);
+    let text = STUDY.replacen("distance = 2.4", "distance = -2.4", 1);
     assert_refused(tmp.path(), &text, "goals.distance", "distance = -2.4");
 }
 
 #[test]
 fn wrong_type() {
     let tmp = tempfile::tempdir().unwrap();
-    let text = QUICK.replacen("dyads = 12", "dyads = \"twelve\"", 1);
+    let text = STUDY.replacen("dyads = 24", "dyads = \"twelve\"", 1);
     assert_refused(tmp.path(), &text, "dyads", "dyads = \"twelve\"");
 }
 

@@ -17,6 +17,7 @@
 
 pub mod dist;
 mod error;
+mod include;
 pub mod locate;
 mod runner;
 pub mod study;

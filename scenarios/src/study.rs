@@ -7,6 +7,7 @@
 //!
 //! | key | meaning |
 //! |---|---|
+//! | `base` | optional: a study file this one starts from (see below) |
 //! | `name`, `description` | labels |
 //! | `seed` | the study seed (0 ..= 2^63 - 1); every random draw derives from it |
 //! | `interactions` | number of interactions (trials) |
@@ -20,6 +21,17 @@
 //! | `[traits]` | per-person trait distributions, one per [`agents::PartnerTraits`] field; unlisted traits keep their default |
 //!
 //! Distributions are written as described in [`crate::dist`].
+//!
+//! Inclusion: `base = "icmi23.toml"` (a path relative to the including
+//! file's folder) or `base = "builtin:icmi23"` (a built-in study: `icmi23`,
+//! `quick`, `five_goals`) makes the file a set of overrides of its base: its
+//! keys replace the base's key by key, tables merge, and a scalar, array or
+//! inline table (a distribution) replaces the base's value whole. Bases may
+//! chain; a cycle is refused naming the files; an error in a base names the
+//! base's file, line and key. Text that is not a file ([`Study::from_toml`],
+//! e.g. the embedded `quick.toml`) resolves `base` among the built-in
+//! studies. The study [`Study::to_toml`] writes (the manifest's) is the
+//! merged one, with no `base`. The machinery is in `include.rs`.
 //!
 //! Randomness: the traits of person `k` of dyad `d` come from a `ChaCha8Rng`
 //! seeded by `derive_seed(seed, "dyad{d}/person{k}/traits")`; the
@@ -40,6 +52,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::dist::Dist;
 use crate::error::{Error, Result};
+use crate::include::{self, Folder, KeyIndex, Layer};
 use crate::locate::{self, Segment};
 
 /// The default study (the paper's), embedded.
@@ -205,9 +218,9 @@ pub struct Study {
     /// Where the study came from (file name), for messages.
     #[serde(skip)]
     origin: String,
-    /// The text it was read from, to locate keys in messages.
+    /// Where each key was read (file and line), to locate keys in messages.
     #[serde(skip)]
-    text: String,
+    keys: KeyIndex,
 }
 
 /// Names of the [`agents::PartnerTraits`] fields, with their default values.
@@ -229,35 +242,36 @@ impl Study {
             .expect("the embedded icmi23.toml is valid")
     }
 
-    /// Reads and validates a study file.
+    /// Reads and validates a study file; a `base` it names is read relative
+    /// to the file's folder (or is a built-in study, `builtin:NAME`).
     pub fn from_file(path: impl AsRef<Path>) -> Result<Study> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
             path: path.to_path_buf(),
             source: e,
         })?;
-        Study::from_toml(&text, &path.display().to_string())
+        Study::load(Layer::file(path, text))
     }
 
-    /// Parses and validates study text; `origin` names it in messages.
+    /// Parses and validates study text; `origin` names it in messages. The
+    /// text has no folder: a `base` it names is a built-in study
+    /// (`base = "icmi23.toml"` is the embedded `icmi23.toml`).
     pub fn from_toml(text: &str, origin: &str) -> Result<Study> {
-        let mut study: Study = toml::from_str(text).map_err(|e| {
-            let (location, key) = match e.span() {
-                Some(span) => (
-                    Some(locate::line_col(text, span.start)),
-                    locate::path_at(text, span.start),
-                ),
-                None => (None, None),
-            };
-            Error::Study {
-                file: origin.to_string(),
-                location,
-                key,
-                message: e.message().trim().replace('\n', " "),
-            }
-        })?;
-        study.origin = origin.to_string();
-        study.text = text.to_string();
+        Study::load(Layer::new(
+            text.to_string(),
+            origin.to_string(),
+            Folder::BuiltIn,
+            None,
+        ))
+    }
+
+    /// Follows the `base` chain from `top`, merges it and validates the study.
+    fn load(top: Layer) -> Result<Study> {
+        let origin = top.origin.clone();
+        let layers = include::chain(top)?;
+        let (mut study, keys): (Study, KeyIndex) = include::resolve(&layers)?;
+        study.origin = origin;
+        study.keys = keys;
         study.validate()?;
         Ok(study)
     }
@@ -279,10 +293,16 @@ impl Study {
         })
     }
 
+    /// An error about `key`, placed in the file (of an inclusion chain)
+    /// that gave the key its value.
     fn err(&self, key: &str, message: impl Into<String>) -> Error {
+        let (file, location) = match self.keys.find(key) {
+            Some((file, at)) => (file.to_string(), Some(at)),
+            None => (self.origin.clone(), None),
+        };
         Error::Study {
-            file: self.origin.clone(),
-            location: locate::locate(&self.text, key),
+            file,
+            location,
             key: Some(key.to_string()),
             message: message.into(),
         }
@@ -684,7 +704,7 @@ impl Study {
             message: e.message().to_string(),
         })?;
         study.origin = format!("{} (with {name} = {value})", self.origin);
-        study.text = String::new();
+        study.keys = KeyIndex::default();
         study.validate()?;
         *self = study;
         Ok(())

@@ -1,7 +1,8 @@
 //! Every bad study file gets one error line naming the file, the key, the
 //! line and what was expected.
 
-use scenarios::{Study, QUICK_TOML};
+use scenarios::study::ICMI23_TOML;
+use scenarios::Study;
 
 fn err(text: &str) -> String {
     Study::from_toml(text, "bad.toml").unwrap_err().to_string()
@@ -11,9 +12,10 @@ fn line_of(text: &str, needle: &str) -> usize {
     text.lines().position(|l| l.contains(needle)).unwrap() + 1
 }
 
+/// The default study (a complete file: no `base`) with one edit.
 fn replace(from: &str, to: &str) -> String {
-    assert!(QUICK_TOML.contains(from), "{from}");
-    QUICK_TOML.replacen(from, to, 1)
+    assert!(ICMI23_TOML.contains(from), "{from}");
+    ICMI23_TOML.replacen(from, to, 1)
 }
 
 #[test]
@@ -32,7 +34,7 @@ fn unknown_key_is_named_with_its_line() {
 
 #[test]
 fn unknown_top_level_table_and_trait_are_named() {
-    let t = format!("{QUICK_TOML}\n[weather]\nrain = 1.0\n");
+    let t = format!("{ICMI23_TOML}\n[weather]\nrain = 1.0\n");
     let e = err(&t);
     assert!(
         e.contains("weather") && e.contains(&format!(":{}:", line_of(&t, "[weather]"))),
@@ -90,7 +92,7 @@ fn out_of_range_value_is_named_with_its_line() {
         "{e}"
     );
 
-    let t = replace("dyads = 12", "dyads = 0");
+    let t = replace("dyads = 24", "dyads = 0");
     let e = err(&t);
     assert!(
         e.contains("`dyads`") && e.contains(&format!(":{}:", line_of(&t, "dyads = 0"))),
@@ -159,7 +161,7 @@ fn wrong_type_is_named_with_its_line() {
     assert!(e.contains("timing.max_duration"), "{e}");
     assert!(e.contains("string") && e.contains("expected"), "{e}");
 
-    let t = replace("interactions = 150", "interactions = 6.5");
+    let t = replace("interactions = 619", "interactions = 6.5");
     let e = err(&t);
     assert!(
         e.contains("interactions") && e.contains(&format!(":{}:", line_of(&t, "interactions ="))),
@@ -173,7 +175,7 @@ fn wrong_type_is_named_with_its_line() {
 
 #[test]
 fn missing_key_and_syntax_error() {
-    let t = replace("interactions = 150\n", "");
+    let t = replace("interactions = 619\n", "");
     let e = err(&t);
     assert!(e.contains("interactions") && e.contains("missing"), "{e}");
     let t = replace("seed = 2023", "seed = = 2023");
@@ -190,4 +192,163 @@ fn missing_file_names_it() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("/nonexistent/study.toml"), "{e}");
+}
+
+/// Writes `files` (name, text) into a fresh folder.
+fn folder(files: &[(&str, &str)]) -> tempfile::TempDir {
+    let d = tempfile::tempdir().unwrap();
+    for (name, text) in files {
+        std::fs::write(d.path().join(name), text).unwrap();
+    }
+    d
+}
+
+#[test]
+fn a_missing_base_is_named_with_the_including_line() {
+    let top = "# a study\nbase = \"nothere.toml\"\nname = \"x\"\n";
+    let d = folder(&[("top.toml", top)]);
+    let path = d.path().join("top.toml");
+    let e = Study::from_file(&path).unwrap_err().to_string();
+    assert!(
+        e.starts_with(&format!("{}:2:8: `base`: ", path.display())),
+        "{e}"
+    );
+    assert!(
+        e.contains("nothere.toml")
+            && e.contains(&d.path().join("nothere.toml").display().to_string()),
+        "names the file looked for: {e}"
+    );
+    assert_eq!(e.lines().count(), 1, "{e}");
+    // A built-in name that is not beside the file: the hint says how to
+    // name the built-in study.
+    let d = folder(&[("top.toml", "base = \"icmi23.toml\"\n")]);
+    let e = Study::from_file(d.path().join("top.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("`builtin:icmi23.toml`"), "{e}");
+    let d = folder(&[("top.toml", "base = \"builtin:icmi99\"\n")]);
+    let e = Study::from_file(d.path().join("top.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("no built-in study `icmi99`") && e.contains("builtin:quick.toml"),
+        "{e}"
+    );
+    let d = folder(&[("top.toml", "base = 3\n")]);
+    let e = Study::from_file(d.path().join("top.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains(":1:8: `base`: expected the base study as a non-empty string"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_cycle_of_bases_is_refused_naming_the_files() {
+    let d = folder(&[
+        ("a.toml", "base = \"b.toml\"\nname = \"a\"\n"),
+        ("b.toml", "name = \"b\"\nbase = \"c.toml\"\n"),
+        ("c.toml", "\n\nbase = \"./a.toml\"\n"),
+    ]);
+    let p = |n: &str| d.path().join(n).display().to_string();
+    let e = Study::from_file(d.path().join("a.toml"))
+        .unwrap_err()
+        .to_string();
+    // Reported where the cycle closes (c.toml's `base`), with the chain.
+    assert!(
+        e.starts_with(&format!("{}:3:8: `base`: ", p("c.toml"))),
+        "{e}"
+    );
+    assert!(
+        e.contains(&format!(
+            "{} -> {} -> {} -> {}",
+            p("a.toml"),
+            p("b.toml"),
+            p("c.toml"),
+            d.path().join("./a.toml").display()
+        )),
+        "{e}"
+    );
+    assert!(e.contains("cycle"), "{e}");
+    // A file naming itself.
+    let d = folder(&[("self.toml", "base = \"self.toml\"\n")]);
+    let e = Study::from_file(d.path().join("self.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("cycle"), "{e}");
+}
+
+#[test]
+fn an_error_inside_a_base_names_the_base_file_line_and_key() {
+    let top = "base = \"base.toml\"\nname = \"top\"\n";
+    // An unknown key in the base.
+    let base = replace(
+        "arrival_radius = 0.15",
+        "arrival_radius = 0.15\narival_radius = 0.2",
+    );
+    let d = folder(&[("top.toml", top), ("base.toml", &base)]);
+    let e = Study::from_file(d.path().join("top.toml"))
+        .unwrap_err()
+        .to_string();
+    let bp = d.path().join("base.toml").display().to_string();
+    assert!(
+        e.starts_with(&format!(
+            "{bp}:{}:1: `timing.arival_radius`: ",
+            line_of(&base, "arival_radius")
+        )),
+        "{e}"
+    );
+    // A value out of range in the base (found by the checks after the merge).
+    let base = replace("max_duration = 20.0", "max_duration = -3.0");
+    let d = folder(&[("top.toml", top), ("base.toml", &base)]);
+    let e = Study::from_file(d.path().join("top.toml"))
+        .unwrap_err()
+        .to_string();
+    let bp = d.path().join("base.toml").display().to_string();
+    assert!(
+        e.starts_with(&format!("{bp}:{}:", line_of(&base, "max_duration"))),
+        "{e}"
+    );
+    assert!(
+        e.contains("`timing.max_duration`") && e.contains("-3"),
+        "{e}"
+    );
+    // A syntax error in the base.
+    let base = replace("seed = 2023", "seed = = 2023");
+    let d = folder(&[("top.toml", top), ("base.toml", &base)]);
+    let e = Study::from_file(d.path().join("top.toml"))
+        .unwrap_err()
+        .to_string();
+    let bp = d.path().join("base.toml").display().to_string();
+    assert!(
+        e.starts_with(&format!("{bp}:{}:", line_of(&base, "seed = ="))),
+        "{e}"
+    );
+    // The same bad value overridden by the including file is no error; set
+    // in the including file it is the including file's.
+    let base = replace("max_duration = 20.0", "max_duration = -3.0");
+    let fixed = format!("{top}[timing]\nmax_duration = 25.0\n");
+    let d = folder(&[("top.toml", &fixed), ("base.toml", &base)]);
+    let s = Study::from_file(d.path().join("top.toml")).unwrap();
+    assert_eq!(s.timing.max_duration, 25.0);
+    let bad = format!("{top}[timing]\nmax_duration = -4.0\n");
+    let d = folder(&[("top.toml", &bad), ("base.toml", ICMI23_TOML)]);
+    let e = Study::from_file(d.path().join("top.toml"))
+        .unwrap_err()
+        .to_string();
+    let tp = d.path().join("top.toml").display().to_string();
+    assert!(
+        e.starts_with(&format!("{tp}:4:1: `timing.max_duration`: -4")),
+        "{e}"
+    );
+}
+
+#[test]
+fn unknown_keys_in_an_including_file_stay_errors() {
+    let top = "base = \"builtin:icmi23\"\nname = \"x\"\n[noise]\nmocap_noise = 1.0\n";
+    let e = err(top);
+    assert!(e.starts_with("bad.toml:4:1: `noise.mocap_noise`: "), "{e}");
+    let e = err("base = \"icmi23.toml\"\n[weather]\nrain = 1.0\n");
+    assert!(e.starts_with("bad.toml:2:") && e.contains("weather"), "{e}");
 }

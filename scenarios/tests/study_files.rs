@@ -2,7 +2,8 @@
 //! expand into the trials they describe.
 
 use recording::Importance;
-use scenarios::{Study, FIVE_GOALS_TOML, QUICK_TOML};
+use scenarios::study::ICMI23_TOML as ICMI23;
+use scenarios::{Dist, Shape, Study, FIVE_GOALS_TOML, QUICK_TOML};
 
 fn quick() -> Study {
     Study::from_toml(QUICK_TOML, "quick.toml").unwrap()
@@ -39,6 +40,14 @@ fn files_on_disk_equal_the_embedded_ones() {
     );
     let q = Study::from_file(format!("{dir}quick.toml")).unwrap();
     assert_eq!(q.to_toml().unwrap(), quick().to_toml().unwrap());
+    let f = Study::from_file(format!("{dir}five_goals.toml")).unwrap();
+    assert_eq!(
+        f.to_toml().unwrap(),
+        Study::from_toml(FIVE_GOALS_TOML, "five_goals.toml")
+            .unwrap()
+            .to_toml()
+            .unwrap()
+    );
 }
 
 #[test]
@@ -200,30 +209,142 @@ fn set_param_overrides_and_validates() {
 }
 
 /// The quick and five-goal studies are the default study shortened or laid
-/// out with other goals: the same people, artifacts, noise, rig and timing.
-/// A calibration change made in one study file and not in the others fails
-/// here (the three files repeat these sections).
+/// out with other goals: the same people, artifacts, noise, rig, timing,
+/// configuration mix and seed. Both files name `icmi23.toml` as their base
+/// and say only what differs; this test lists every difference, so a key
+/// added to either file (or dropped from the base) fails here.
 #[test]
-fn quick_and_five_goal_studies_share_the_default_population() {
+fn quick_and_five_goal_studies_differ_from_the_default_only_where_they_say() {
     let d = Study::default_study();
     let five = Study::from_toml(FIVE_GOALS_TOML, "five_goals.toml").unwrap();
-    for s in [quick(), five] {
-        assert_eq!(
-            s.traits, d.traits,
-            "{}: [traits] differ from icmi23",
-            s.name
-        );
-        assert_eq!(
-            s.variability, d.variability,
-            "{}: [variability] differs from icmi23",
-            s.name
-        );
-        assert_eq!(s.noise, d.noise, "{}: [noise] differs from icmi23", s.name);
-        assert_eq!(s.rig, d.rig, "{}: [rig] differs from icmi23", s.name);
-        assert_eq!(
-            s.timing, d.timing,
-            "{}: [timing] differs from icmi23",
-            s.name
-        );
+    let with = |f: &dyn Fn(&mut Study)| {
+        let mut s = d.clone();
+        f(&mut s);
+        s.to_toml().unwrap()
+    };
+    let q = quick();
+    let expect_quick = with(&|s| {
+        s.name = "quick".into();
+        s.description = q.description.clone();
+        s.interactions = 150;
+        s.dyads = 12;
+    });
+    assert_eq!(q.to_toml().unwrap(), expect_quick);
+    let expect_five = with(&|s| {
+        s.name = "five_goals".into();
+        s.description = five.description.clone();
+        s.interactions = 300;
+        s.dyads = 12;
+        s.goals.angles_deg = vec![-60.0, -30.0, 0.0, 30.0, 60.0];
+    });
+    assert_eq!(five.to_toml().unwrap(), expect_five);
+    assert_eq!(five.goals.distance, 2.4, "kept from the base");
+    // The files are sets of overrides, not copies.
+    for text in [QUICK_TOML, FIVE_GOALS_TOML] {
+        assert!(text.contains("base = \"icmi23.toml\""));
+        assert!(!text.contains("[traits]") && !text.contains("[noise]"));
     }
+}
+
+/// The merged study a manifest records is self-contained: no `base`, and it
+/// reads back from a file in a folder with no other study.
+#[test]
+fn the_recorded_study_is_the_merged_one() {
+    let q = quick();
+    let text = q.to_toml().unwrap();
+    assert!(!text.contains("base"), "{text}");
+    let d = tempfile::tempdir().unwrap();
+    let p = d.path().join("as_used.toml");
+    std::fs::write(&p, &text).unwrap();
+    let back = Study::from_file(&p).unwrap();
+    assert_eq!(back.to_toml().unwrap(), text);
+    assert_eq!(back.trial_specs(Some(5)), q.trial_specs(Some(5)));
+}
+
+fn folder(files: &[(&str, &str)]) -> tempfile::TempDir {
+    let d = tempfile::tempdir().unwrap();
+    for (name, text) in files {
+        let p = d.path().join(name);
+        std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+        std::fs::write(p, text).unwrap();
+    }
+    d
+}
+
+#[test]
+fn including_keys_override_the_base_key_by_key() {
+    let top = r#"
+base = "../base/icmi23.toml"
+name = "over"
+seed = 7
+
+[timing]
+max_duration = 30.0                      # one key of the table; the others stay
+
+[noise]
+force_sigma = [0.1, 0.1, 0.1]            # an array replaces the base's
+
+[traits]
+peak_speed = { normal = [0.8, 0.05], min = 0.6, max = 1.0 }  # replaces the uniform whole
+pulse_pause = 0.4                        # a trait the base does not set
+"#;
+    let d = folder(&[("base/icmi23.toml", ICMI23), ("top/over.toml", top)]);
+    let s = Study::from_file(d.path().join("top/over.toml")).unwrap();
+    let b = Study::default_study();
+    assert_eq!(s.name, "over");
+    assert_eq!(s.seed, 7);
+    assert_eq!(s.description, b.description, "scalars not named stay");
+    assert_eq!(s.interactions, b.interactions);
+    assert_eq!(s.timing.max_duration, 30.0);
+    assert_eq!(s.timing.beep_time, b.timing.beep_time);
+    assert_eq!(s.timing.arrival_radius, b.timing.arrival_radius);
+    assert_eq!(s.noise.force_sigma, [0.1; 3]);
+    assert_eq!(s.noise.mocap_sigma, b.noise.mocap_sigma);
+    assert_eq!(
+        s.traits["peak_speed"].shape,
+        Shape::Normal {
+            mean: 0.8,
+            sd: 0.05
+        }
+    );
+    assert_eq!(s.traits["peak_speed"].max, Some(1.0));
+    assert_eq!(s.traits["pulse_pause"], Dist::constant(0.4));
+    assert_eq!(s.traits.len(), b.traits.len() + 1);
+    for (k, v) in &b.traits {
+        if k != "peak_speed" {
+            assert_eq!(&s.traits[k], v, "{k}");
+        }
+    }
+    assert_eq!(s.rig, b.rig);
+    assert_eq!(s.configurations, b.configurations);
+    assert_eq!(
+        s.origin(),
+        d.path().join("top/over.toml").display().to_string()
+    );
+}
+
+#[test]
+fn bases_chain() {
+    // c (built-in icmi23) <- b (three goals further away) <- a (fewer trials).
+    let d = folder(&[
+        (
+            "b.toml",
+            "base = \"builtin:icmi23.toml\"\nname = \"b\"\n[goals]\ndistance = 3.0\n",
+        ),
+        (
+            "a.toml",
+            "base = \"b.toml\"\nname = \"a\"\ninteractions = 60\ndyads = 6\n",
+        ),
+    ]);
+    let a = Study::from_file(d.path().join("a.toml")).unwrap();
+    let mut want = Study::default_study();
+    want.name = "a".into();
+    want.interactions = 60;
+    want.dyads = 6;
+    want.goals.distance = 3.0;
+    assert_eq!(a.to_toml().unwrap(), want.to_toml().unwrap());
+    // The built-in studies chain the same way as text: quick's base is the
+    // embedded icmi23.
+    let q = Study::from_toml(QUICK_TOML, "<built-in quick.toml>").unwrap();
+    assert_eq!(q.traits, Study::default_study().traits);
 }
