@@ -1,6 +1,6 @@
 //! `comanip`: the command-line front of the testbed. A thin binary over the
 //! library crates (`scenarios`, `sim`, `agents`, `recording`, `recognizer`,
-//! `classifiers`): each subcommand lives in `cmd/<name>.rs`, parses its
+//! `classifiers`, `fidelity`): each subcommand lives in `cmd/<name>.rs`, parses its
 //! arguments with clap and calls the libraries; errors are reported once, as
 //! one clear message, with a non-zero exit code.
 

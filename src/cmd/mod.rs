@@ -8,6 +8,7 @@ pub mod import;
 pub mod plot_trial;
 pub mod reproduce;
 pub mod simulate;
+pub mod stats;
 pub mod stream;
 pub mod sweep;
 pub mod train;
@@ -40,6 +41,8 @@ enum Command {
     Reproduce(reproduce::Args),
     /// Sweep a study parameter and report recognizer F1 at each value.
     Sweep(sweep::Args),
+    /// Fidelity report: how human the partners of a dataset are, per class.
+    Stats(stats::Args),
 }
 
 /// Runs the parsed command line.
@@ -54,5 +57,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Stream(a) => stream::run(a),
         Command::Reproduce(a) => reproduce::run(a),
         Command::Sweep(a) => sweep::run(a),
+        Command::Stats(a) => stats::run(a),
     }
 }

@@ -1,0 +1,827 @@
+//! The rows of the report: what each one aggregates over the trials of a
+//! block, its reference range and the short name of the range's source
+//! (`docs/fidelity.md` gives each source in full and the reasoning).
+//!
+//! Each row aggregates one measurement of [`TrialMeasures`] over the trials
+//! it applies to (all trials, or only conflicts, same-goal dyads or follower
+//! dyads), and — for rows that need ground truth — only over trials that
+//! have it. The value printed is a median, a percentage, a percentile, a
+//! maximum or a count, as the label says.
+
+use serde::{Deserialize, Serialize};
+
+use crate::class::ClassKind;
+use crate::measure::TrialMeasures;
+use crate::stats::{fraction, line_fit, median, quantile};
+use crate::Definitions;
+
+/// A reference range.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Range {
+    /// `value >= min`.
+    AtLeast {
+        /// Lower bound (included).
+        min: f64,
+    },
+    /// `value <= max`.
+    AtMost {
+        /// Upper bound (included).
+        max: f64,
+    },
+    /// `value > min`.
+    Above {
+        /// Lower bound (excluded).
+        min: f64,
+    },
+    /// `value < max`.
+    Below {
+        /// Upper bound (excluded).
+        max: f64,
+    },
+    /// `min <= value <= max`.
+    Between {
+        /// Lower bound (included).
+        min: f64,
+        /// Upper bound (included).
+        max: f64,
+    },
+}
+
+impl Range {
+    /// `true` when `v` is in the range.
+    #[must_use]
+    pub fn contains(&self, v: f64) -> bool {
+        match *self {
+            Range::AtLeast { min } => v >= min,
+            Range::AtMost { max } => v <= max,
+            Range::Above { min } => v > min,
+            Range::Below { max } => v < max,
+            Range::Between { min, max } => v >= min && v <= max,
+        }
+    }
+
+    /// The range as text with its unit, e.g. `>= 99.9 %`, `8 to 20 N`.
+    #[must_use]
+    pub fn text(&self, unit: &str) -> String {
+        let u = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
+        let f = |v: f64| {
+            let s = format!("{v}");
+            s.strip_suffix(".0").map(str::to_string).unwrap_or(s)
+        };
+        match *self {
+            Range::AtLeast { min } => format!(">= {}{u}", f(min)),
+            Range::AtMost { max } => format!("<= {}{u}", f(max)),
+            Range::Above { min } => format!("> {}{u}", f(min)),
+            Range::Below { max } => format!("< {}{u}", f(max)),
+            Range::Between { min, max } => format!("{} to {}{u}", f(min), f(max)),
+        }
+    }
+}
+
+/// Which trials a row aggregates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Applies {
+    /// Every trial.
+    All,
+    /// Trials with different goals.
+    Conflict,
+    /// Trials with a follower.
+    Follower,
+}
+
+impl Applies {
+    /// `true` when a trial of kind `k` contributes.
+    #[must_use]
+    pub fn to(self, k: ClassKind) -> bool {
+        match self {
+            Applies::All => true,
+            Applies::Conflict => k == ClassKind::Conflict,
+            Applies::Follower => k == ClassKind::Follower,
+        }
+    }
+}
+
+/// What a row computes over its trials.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Stat {
+    /// The value printed (`None`: nothing to measure).
+    pub value: Option<f64>,
+    /// The value checked against the range when it differs from `value`
+    /// (e.g. the lower end of a confidence interval).
+    pub checked: Option<f64>,
+    /// Trials or events the value is computed from.
+    pub n: usize,
+    /// Further numbers (medians, percentiles, counts), by name.
+    pub detail: Vec<(&'static str, f64)>,
+}
+
+/// One row of the catalogue.
+#[derive(Debug, Clone, Copy)]
+pub struct RowSpec {
+    /// Stable identifier (JSON key).
+    pub id: &'static str,
+    /// Group heading.
+    pub group: &'static str,
+    /// What the value is.
+    pub label: &'static str,
+    /// Unit of the value and range.
+    pub unit: &'static str,
+    /// Needs ground truth.
+    pub truth: bool,
+    /// Which trials contribute.
+    pub applies: Applies,
+    /// Reference range for a block of the given kind (`None` for the pooled
+    /// block); `None` for an informative row.
+    pub range: fn(Option<ClassKind>) -> Option<Range>,
+    /// Short name of the range's source (full reference in
+    /// `docs/fidelity.md`).
+    pub source: &'static str,
+    /// The aggregation.
+    pub compute: fn(&[&TrialMeasures], &Definitions) -> Stat,
+}
+
+fn vals(ts: &[&TrialMeasures], f: impl Fn(&TrialMeasures) -> Option<f64>) -> Vec<f64> {
+    ts.iter().filter_map(|t| f(t)).collect()
+}
+
+fn flat(ts: &[&TrialMeasures], f: impl Fn(&TrialMeasures) -> Vec<f64>) -> Vec<f64> {
+    ts.iter().flat_map(|t| f(t)).collect()
+}
+
+/// Median with p90 and max in the detail.
+fn median_stat(v: &[f64]) -> Stat {
+    Stat {
+        value: median(v),
+        checked: None,
+        n: v.len(),
+        detail: opt_detail(&[("p90", quantile(v, 0.9)), ("max", quantile(v, 1.0))]),
+    }
+}
+
+/// Percentage of `v` for which `pred` holds.
+fn percent_stat(v: &[f64], pred: impl Fn(f64) -> bool) -> Stat {
+    Stat {
+        value: fraction(v, pred).map(|f| 100.0 * f),
+        checked: None,
+        n: v.len(),
+        detail: Vec::new(),
+    }
+}
+
+fn opt_detail(d: &[(&'static str, Option<f64>)]) -> Vec<(&'static str, f64)> {
+    d.iter().filter_map(|(k, v)| v.map(|v| (*k, v))).collect()
+}
+
+fn info(_: Option<ClassKind>) -> Option<Range> {
+    None
+}
+
+fn cm(m: f64) -> f64 {
+    100.0 * m
+}
+
+fn truth_of(t: &TrialMeasures) -> &crate::truth::TruthMeasures {
+    t.truth.as_ref().expect("truth rows get trials with truth")
+}
+
+/// The catalogue, in report order.
+#[must_use]
+pub fn catalogue() -> Vec<RowSpec> {
+    vec![
+        // ---- force ----
+        RowSpec {
+            id: "force_step_within",
+            group: "force",
+            label: "carried samples with a per-sample horizontal force change <= 1.5 N",
+            unit: "%",
+            truth: false,
+            applies: Applies::All,
+            range: |_| Some(Range::AtLeast { min: 99.9 }),
+            source: "issue 9; Brooks 1990",
+            compute: |ts, _| {
+                let total: usize = ts.iter().map(|t| t.force.steps_total).sum();
+                let within: usize = ts.iter().map(|t| t.force.steps_within).sum();
+                Stat {
+                    value: (total > 0).then(|| 100.0 * within as f64 / total as f64),
+                    checked: None,
+                    n: ts.iter().filter(|t| t.force.steps_total > 0).count(),
+                    detail: vec![
+                        ("samples", total as f64),
+                        ("samples_over", (total - within) as f64),
+                    ],
+                }
+            },
+        },
+        RowSpec {
+            id: "force_step_max",
+            group: "force",
+            label: "largest per-sample horizontal force change (max over trials)",
+            unit: "N",
+            truth: false,
+            applies: Applies::All,
+            range: |_| Some(Range::AtMost { max: 4.0 }),
+            source: "issue 9; Brooks 1990",
+            compute: |ts, _| {
+                let v = vals(ts, |t| t.force.step_max);
+                Stat {
+                    value: quantile(&v, 1.0),
+                    checked: None,
+                    n: v.len(),
+                    detail: opt_detail(&[
+                        ("median", median(&v)),
+                        ("p90", quantile(&v, 0.9)),
+                        (
+                            "trials_over_1.5",
+                            fraction(&v, |x| x > 1.5).map(|f| f * v.len() as f64),
+                        ),
+                    ]),
+                }
+            },
+        },
+        RowSpec {
+            id: "force_rate_p99",
+            group: "force",
+            label: "force rate over 50 ms while carried, p99 (median of trials)",
+            unit: "N/s",
+            truth: false,
+            applies: Applies::All,
+            range: |_| Some(Range::AtMost { max: 300.0 }),
+            source: "est: step bound as a rate",
+            compute: |ts, _| median_stat(&vals(ts, |t| t.force.rate_p99)),
+        },
+        RowSpec {
+            id: "tray_accel_peak",
+            group: "force",
+            label: "peak horizontal tray acceleration while carried (median of trials)",
+            unit: "m/s^2",
+            truth: false,
+            applies: Applies::All,
+            range: |_| Some(Range::AtMost { max: 3.0 }),
+            source: "est: min-jerk + gait",
+            compute: |ts, _| {
+                let mut s = median_stat(&vals(ts, |t| t.force.accel_peak));
+                let imu = ts
+                    .iter()
+                    .filter(|t| t.force.accel_source == crate::force::AccelSource::Imu)
+                    .count();
+                s.detail.push(("from_imu", imu as f64));
+                s
+            },
+        },
+        // ---- yaw ----
+        RowSpec {
+            id: "yaw_within_60",
+            group: "yaw",
+            label: "trials whose tray yaw stays within +-60 deg of its start",
+            unit: "%",
+            truth: false,
+            applies: Applies::All,
+            range: |_| Some(Range::AtLeast { min: 95.0 }),
+            source: "issue 9",
+            compute: |ts, _| {
+                let v: Vec<f64> = ts.iter().map(|t| t.yaw_range_deg).collect();
+                let mut s = percent_stat(&v, |x| x <= 60.0);
+                s.detail = opt_detail(&[
+                    ("median_deg", median(&v)),
+                    ("p90_deg", quantile(&v, 0.9)),
+                    ("max_deg", quantile(&v, 1.0)),
+                ]);
+                s
+            },
+        },
+        RowSpec {
+            id: "yaw_rate_peak",
+            group: "yaw",
+            label: "peak yaw rate (median of trials)",
+            unit: "rad/s",
+            truth: false,
+            applies: Applies::All,
+            range: |_| Some(Range::AtMost { max: 1.5 }),
+            source: "est: dyad turn >= 1 s",
+            compute: |ts, _| median_stat(&vals(ts, |t| Some(t.yaw_rate))),
+        },
+        // ---- stretch ----
+        RowSpec {
+            id: "stretch_median",
+            group: "stretch",
+            label: "stretch while carried, median: the grasp baseline (median of trials)",
+            unit: "N",
+            truth: false,
+            applies: Applies::All,
+            range: info,
+            source: "info",
+            compute: |ts, _| {
+                let v = vals(ts, |t| t.stretch.median);
+                Stat {
+                    value: median(&v),
+                    checked: None,
+                    n: v.len(),
+                    detail: opt_detail(&[("p10", quantile(&v, 0.1)), ("p90", quantile(&v, 0.9))]),
+                }
+            },
+        },
+        RowSpec {
+            id: "stretch_peak",
+            group: "stretch",
+            label: "peak stretch excursion from the baseline while carried (median of trials)",
+            unit: "N",
+            truth: false,
+            applies: Applies::All,
+            range: |k| match k {
+                Some(ClassKind::Conflict) => Some(Range::Between {
+                    min: 8.0,
+                    max: 20.0,
+                }),
+                Some(ClassKind::SameGoal) => Some(Range::Below { max: 5.0 }),
+                _ => None,
+            },
+            source: "paper (>5 N); issue 9",
+            compute: |ts, _| median_stat(&vals(ts, |t| t.stretch.peak)),
+        },
+        // ---- negotiation, from the signals ----
+        RowSpec {
+            id: "conflict_perceivable",
+            group: "negotiation (signals)",
+            label: "conflicts with a stretch pulse above 5 N",
+            unit: "%",
+            truth: false,
+            applies: Applies::Conflict,
+            range: info,
+            source: "info (paper: decisive > 5 N)",
+            compute: |ts, _| {
+                let v: Vec<f64> = ts.iter().map(|t| t.stretch.low.len() as f64).collect();
+                percent_stat(&v, |x| x >= 1.0)
+            },
+        },
+        RowSpec {
+            id: "exchange_duration",
+            group: "negotiation (signals)",
+            label: "first push-pull exchange (5 N pulse) duration (median of conflicts)",
+            unit: "s",
+            truth: false,
+            applies: Applies::Conflict,
+            range: |_| Some(Range::Between { min: 0.5, max: 2.0 }),
+            source: "paper (brief); issue 9",
+            compute: |ts, _| {
+                median_stat(&vals(ts, |t| {
+                    t.stretch.low.first().map(|p| p.duration(t.dt))
+                }))
+            },
+        },
+        RowSpec {
+            id: "exchanges_per_conflict",
+            group: "negotiation (signals)",
+            label: "5 N pulses per conflict with one (median)",
+            unit: "",
+            truth: false,
+            applies: Applies::Conflict,
+            range: info,
+            source: "info",
+            compute: |ts, _| {
+                let v = vals(ts, |t| {
+                    (!t.stretch.low.is_empty()).then_some(t.stretch.low.len() as f64)
+                });
+                let hi = vals(ts, |t| {
+                    (!t.stretch.low.is_empty()).then_some(t.stretch.high.len() as f64)
+                });
+                let mut s = median_stat(&v);
+                s.detail.extend(opt_detail(&[("median_10n", median(&hi))]));
+                s
+            },
+        },
+        RowSpec {
+            id: "single_exchange",
+            group: "negotiation (signals)",
+            label: "conflicts with a pulse that have a single 5 N exchange",
+            unit: "%",
+            truth: false,
+            applies: Applies::Conflict,
+            range: |_| Some(Range::AtLeast { min: 70.0 }),
+            source: "paper (first exchange)",
+            compute: |ts, _| {
+                let v = vals(ts, |t| {
+                    (!t.stretch.low.is_empty()).then_some(t.stretch.low.len() as f64)
+                });
+                percent_stat(&v, |x| x <= 1.0)
+            },
+        },
+        // ---- negotiation, with the truth ----
+        RowSpec {
+            id: "negotiation_duration",
+            group: "negotiation (truth)",
+            label: "negotiation: lift or beep to the first concession (median of conflicts)",
+            unit: "s",
+            truth: true,
+            applies: Applies::Conflict,
+            range: |_| Some(Range::Between { min: 0.5, max: 2.0 }),
+            source: "paper (brief); issue 9",
+            compute: |ts, _| {
+                let mut s = median_stat(&vals(ts, |t| truth_of(t).negotiation));
+                let none = ts
+                    .iter()
+                    .filter(|t| truth_of(t).first_concession.is_none())
+                    .count();
+                s.detail.push(("no_concession", none as f64));
+                s
+            },
+        },
+        RowSpec {
+            id: "pulses_before_concession",
+            group: "negotiation (truth)",
+            label: "pulses above 10 N before the first concession (median of conflicts)",
+            unit: "",
+            truth: true,
+            applies: Applies::Conflict,
+            range: |_| Some(Range::AtMost { max: 1.0 }),
+            source: "paper (first exchange)",
+            compute: |ts, _| {
+                let v = vals(ts, |t| truth_of(t).pulses_high_before.map(|c| c as f64));
+                let lo = vals(ts, |t| truth_of(t).pulses_low_before.map(|c| c as f64));
+                let mut s = median_stat(&v);
+                s.detail.extend(opt_detail(&[("median_5n", median(&lo))]));
+                s
+            },
+        },
+        RowSpec {
+            id: "first_round",
+            group: "negotiation (truth)",
+            label: "conflicts resolved in the first round (no 5 N pulse after the concession)",
+            unit: "%",
+            truth: true,
+            applies: Applies::Conflict,
+            range: |_| Some(Range::AtLeast { min: 70.0 }),
+            source: "paper; issue 9",
+            compute: |ts, _| {
+                let v: Vec<f64> = ts
+                    .iter()
+                    .map(|t| f64::from(u8::from(truth_of(t).first_round)))
+                    .collect();
+                percent_stat(&v, |x| x > 0.5)
+            },
+        },
+        // ---- partners, with the truth ----
+        RowSpec {
+            id: "concession_latency",
+            group: "intent and force (truth)",
+            label: "intent changes whose force favours the new goal within 0.5 s",
+            unit: "%",
+            truth: true,
+            applies: Applies::All,
+            range: |_| Some(Range::AtLeast { min: 90.0 }),
+            source: "issue 9; Crago 1976",
+            compute: |ts, _| {
+                let v = flat(ts, |t| truth_of(t).latencies.clone());
+                let mut s = percent_stat(&v, |x| x <= 0.5);
+                s.detail = opt_detail(&[
+                    ("median_s", median(&v)),
+                    ("p90_s", quantile(&v, 0.9)),
+                    (
+                        "never",
+                        Some(v.iter().filter(|x| x.is_infinite()).count() as f64),
+                    ),
+                ]);
+                s
+            },
+        },
+        RowSpec {
+            id: "dragged_time",
+            group: "intent and force (truth)",
+            label: "time dragged (power < -0.5 W) after conceding (median of concessions)",
+            unit: "s",
+            truth: true,
+            applies: Applies::All,
+            range: |_| Some(Range::AtMost { max: 1.0 }),
+            source: "est; paper (opposing)",
+            compute: |ts, _| median_stat(&flat(ts, |t| truth_of(t).dragged.clone())),
+        },
+        RowSpec {
+            id: "follower_commit",
+            group: "intent and force (truth)",
+            label: "follower commitment: beep to its first goal intent (median)",
+            unit: "s",
+            truth: true,
+            applies: Applies::Follower,
+            range: info,
+            source: "info",
+            compute: |ts, _| {
+                let v = flat(ts, |t| truth_of(t).commit.clone());
+                let mut s = median_stat(&v);
+                s.detail
+                    .push(("never", v.iter().filter(|x| x.is_infinite()).count() as f64));
+                s
+            },
+        },
+        RowSpec {
+            id: "follower_travel",
+            group: "intent and force (truth)",
+            label: "tray travel before the follower commits (median)",
+            unit: "cm",
+            truth: true,
+            applies: Applies::Follower,
+            range: |_| Some(Range::AtMost { max: 5.0 }),
+            source: "est: haptic reaction",
+            compute: |ts, _| {
+                median_stat(&flat(ts, |t| {
+                    truth_of(t).commit_travel.iter().map(|&m| cm(m)).collect()
+                }))
+            },
+        },
+        RowSpec {
+            id: "stand_still",
+            group: "intent and force (truth)",
+            label: "trials standing still for more than 1 s with a goal label",
+            unit: "trials",
+            truth: true,
+            applies: Applies::All,
+            range: |_| Some(Range::AtMost { max: 0.0 }),
+            source: "issue 9",
+            compute: |ts, _| {
+                let v: Vec<f64> = ts.iter().map(|t| truth_of(t).stand_still).collect();
+                Stat {
+                    value: Some(v.iter().filter(|&&x| x > 1.0).count() as f64),
+                    checked: None,
+                    n: v.len(),
+                    detail: opt_detail(&[
+                        ("p95_s", quantile(&v, 0.95)),
+                        ("max_s", quantile(&v, 1.0)),
+                    ]),
+                }
+            },
+        },
+        RowSpec {
+            id: "timed_out",
+            group: "intent and force (truth)",
+            label: "timed-out trials (manifest outcome)",
+            unit: "%",
+            truth: true,
+            applies: Applies::All,
+            range: |_| Some(Range::AtMost { max: 2.0 }),
+            source: "issue 9",
+            compute: |ts, _| {
+                let v: Vec<f64> = ts
+                    .iter()
+                    .map(|t| f64::from(u8::from(t.timed_out)))
+                    .collect();
+                let mut s = percent_stat(&v, |x| x > 0.5);
+                s.detail.push(("trials", v.iter().sum()));
+                s
+            },
+        },
+        // ---- idle ----
+        RowSpec {
+            id: "idle_quiet",
+            group: "idle and timing",
+            label: "beep to first reaction (truth): tray < 1 cm and force change <= 2 N",
+            unit: "%",
+            truth: true,
+            applies: Applies::All,
+            range: |_| Some(Range::AtLeast { min: 95.0 }),
+            source: "paper (idle); issue 9",
+            compute: |ts, d| {
+                let q: Vec<_> = ts.iter().filter_map(|t| t.quiet).collect();
+                let ok: Vec<f64> = q
+                    .iter()
+                    .map(|q| {
+                        f64::from(u8::from(
+                            q.motion < d.reaction_motion_m && q.force_change <= d.reaction_force_n,
+                        ))
+                    })
+                    .collect();
+                let mut s = percent_stat(&ok, |x| x > 0.5);
+                let motion: Vec<f64> = q.iter().map(|q| cm(q.motion)).collect();
+                let force: Vec<f64> = q.iter().map(|q| q.force_change).collect();
+                s.detail = opt_detail(&[
+                    ("median_motion_cm", median(&motion)),
+                    ("median_force_change_n", median(&force)),
+                    ("p90_force_change_n", quantile(&force, 0.9)),
+                ]);
+                s
+            },
+        },
+        RowSpec {
+            id: "idle_span_motion",
+            group: "idle and timing",
+            label: "tray motion from the beep to the action phase (Algorithm 1) (median)",
+            unit: "cm",
+            truth: false,
+            applies: Applies::All,
+            range: |_| Some(Range::AtMost { max: 2.0 }),
+            source: "paper (idle); est",
+            compute: |ts, _| {
+                let v = vals(ts, |t| t.idle.span.map(|s| cm(s.motion)));
+                let dur = vals(ts, |t| t.idle.span.map(|s| s.duration));
+                let mut s = median_stat(&v);
+                s.detail.extend(opt_detail(&[
+                    ("median_duration_s", median(&dur)),
+                    ("no_action_phase", Some((ts.len() - v.len()) as f64)),
+                ]));
+                s
+            },
+        },
+        RowSpec {
+            id: "reaction_signals",
+            group: "idle and timing",
+            label: "beep to the first reaction in the signals, p5",
+            unit: "s",
+            truth: false,
+            applies: Applies::All,
+            range: |_| Some(Range::AtLeast { min: 0.15 }),
+            source: "Crago 1976; paper",
+            compute: |ts, _| {
+                let v = vals(ts, |t| t.idle.reaction);
+                Stat {
+                    value: quantile(&v, 0.05),
+                    checked: None,
+                    n: v.len(),
+                    detail: opt_detail(&[("min", quantile(&v, 0.0)), ("median", median(&v))]),
+                }
+            },
+        },
+        RowSpec {
+            id: "reaction_truth",
+            group: "idle and timing",
+            label: "beep to each partner's first truth change, p5",
+            unit: "s",
+            truth: true,
+            applies: Applies::All,
+            range: |_| Some(Range::AtLeast { min: 0.15 }),
+            source: "Crago 1976; paper",
+            compute: |ts, _| {
+                let v = flat(ts, |t| truth_of(t).reactions.clone());
+                Stat {
+                    value: quantile(&v, 0.05),
+                    checked: None,
+                    n: v.len(),
+                    detail: opt_detail(&[("min", quantile(&v, 0.0)), ("median", median(&v))]),
+                }
+            },
+        },
+        RowSpec {
+            id: "lift_duration",
+            group: "idle and timing",
+            label: "lift duration (median)",
+            unit: "s",
+            truth: false,
+            applies: Applies::All,
+            range: info,
+            source: "info",
+            compute: |ts, _| median_stat(&vals(ts, |t| t.idle.lift_duration)),
+        },
+        RowSpec {
+            id: "walk_onset",
+            group: "idle and timing",
+            label: "beep to walk onset, tray >= 0.2 m/s (median)",
+            unit: "s",
+            truth: false,
+            applies: Applies::All,
+            range: info,
+            source: "info",
+            compute: |ts, _| median_stat(&vals(ts, |t| t.idle.walk_onset)),
+        },
+        RowSpec {
+            id: "walk_duration",
+            group: "idle and timing",
+            label: "walk duration (median)",
+            unit: "s",
+            truth: false,
+            applies: Applies::All,
+            range: info,
+            source: "info",
+            compute: |ts, _| median_stat(&vals(ts, |t| t.idle.walk_duration)),
+        },
+        // ---- gait and noise ----
+        RowSpec {
+            id: "gait_freq",
+            group: "gait and noise",
+            label: "peak frequency of the vertical hand force while walking (median)",
+            unit: "Hz",
+            truth: false,
+            applies: Applies::All,
+            range: |_| Some(Range::Between { min: 1.6, max: 2.1 }),
+            source: "issue 9; Pachi & Ji 2005",
+            compute: |ts, _| {
+                let v = flat(ts, |t| t.gait.iter().map(|g| g.freq).collect());
+                Stat {
+                    value: median(&v),
+                    checked: None,
+                    n: v.len(),
+                    detail: opt_detail(&[("p10", quantile(&v, 0.1)), ("p90", quantile(&v, 0.9))]),
+                }
+            },
+        },
+        RowSpec {
+            id: "gait_slope",
+            group: "gait and noise",
+            label: "peak frequency against walking speed: slope (checked: 95 % CI low end)",
+            unit: "Hz/(m/s)",
+            truth: false,
+            applies: Applies::All,
+            range: |_| Some(Range::Above { min: 0.0 }),
+            source: "Sekiya & Nagasaki 1998",
+            compute: |ts, _| {
+                let g: Vec<_> = ts.iter().flat_map(|t| t.gait.iter()).collect();
+                let x: Vec<f64> = g.iter().map(|g| g.speed).collect();
+                let y: Vec<f64> = g.iter().map(|g| g.freq).collect();
+                match line_fit(&x, &y) {
+                    Some(f) => Stat {
+                        value: Some(f.slope),
+                        checked: Some(f.slope - 1.96 * f.slope_se),
+                        n: f.n,
+                        detail: opt_detail(&[
+                            ("ci_low", Some(f.slope - 1.96 * f.slope_se)),
+                            ("ci_high", Some(f.slope + 1.96 * f.slope_se)),
+                            ("speed_min", quantile(&x, 0.0)),
+                            ("speed_max", quantile(&x, 1.0)),
+                        ]),
+                    },
+                    None => Stat {
+                        n: g.len(),
+                        ..Stat::default()
+                    },
+                }
+            },
+        },
+        RowSpec {
+            id: "gait_harmonic",
+            group: "gait and noise",
+            label: "2nd harmonic of the vertical hand force, relative to the peak (median)",
+            unit: "dB",
+            truth: false,
+            applies: Applies::All,
+            range: |_| {
+                Some(Range::Between {
+                    min: -20.0,
+                    max: -6.0,
+                })
+            },
+            source: "Bachmann & Ammann 1987",
+            compute: |ts, _| {
+                let v = flat(ts, |t| t.gait.iter().map(|g| g.harmonic_db).collect());
+                Stat {
+                    value: median(&v),
+                    checked: None,
+                    n: v.len(),
+                    detail: opt_detail(&[("p10", quantile(&v, 0.1)), ("p90", quantile(&v, 0.9))]),
+                }
+            },
+        },
+        RowSpec {
+            id: "rest_noise_beta",
+            group: "gait and noise",
+            label: "force noise of a held, still tray: spectral exponent beta (median)",
+            unit: "",
+            truth: false,
+            applies: Applies::All,
+            range: |_| Some(Range::AtLeast { min: 0.5 }),
+            source: "Slifkin & Newell 1999; est",
+            compute: |ts, _| {
+                let b = vals(ts, |t| t.rest.map(|r| r.shape.beta));
+                let fl = vals(ts, |t| t.rest.map(|r| r.shape.flatness));
+                let span = vals(ts, |t| t.rest.map(|r| r.span_s));
+                Stat {
+                    value: median(&b),
+                    checked: None,
+                    n: b.len(),
+                    detail: opt_detail(&[
+                        ("p10", quantile(&b, 0.1)),
+                        ("median_flatness", median(&fl)),
+                        ("median_span_s", median(&span)),
+                    ]),
+                }
+            },
+        },
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_check_and_print() {
+        let r = Range::Between {
+            min: 8.0,
+            max: 20.0,
+        };
+        assert!(r.contains(8.0) && r.contains(20.0) && !r.contains(7.9));
+        assert_eq!(r.text("N"), "8 to 20 N");
+        assert!(!Range::Below { max: 5.0 }.contains(5.0));
+        assert!(!Range::Above { min: 0.0 }.contains(0.0));
+        assert_eq!(Range::AtLeast { min: 99.9 }.text("%"), ">= 99.9 %");
+        assert_eq!(Range::AtMost { max: 1.0 }.text(""), "<= 1");
+    }
+
+    #[test]
+    fn row_ids_are_unique() {
+        let c = catalogue();
+        let mut ids: Vec<&str> = c.iter().map(|r| r.id).collect();
+        ids.sort_unstable();
+        ids.dedup();
+        assert_eq!(ids.len(), c.len());
+    }
+}

@@ -1,0 +1,184 @@
+//! Stretch rows: the internal force along the handle line, and the push-pull
+//! exchanges it shows.
+//!
+//! The stretch is `s = (F2 - F1) · a`, with `a` the horizontal unit vector
+//! from handle 1 to handle 2: positive when the partners pull the handles
+//! apart, negative when they push them together (the paper's `F_1 - F_2`,
+//! signed along the tray). While carried, its median is the trial's steady
+//! grasp (squeeze) baseline, which people hold without meaning a conflict;
+//! the *excursion* `|s - median|` is what a conflict adds. A **pulse** is a
+//! maximal run of carried samples after the beep with an excursion above a
+//! threshold (the paper's perceivable-conflict 5 N, or 10 N), runs closer
+//! than [`Definitions::pulse_merge_s`] (the paper's δT = 0.25 s) being one
+//! pulse.
+
+use serde::{Deserialize, Serialize};
+
+use crate::kinematics::Kinematics;
+use crate::Definitions;
+
+/// One stretch pulse.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Pulse {
+    /// First sample time above the threshold, s.
+    pub start: f64,
+    /// Last sample time above the threshold, s.
+    pub end: f64,
+    /// Largest excursion in the pulse, N.
+    pub peak: f64,
+}
+
+impl Pulse {
+    /// Duration, s (one sample period at least).
+    #[must_use]
+    pub fn duration(&self, dt: f64) -> f64 {
+        self.end - self.start + dt
+    }
+}
+
+/// Stretch measurements of one trial.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StretchMeasures {
+    /// Median stretch while carried (the grasp baseline), N.
+    pub median: Option<f64>,
+    /// Largest excursion from the median while carried, N.
+    pub peak: Option<f64>,
+    /// Pulses above [`Definitions::pulse_low_n`].
+    pub low: Vec<Pulse>,
+    /// Pulses above [`Definitions::pulse_high_n`].
+    pub high: Vec<Pulse>,
+}
+
+/// The stretch measurements of a trial.
+#[must_use]
+pub fn measure(time: &[f64], kin: &Kinematics, defs: &Definitions) -> StretchMeasures {
+    let carried: Vec<f64> = kin
+        .stretch
+        .iter()
+        .zip(&kin.carried)
+        .filter(|(_, &c)| c)
+        .map(|(s, _)| *s)
+        .collect();
+    let Some(base) = crate::stats::median(&carried) else {
+        return StretchMeasures {
+            median: None,
+            peak: None,
+            low: Vec::new(),
+            high: Vec::new(),
+        };
+    };
+    let peak = carried.iter().map(|s| (s - base).abs()).fold(0.0, f64::max);
+    StretchMeasures {
+        median: Some(base),
+        peak: Some(peak),
+        low: pulses(time, kin, base, defs.pulse_low_n, defs.pulse_merge_s),
+        high: pulses(time, kin, base, defs.pulse_high_n, defs.pulse_merge_s),
+    }
+}
+
+/// Pulses of excursion above `thr` after the beep while carried.
+fn pulses(time: &[f64], kin: &Kinematics, base: f64, thr: f64, merge_s: f64) -> Vec<Pulse> {
+    let mut out: Vec<Pulse> = Vec::new();
+    let mut cur: Option<Pulse> = None;
+    for i in kin.beep..kin.len() {
+        let e = (kin.stretch[i] - base).abs();
+        if kin.carried[i] && e > thr {
+            match &mut cur {
+                Some(p) => {
+                    p.end = time[i];
+                    p.peak = p.peak.max(e);
+                }
+                None => {
+                    cur = Some(Pulse {
+                        start: time[i],
+                        end: time[i],
+                        peak: e,
+                    });
+                }
+            }
+        } else if let Some(p) = cur.take() {
+            push_merged(&mut out, p, merge_s);
+        }
+    }
+    if let Some(p) = cur {
+        push_merged(&mut out, p, merge_s);
+    }
+    out
+}
+
+fn push_merged(out: &mut Vec<Pulse>, p: Pulse, merge_s: f64) {
+    match out.last_mut() {
+        Some(last) if p.start - last.end < merge_s => {
+            last.end = p.end;
+            last.peak = last.peak.max(p.peak);
+        }
+        _ => out.push(p),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synthetic::{Carry, Push};
+
+    /// Both partners pull apart with `n` newtons in total over [from, to).
+    fn pull(from: f64, to: f64, n: f64) -> [Push; 2] {
+        let half = |partner: usize, s: f64| Push {
+            partner,
+            from,
+            to,
+            force: [0.0, s * 0.5 * n],
+            ramp_s: 0.15,
+        };
+        [half(0, -1.0), half(1, 1.0)]
+    }
+
+    fn measure_carry(c: &Carry) -> StretchMeasures {
+        let rec = c.recording();
+        let d = Definitions::default();
+        measure(&rec.time, &Kinematics::of(&rec, &d), &d)
+    }
+
+    #[test]
+    fn a_steady_squeeze_is_the_baseline_not_a_conflict() {
+        let m = measure_carry(&Carry {
+            squeeze: 3.0,
+            ..Carry::default()
+        });
+        // Each hand pushes 3 N toward the other: stretch -6 N.
+        assert!((m.median.unwrap() + 6.0).abs() < 0.3, "{m:?}");
+        assert!(m.peak.unwrap() < 2.5, "{m:?}");
+        assert!(m.low.is_empty());
+    }
+
+    #[test]
+    fn pulses_are_counted_and_merged_within_delta_t() {
+        let mut pushes = Vec::new();
+        pushes.extend(pull(2.5, 3.3, 12.0));
+        // 0.1 s later: the same exchange (merged).
+        pushes.extend(pull(3.3, 3.9, 7.0));
+        // A second round a second later, weaker than 10 N.
+        pushes.extend(pull(5.0, 5.6, 8.0));
+        let m = measure_carry(&Carry {
+            pushes,
+            ..Carry::default()
+        });
+        assert_eq!(m.low.len(), 2, "{:?}", m.low);
+        assert_eq!(m.high.len(), 1, "{:?}", m.high);
+        assert!((m.low[0].peak - 12.0).abs() < 1.0, "{:?}", m.low);
+        assert!(m.low[0].start > 2.5 && m.low[0].end < 3.9);
+        // Apart: the median stays near the squeeze baseline (-2 N).
+        assert!(m.median.unwrap() < 0.0);
+        assert!(m.peak.unwrap() > 11.0);
+    }
+
+    #[test]
+    fn pulses_before_the_beep_do_not_count() {
+        let c = Carry {
+            beep: 4.0,
+            pushes: pull(2.0, 3.0, 12.0).to_vec(),
+            ..Carry::default()
+        };
+        assert!(measure_carry(&c).low.is_empty());
+    }
+}

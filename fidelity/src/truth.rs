@@ -1,0 +1,409 @@
+//! Rows that need the simulator's ground truth (`truth_intent*`,
+//! `truth_phase*`): whether the physics agrees with what the partners are
+//! said to intend.
+//!
+//! - An **intent change** is a sample where a partner's truth intent passes
+//!   from one goal `a` to another goal `b`; a **concession** is an intent
+//!   change of a hard or soft partner away from its own assigned goal. The
+//!   **first concession** is the earliest of either partner.
+//! - **Latency**: from an intent change until the partner's horizontal
+//!   force favours the new goal, `F · u_b > F · u_a` with `u` the unit vector
+//!   from its handle to the goal (recognizer's `goal_unit`), held for
+//!   [`Definitions::favour_hold_s`]; looked for until the partner's next
+//!   change or the end (never: infinite).
+//! - **Dragged time**: after a concession (until the partner's next change),
+//!   the time its power `P = F · v` (recognizer's `raw_power`, smoothed by a
+//!   centred moving average of [`Definitions::power_smooth_s`]) is below
+//!   `-drag_power_w`: the partner is being pulled along against its force.
+//! - **Negotiation**: from the later of the beep and the first carried sample
+//!   to the first concession.
+//! - **Follower commitment**: from the beep to a follower's first goal intent,
+//!   and how far the tray centre has moved horizontally by then.
+//! - **Stand-still with a goal label**: the longest run of samples where the
+//!   tray centre is still ([`Definitions::still_speed`], 3-D), some partner's
+//!   intent is a goal and not both partners are in the release phase (a dyad
+//!   that has arrived may stand; one partner releasing while the other still
+//!   heads for a goal and nothing moves is a stall).
+//! - **Reaction (truth)**: per partner, from the beep to the first sample
+//!   whose intent or phase differs from the one just before the beep.
+
+use recognizer::power::{goal_unit, proj, raw_power};
+use recording::{GroundTruth, Importance, Phase, Recording, TrialMeta};
+
+use crate::kinematics::Kinematics;
+use crate::stretch::StretchMeasures;
+use crate::Definitions;
+
+/// Ground-truth measurements of one trial.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TruthMeasures {
+    /// Time of the first concession, s.
+    pub first_concession: Option<f64>,
+    /// Negotiation duration (to the first concession), s.
+    pub negotiation: Option<f64>,
+    /// Pulses above the high threshold that start before the first
+    /// concession.
+    pub pulses_high_before: Option<usize>,
+    /// Pulses above the low threshold that start before the first
+    /// concession.
+    pub pulses_low_before: Option<usize>,
+    /// A concession happened and no low pulse starts more than
+    /// `pulse_merge_s` after it.
+    pub first_round: bool,
+    /// Latency of every intent change, s (infinite: never turned).
+    pub latencies: Vec<f64>,
+    /// Dragged time after every concession, s.
+    pub dragged: Vec<f64>,
+    /// Per follower: beep to its first goal intent, s (infinite: never).
+    pub commit: Vec<f64>,
+    /// Per committed follower: horizontal tray travel at commitment, m.
+    pub commit_travel: Vec<f64>,
+    /// Longest stand-still with a goal label, s.
+    pub stand_still: f64,
+    /// Per partner that reacts: beep to its first truth change, s.
+    pub reactions: Vec<f64>,
+    /// Sample of the earlier partner's first truth change after the beep.
+    pub first_reaction: Option<usize>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Change {
+    partner: usize,
+    index: usize,
+    from: usize,
+    to: usize,
+}
+
+/// The truth measurements of a trial.
+#[must_use]
+pub fn measure(
+    rec: &Recording,
+    truth: &GroundTruth,
+    meta: &TrialMeta,
+    kin: &Kinematics,
+    stretch: &StretchMeasures,
+    defs: &Definitions,
+) -> TruthMeasures {
+    let n = rec.len();
+    let dt = rec.dt();
+    let ngoals = rec.goals.len();
+    let mut changes: Vec<Change> = Vec::new();
+    for k in 0..2 {
+        let it = &truth.intent[k];
+        for i in 1..n.min(it.len()) {
+            if let (Some(a), Some(b)) = (it[i - 1].goal_index(), it[i].goal_index()) {
+                if a != b && a <= ngoals && b <= ngoals {
+                    changes.push(Change {
+                        partner: k,
+                        index: i,
+                        from: a,
+                        to: b,
+                    });
+                }
+            }
+        }
+    }
+    changes.sort_by_key(|c| c.index);
+    let next_of = |c: &Change| {
+        changes
+            .iter()
+            .find(|d| d.partner == c.partner && d.index > c.index)
+            .map_or(n, |d| d.index)
+    };
+    let is_concession = |c: &Change| {
+        let p = meta.partners[c.partner];
+        matches!(p.importance, Importance::Hard | Importance::Soft) && p.goal == Some(c.from)
+    };
+
+    // Latency of every change.
+    let hold = ((defs.favour_hold_s * rec.sample_rate_hz).ceil() as usize).max(1);
+    let latencies = changes
+        .iter()
+        .map(|c| {
+            let h = &rec.handles[c.partner];
+            let (ga, gb) = (rec.goals[c.from - 1].position, rec.goals[c.to - 1].position);
+            let end = next_of(c);
+            let mut run_start: Option<usize> = None;
+            for i in c.index..end {
+                let f = &h.force[i];
+                let p = &h.position[i];
+                let favours = proj(f, &goal_unit(p, &gb)) > proj(f, &goal_unit(p, &ga));
+                if favours {
+                    let s = *run_start.get_or_insert(i);
+                    if i + 1 - s >= hold || i + 1 == end {
+                        return rec.time[s] - rec.time[c.index];
+                    }
+                } else {
+                    run_start = None;
+                }
+            }
+            f64::INFINITY
+        })
+        .collect();
+
+    // Dragged time after every concession.
+    let half = ((0.5 * defs.power_smooth_s * rec.sample_rate_hz).round() as usize).max(0);
+    let dragged = changes
+        .iter()
+        .filter(|c| is_concession(c))
+        .map(|c| {
+            let h = &rec.handles[c.partner];
+            let p: Vec<f64> = (0..n)
+                .map(|i| raw_power(&h.force[i], &h.velocity[i]))
+                .collect();
+            let smooth = moving_average(&p, half);
+            let end = next_of(c);
+            (c.index..end)
+                .filter(|&i| smooth[i] < -defs.drag_power_w)
+                .count() as f64
+                * dt
+        })
+        .collect();
+
+    // Negotiation.
+    let first_concession = changes
+        .iter()
+        .find(|c| is_concession(c))
+        .map(|c| rec.time[c.index]);
+    let start = kin.carried_start.map(|i| rec.time[i].max(rec.beep_time));
+    let negotiation = match (first_concession, start) {
+        (Some(fc), Some(s)) => Some((fc - s).max(0.0)),
+        _ => None,
+    };
+    let before = |ps: &[crate::stretch::Pulse]| {
+        first_concession.map(|fc| ps.iter().filter(|p| p.start < fc).count())
+    };
+    let first_round = first_concession.is_some_and(|fc| {
+        !stretch
+            .low
+            .iter()
+            .any(|p| p.start > fc + defs.pulse_merge_s)
+    });
+
+    // Followers.
+    let b = kin.beep;
+    let mut commit = Vec::new();
+    let mut commit_travel = Vec::new();
+    for k in 0..2 {
+        if meta.partners[k].importance != Importance::Follower {
+            continue;
+        }
+        match (b..n).find(|&i| !truth.intent[k][i].is_idle()) {
+            Some(i) => {
+                commit.push(rec.time[i] - rec.beep_time);
+                let (c, c0) = (kin.centre[i], kin.centre[b]);
+                commit_travel.push((c[0] - c0[0]).hypot(c[1] - c0[1]));
+            }
+            None => commit.push(f64::INFINITY),
+        }
+    }
+
+    // Stand-still with a goal label.
+    let labelled_still = (0..n).map(|i| {
+        kin.speed_3d[i] < defs.still_speed
+            && (0..2).any(|k| !truth.intent[k][i].is_idle())
+            && (0..2).any(|k| truth.phase[k][i] != Phase::Release)
+    });
+    let stand_still =
+        crate::stats::longest_run(labelled_still).map_or(0.0, |(_, len)| len as f64 * dt);
+
+    // Reactions.
+    let r = b.saturating_sub(1);
+    let reacted: Vec<usize> = (0..2)
+        .filter_map(|k| {
+            (b..n).find(|&i| {
+                truth.intent[k][i] != truth.intent[k][r] || truth.phase[k][i] != truth.phase[k][r]
+            })
+        })
+        .collect();
+    let reactions = reacted
+        .iter()
+        .map(|&i| rec.time[i] - rec.beep_time)
+        .collect();
+
+    TruthMeasures {
+        first_concession,
+        negotiation,
+        pulses_high_before: before(&stretch.high),
+        pulses_low_before: before(&stretch.low),
+        first_round,
+        latencies,
+        dragged,
+        commit,
+        commit_travel,
+        stand_still,
+        reactions,
+        first_reaction: reacted.iter().copied().min(),
+    }
+}
+
+/// Centred moving average over `2 half + 1` samples (shorter at the ends).
+#[must_use]
+pub fn moving_average(x: &[f64], half: usize) -> Vec<f64> {
+    let n = x.len();
+    let mut prefix = Vec::with_capacity(n + 1);
+    prefix.push(0.0);
+    for v in x {
+        prefix.push(prefix.last().copied().unwrap_or(0.0) + v);
+    }
+    (0..n)
+        .map(|i| {
+            let lo = i.saturating_sub(half);
+            let hi = (i + half + 1).min(n);
+            (prefix[hi] - prefix[lo]) / (hi - lo) as f64
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synthetic::{Carry, Push};
+    use recording::GoalConfig;
+
+    fn run(c: &Carry) -> TruthMeasures {
+        let rec = c.recording();
+        let d = Definitions::default();
+        let k = Kinematics::of(&rec, &d);
+        let s = crate::stretch::measure(&rec.time, &k, &d);
+        measure(&rec, &c.truth(), &c.meta(true), &k, &s, &d)
+    }
+
+    /// Partner 1 (hard g3) against partner 2 (soft g1), who concedes at
+    /// `concede` and turns its force toward g3 after `turn` more seconds;
+    /// until then it pulls back against the walk toward g3 (a force that
+    /// favours g1 over g3).
+    fn conflict(concede: f64, turn: f64) -> Carry {
+        let g3 = crate::synthetic::icmi_goals()[2].position;
+        let n = g3[0].hypot(g3[1]);
+        let u3 = [g3[0] / n, g3[1] / n];
+        Carry {
+            heading_deg: 40.0,
+            partners: [
+                GoalConfig {
+                    importance: Importance::Hard,
+                    goal: Some(3),
+                },
+                GoalConfig {
+                    importance: Importance::Soft,
+                    goal: Some(1),
+                },
+            ],
+            intents: [vec![(1.75, 3)], vec![(1.8, 1), (concede, 3)]],
+            pushes: vec![
+                Push {
+                    partner: 0,
+                    from: 1.9,
+                    to: 9.0,
+                    force: [4.0 * u3[0], 4.0 * u3[1]],
+                    ramp_s: 0.2,
+                },
+                Push {
+                    partner: 1,
+                    from: 1.9,
+                    to: concede + turn,
+                    force: [-4.0 * u3[0], -4.0 * u3[1]],
+                    ramp_s: 0.05,
+                },
+                Push {
+                    partner: 1,
+                    from: concede + turn,
+                    to: 9.0,
+                    force: [4.0 * u3[0], 4.0 * u3[1]],
+                    ramp_s: 0.05,
+                },
+            ],
+            ..Carry::default()
+        }
+    }
+
+    #[test]
+    fn latency_measures_when_the_force_turns() {
+        let m = run(&conflict(2.6, 0.3));
+        assert_eq!(m.latencies.len(), 1, "{m:?}");
+        assert!((m.latencies[0] - 0.3).abs() < 0.04, "{m:?}");
+        assert!((m.first_concession.unwrap() - 2.6).abs() < 0.006, "{m:?}");
+        // Negotiation from the beep (the tray is up before it) to 2.6 s.
+        assert!((m.negotiation.unwrap() - 1.1).abs() < 0.011, "{m:?}");
+        let m = run(&conflict(2.6, 10.0));
+        assert_eq!(m.latencies, vec![f64::INFINITY]);
+    }
+
+    #[test]
+    fn a_partner_pushing_its_old_goal_while_walking_is_dragged() {
+        // Conceded at 2.6 s but keeps resisting until 5 s, while the tray
+        // walks toward g3 (the heading): negative power.
+        let m = run(&conflict(2.6, 2.4));
+        assert_eq!(m.dragged.len(), 1);
+        assert!(m.dragged[0] > 1.5, "{m:?}");
+        let m = run(&conflict(2.6, 0.1));
+        assert!(m.dragged[0] < 0.3, "{m:?}");
+    }
+
+    #[test]
+    fn a_still_tray_with_goal_labels_is_counted() {
+        // Walk starts 3.05 s after the first intent (1.75 s); the tray
+        // passes 2 cm/s 0.11 s into the walk: 3.16 s of stand-still.
+        let c = Carry {
+            walk_at: 4.8,
+            walk_s: 3.5,
+            ..Carry::default()
+        };
+        let m = run(&c);
+        assert!((m.stand_still - 3.16).abs() < 0.05, "{m:?}");
+        // One partner already releasing while the other heads for its goal
+        // and nothing moves: still a stall. Both releasing: arrived.
+        let rec = c.recording();
+        let d = Definitions::default();
+        let k = Kinematics::of(&rec, &d);
+        let s = crate::stretch::measure(&rec.time, &k, &d);
+        let still = rec.index_at(2.0)..rec.index_at(4.5);
+        let mut truth = c.truth();
+        for i in still.clone() {
+            truth.phase[1][i] = Phase::Release;
+        }
+        let m = measure(&rec, &truth, &c.meta(true), &k, &s, &d);
+        assert!((m.stand_still - 3.16).abs() < 0.05, "{m:?}");
+        for i in still {
+            truth.phase[0][i] = Phase::Release;
+        }
+        let m = measure(&rec, &truth, &c.meta(true), &k, &s, &d);
+        assert!(m.stand_still < 0.5, "{m:?}");
+        // Default: intents at 1.75 s, walk from 2.2 s: 0.63 s.
+        let m = run(&Carry::default());
+        assert!((m.stand_still - 0.63).abs() < 0.05, "{m:?}");
+        assert_eq!(m.reactions.len(), 2);
+        assert!((m.reactions[0] - 0.25).abs() < 0.01, "{m:?}");
+    }
+
+    #[test]
+    fn follower_commitment_and_travel() {
+        let c = Carry {
+            partners: [
+                GoalConfig {
+                    importance: Importance::Hard,
+                    goal: Some(2),
+                },
+                GoalConfig {
+                    importance: Importance::Follower,
+                    goal: None,
+                },
+            ],
+            intents: [vec![(1.75, 2)], vec![(3.2, 2)]],
+            ..Carry::default()
+        };
+        let m = run(&c);
+        assert_eq!(m.commit.len(), 1);
+        assert!((m.commit[0] - 1.7).abs() < 0.01, "{m:?}");
+        // One second into a 4.8 s minimum-jerk walk of 2.4 m.
+        let s: f64 = 1.0 / 4.8;
+        let expect = 2.4 * (10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5));
+        assert!((m.commit_travel[0] - expect).abs() < 0.01, "{m:?}");
+    }
+
+    #[test]
+    fn moving_average_is_centred() {
+        let x = [0.0, 0.0, 3.0, 0.0, 0.0];
+        assert_eq!(moving_average(&x, 1), vec![0.0, 1.0, 1.0, 1.0, 0.0]);
+    }
+}
