@@ -13,7 +13,9 @@
 //! memory stays flat however long the study; it takes `&self`, so trials can
 //! be written from several threads); [`DatasetWriter::finish`] writes the
 //! manifest and renames the folder to `DIR`. Dropping the writer without
-//! `finish` removes the temporary folder.
+//! `finish` removes the temporary folder; so does a SIGINT/SIGTERM handler
+//! calling [`crate::atomic::remove_registered`], and `create` removes the
+//! `DIR.tmp-<pid>` folders of processes that no longer run.
 //!
 //! Reading: [`Dataset::open`] reads and checks the manifest;
 //! [`Dataset::load`] reads one trial back, bit-exact.
@@ -38,7 +40,7 @@ use parquet::basic::{Compression, Encoding};
 use parquet::file::properties::{EnabledStatistics, WriterProperties};
 
 use crate::{
-    DatasetManifest, Error, GroundTruth, HandleSignals, Label, Phase, Recording, Result,
+    DatasetManifest, Error, GroundTruth, HandleSignals, Importance, Label, Phase, Recording, Result,
     TraySignals, TrialMeta, FORMAT_VERSION,
 };
 
@@ -123,6 +125,84 @@ fn check_trial_id(id: &str) -> std::result::Result<(), String> {
         return Err(format!(
             "trial id `{id}` contains `{c}`; allowed are ASCII letters, digits, `_`, `-`, `.`"
         ));
+    }
+    Ok(())
+}
+
+/// Checks what a manifest entry says on its own: a goal layout, goals of the
+/// partners that exist and fit their role, a reached goal that exists, a beep
+/// time that is a time. The error is the field below `trials[i].` (e.g.
+/// `partners[1].goal`) and what is wrong with it.
+fn check_trial_meta(t: &TrialMeta) -> std::result::Result<(), (String, String)> {
+    let bad = |field: String, message: String| Err((field, message));
+    let n = t.goals.len();
+    if n == 0 {
+        return bad(
+            "goals".into(),
+            "empty; a trial needs the goals of its environment".into(),
+        );
+    }
+    for (j, g) in t.goals.iter().enumerate() {
+        if !g.position.iter().all(|v| v.is_finite()) {
+            return bad(
+                format!("goals[{j}].position"),
+                format!("expected finite metres, found {:?}", g.position),
+            );
+        }
+    }
+    for (k, p) in t.partners.iter().enumerate() {
+        let field = format!("partners[{k}].goal");
+        match (p.importance, p.goal) {
+            (Importance::Follower, Some(g)) => {
+                return bad(
+                    field,
+                    format!(
+                        "a follower has no goal of its own, found goal {g} \
+                         (give it `null`, or make the partner hard or soft)"
+                    ),
+                );
+            }
+            (Importance::Follower, None) => {}
+            (imp, None) => {
+                let imp = if imp == Importance::Hard { "hard" } else { "soft" };
+                return bad(
+                    field,
+                    format!("a {imp} partner needs a goal (1 to {n}), found none"),
+                );
+            }
+            (_, Some(g)) if g == 0 || g > n => {
+                return bad(
+                    field,
+                    format!("goal {g}, expected 1 to {n} (the trial's goals)"),
+                );
+            }
+            _ => {}
+        }
+    }
+    if let Some(g) = t.outcome.reached_goal {
+        if g == 0 || g > n {
+            return bad(
+                "outcome.reached_goal".into(),
+                format!("goal {g}, expected 1 to {n} (the trial's goals) or null"),
+            );
+        }
+    }
+    if !(t.beep_time.is_finite() && t.beep_time >= 0.0) {
+        return bad(
+            "beep_time".into(),
+            format!(
+                "expected seconds >= 0 on the recording clock, found {}",
+                t.beep_time
+            ),
+        );
+    }
+    for (k, c) in t.outcome.conceded_at.iter().enumerate() {
+        if let Some(c) = c.filter(|c| !c.is_finite()) {
+            return bad(
+                format!("outcome.conceded_at[{k}]"),
+                format!("expected seconds, found {c}"),
+            );
+        }
     }
     Ok(())
 }
@@ -214,6 +294,24 @@ fn to_batch(
     RecordBatch::try_new(Arc::new(Schema::new(fields)), cols).map_err(|e| e.to_string())
 }
 
+/// Refuses a batch with a non-finite float: a NaN or infinite sample is a
+/// fault upstream (a diverged simulation, a broken import), never data.
+fn check_finite(batch: &RecordBatch) -> std::result::Result<(), String> {
+    for (field, col) in batch.schema().fields().iter().zip(batch.columns()) {
+        let Some(a) = col.as_any().downcast_ref::<Float64Array>() else {
+            continue;
+        };
+        if let Some(r) = a.values().iter().position(|v| !v.is_finite()) {
+            return Err(format!(
+                "column `{}`: row {r} is {} (every sample must be a finite number)",
+                field.name(),
+                a.value(r)
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Writes a dataset directory. See the [module docs](self).
 ///
 /// `write_trial` takes `&self`: the writer is `Sync`, so a parallel runner
@@ -225,6 +323,8 @@ pub struct DatasetWriter {
     force: bool,
     written: Mutex<BTreeSet<String>>,
     finished: bool,
+    /// Registers `tmp` for removal on SIGINT/SIGTERM.
+    _guard: crate::atomic::TempGuard,
 }
 
 impl DatasetWriter {
@@ -273,9 +373,12 @@ impl DatasetWriter {
             _ => PathBuf::from("."),
         };
         fs::create_dir_all(&parent).map_err(|e| Error::io(&parent, e))?;
+        // Folders of runs that were killed (SIGKILL, power cut) go now.
+        crate::atomic::remove_stale_temp_dirs(&parent, &name.to_string_lossy());
         let mut tmp_name = name;
         tmp_name.push(format!(".tmp-{}", std::process::id()));
         let tmp = parent.join(tmp_name);
+        let guard = crate::atomic::TempGuard::new(&tmp);
         if tmp.exists() {
             fs::remove_dir_all(&tmp).map_err(|e| Error::io(&tmp, e))?;
         }
@@ -291,6 +394,7 @@ impl DatasetWriter {
             force,
             written: Mutex::new(BTreeSet::new()),
             finished: false,
+            _guard: guard,
         })
     }
 
@@ -311,8 +415,8 @@ impl DatasetWriter {
     /// Checks that `meta` agrees with the data (`id` equals
     /// `recording.trial_id` and is a valid file stem, `n_samples` equals the
     /// recording's length, `has_truth` equals `truth.is_some()`, every signal
-    /// has that length, the id was not written before); any disagreement is
-    /// an [`Error::Format`] naming the trial.
+    /// has that length, every sample is finite, the id was not written
+    /// before); any disagreement is an [`Error::Format`] naming the trial.
     pub fn write_trial(
         &self,
         meta: &TrialMeta,
@@ -346,6 +450,13 @@ impl DatasetWriter {
             )));
         }
         check_lengths(recording, truth).map_err(&fail)?;
+        check_trial_meta(meta).map_err(|(field, m)| fail(format!("metadata `{field}`: {m}")))?;
+        if let Some(&last) = recording.time.last().filter(|&&l| meta.beep_time > l) {
+            return Err(fail(format!(
+                "metadata beep_time = {} s is after the end of the recording ({last} s)",
+                meta.beep_time
+            )));
+        }
         {
             let mut w = self.written.lock().unwrap_or_else(|p| p.into_inner());
             if !w.insert(meta.id.clone()) {
@@ -353,6 +464,7 @@ impl DatasetWriter {
             }
         }
         let batch = to_batch(recording, truth).map_err(&fail)?;
+        check_finite(&batch).map_err(&fail)?;
         let file = fs::File::create(&path).map_err(|e| Error::io(&path, e))?;
         let pq = |e: parquet::errors::ParquetError| fail(format!("writing Parquet: {e}"));
         let mut writer = ArrowWriter::try_new(
@@ -401,7 +513,12 @@ impl DatasetWriter {
         let mut text = serde_json::to_string_pretty(&manifest)
             .map_err(|e| Error::format(&mpath, format!("cannot serialise manifest: {e}")))?;
         text.push('\n');
-        fs::write(&mpath, text).map_err(|e| Error::io(&mpath, e))?;
+        fs::File::create(&mpath)
+            .and_then(|mut f| {
+                std::io::Write::write_all(&mut f, text.as_bytes())?;
+                f.sync_all()
+            })
+            .map_err(|e| Error::io(&mpath, e))?;
 
         // Move into place. An existing (empty, or dataset) folder is moved
         // aside first and removed only once the new one is in place.
@@ -550,6 +667,9 @@ impl Dataset {
                     format!("field `trials[{i}].id`: trial `{}` listed twice", t.id),
                 ));
             }
+            check_trial_meta(t).map_err(|(field, m)| {
+                Error::format(&mpath, format!("field `trials[{i}].{field}`: {m}"))
+            })?;
             let file = dir.join(TRIALS_DIR).join(format!("{}.parquet", t.id));
             if !file.is_file() {
                 return Err(Error::format(
@@ -653,7 +773,27 @@ impl Dataset {
             )
         })?;
         let path = self.trial_path(index);
-        read_trial(&path, meta, self.manifest.sample_rate_hz)
+        let manifest = ManifestField {
+            path: &self.dir.join(MANIFEST_FILE),
+            index,
+        };
+        read_trial(&path, meta, self.manifest.sample_rate_hz, &manifest)
+    }
+}
+
+/// Where a trial's manifest entry is, for errors that blame the manifest.
+struct ManifestField<'a> {
+    path: &'a Path,
+    index: usize,
+}
+
+impl ManifestField<'_> {
+    /// An error on field `trials[index].<field>` of the manifest.
+    fn error(&self, field: &str, message: impl std::fmt::Display) -> Error {
+        Error::format(
+            self.path,
+            format!("field `trials[{}].{field}`: {message}", self.index),
+        )
     }
 }
 
@@ -692,13 +832,24 @@ impl Columns<'_> {
         Ok(col)
     }
 
+    /// A float64 column, every value finite.
     fn f64(&self, name: &str) -> Result<&[f64]> {
         let c = self.get(name, &DataType::Float64)?;
         let a = c
             .as_any()
             .downcast_ref::<Float64Array>()
             .ok_or_else(|| Error::format(self.path, format!("column `{name}`: not float64")))?;
-        Ok(&a.values()[..])
+        let v = &a.values()[..];
+        if let Some(r) = v.iter().position(|x| !x.is_finite()) {
+            return Err(Error::format(
+                self.path,
+                format!(
+                    "column `{name}`: row {r} is {} (every sample must be a finite number)",
+                    v[r]
+                ),
+            ));
+        }
+        Ok(v)
     }
 
     fn u8(&self, name: &str) -> Result<&[u8]> {
@@ -720,11 +871,58 @@ impl Columns<'_> {
     }
 }
 
+/// Relative disagreement between the manifest's `sample_rate_hz` and the
+/// mean sample spacing of `t` that is refused. Written files are on a uniform
+/// grid (`i / rate`, exact to rounding), so 1 % is far above rounding and
+/// far below any real mix-up (200 Hz labelled 100 Hz, ms read as s).
+const RATE_TOLERANCE: f64 = 0.01;
+
+/// Checks the time column against the manifest: the mean spacing matches
+/// `sample_rate_hz`, the beep time lies within the recording.
+fn check_time_against_meta(
+    time: &[f64],
+    meta: &TrialMeta,
+    sample_rate_hz: f64,
+    path: &Path,
+    manifest: &ManifestField<'_>,
+) -> Result<()> {
+    let (Some(&first), Some(&last)) = (time.first(), time.last()) else {
+        return Ok(());
+    };
+    if time.len() >= 2 {
+        let rate = (time.len() - 1) as f64 / (last - first);
+        if (rate - sample_rate_hz).abs() > RATE_TOLERANCE * sample_rate_hz {
+            return Err(Error::format(
+                manifest.path,
+                format!(
+                    "field `sample_rate_hz`: {sample_rate_hz} Hz, but column `t` of {} \
+                     holds {} samples over {:.6} s ({rate:.3} Hz)",
+                    path.display(),
+                    time.len(),
+                    last - first
+                ),
+            ));
+        }
+    }
+    if meta.beep_time > last {
+        return Err(manifest.error(
+            "beep_time",
+            format!(
+                "{} s is after the end of the recording (column `t` of {} ends at {last} s)",
+                meta.beep_time,
+                path.display()
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Reads one trial file written by [`DatasetWriter::write_trial`].
 fn read_trial(
     path: &Path,
     meta: &TrialMeta,
     sample_rate_hz: f64,
+    manifest: &ManifestField<'_>,
 ) -> Result<(Recording, Option<GroundTruth>)> {
     let file = fs::File::open(path).map_err(|e| Error::io(path, e))?;
     let damaged = |e: parquet::errors::ParquetError| {
@@ -755,6 +953,19 @@ fn read_trial(
             ),
         ));
     }
+    {
+        let schema = batch.schema();
+        let mut seen = BTreeSet::new();
+        if let Some(f) = schema.fields().iter().find(|f| !seen.insert(f.name())) {
+            return Err(Error::format(
+                path,
+                format!(
+                    "column `{}` appears twice (column names must be unique)",
+                    f.name()
+                ),
+            ));
+        }
+    }
     let cols = Columns {
         path,
         batch: &batch,
@@ -774,6 +985,7 @@ fn read_trial(
             ),
         ));
     }
+    check_time_against_meta(&time, meta, sample_rate_hz, path, manifest)?;
     let mut handles: [HandleSignals; 2] = Default::default();
     for (k, h) in handles.iter_mut().enumerate() {
         let n = handle_columns(k + 1);
@@ -814,10 +1026,15 @@ fn read_trial(
             let iname = format!("truth_intent{}", k + 1);
             let codes = cols.u8(&iname)?;
             if let Some(r) = codes.iter().position(|&c| c as usize > n_goals) {
-                return Err(Error::format(
-                    path,
+                // The codes were written against the layout the trial was
+                // simulated in: a goal beyond the manifest's list means the
+                // list is short, not that the file is damaged.
+                return Err(manifest.error(
+                    "goals",
                     format!(
-                        "column `{iname}`: row {r} has code {}, expected 0 (idle) to {n_goals}",
+                        "lists {n_goals} goals, but column `{iname}` of {} names goal {} \
+                         at row {r} (a shortened goal list, or a damaged truth column)",
+                        path.display(),
                         codes[r]
                     ),
                 ));
@@ -899,7 +1116,8 @@ mod tests {
             trial_id: id.to_string(),
             sample_rate_hz: 200.0,
             time: (0..n).map(|i| i as f64 / 200.0).collect(),
-            beep_time: 0.5,
+            // after the end of a short recording the beep would be refused
+            beep_time: 0.5f64.min(n.saturating_sub(1) as f64 / 200.0),
             goals: goals(),
             handles,
             tray,
@@ -1251,7 +1469,118 @@ mod tests {
             .load(0)
             .unwrap_err()
             .to_string();
-        assert!(e.contains("truth_intent2") && e.contains("code 9"), "{e}");
+        assert!(
+            e.contains("trials[0].goals") && e.contains("truth_intent2") && e.contains("goal 9"),
+            "{e}"
+        );
+    }
+
+    /// Rewrites the manifest of `dir` through `f` on its JSON value.
+    fn edit_manifest(dir: &Path, f: impl FnOnce(&mut serde_json::Value)) {
+        let mpath = dir.join(MANIFEST_FILE);
+        let mut v: serde_json::Value =
+            serde_json::from_str(&fs::read_to_string(&mpath).unwrap()).unwrap();
+        f(&mut v);
+        fs::write(&mpath, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    }
+
+    /// The error of opening and loading `dir`'s only trial.
+    fn open_and_load_error(dir: &Path) -> String {
+        match Dataset::open(dir) {
+            Err(e) => e.to_string(),
+            Ok(ds) => ds.load(0).map(|_| ()).unwrap_err().to_string(),
+        }
+    }
+
+    #[test]
+    fn manifest_fields_that_contradict_the_trial_are_refused() {
+        use serde_json::json;
+        type Edit = fn(&mut serde_json::Value);
+        let cases: [(&str, Edit, &str); 9] = [
+            ("trials[0].outcome.reached_goal", |v| {
+                v["trials"][0]["outcome"]["reached_goal"] = json!(7)
+            }, "goal 7"),
+            ("trials[0].beep_time", |v| v["trials"][0]["beep_time"] = json!(-0.5), "-0.5"),
+            ("trials[0].beep_time", |v| v["trials"][0]["beep_time"] = json!(1000.0), "after the end"),
+            ("trials[0].partners[1].goal", |v| {
+                v["trials"][0]["partners"][1] = json!({"importance": "follower", "goal": 2})
+            }, "follower"),
+            ("trials[0].partners[0].goal", |v| {
+                v["trials"][0]["partners"][0] = json!({"importance": "hard", "goal": null})
+            }, "hard partner needs a goal"),
+            ("trials[0].partners[0].goal", |v| {
+                v["trials"][0]["partners"][0] = json!({"importance": "soft", "goal": 4})
+            }, "goal 4"),
+            ("sample_rate_hz", |v| v["sample_rate_hz"] = json!(100.0), "200.000 Hz"),
+            ("trials[0].goals", |v| v["trials"][0]["goals"] = json!([]), "empty"),
+            ("trials[0].goals", |v| {
+                v["trials"][0]["goals"].as_array_mut().unwrap().truncate(1)
+            }, "lists 1 goals"),
+        ];
+        for (i, (field, edit, what)) in cases.into_iter().enumerate() {
+            let tmp = tempfile::tempdir().unwrap();
+            let dir = one_trial_dataset(tmp.path());
+            assert!(Dataset::open(&dir).unwrap().load(0).is_ok());
+            edit_manifest(&dir, edit);
+            let e = open_and_load_error(&dir);
+            assert!(
+                e.contains("manifest.json") && e.contains(&format!("field `{field}`")) && e.contains(what),
+                "case {i}: {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_non_finite_sample_in_any_column_is_refused() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = one_trial_dataset(tmp.path());
+        let names = column_names(true, true);
+        for (c, name) in names.iter().enumerate().filter(|(_, n)| !n.starts_with("truth")) {
+            let bad = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY][c % 3];
+            let row = 7 + c;
+            rewrite_with(&dir, |b| {
+                let mut cols = b.columns().to_vec();
+                let mut v = cols[c]
+                    .as_any()
+                    .downcast_ref::<Float64Array>()
+                    .unwrap()
+                    .values()
+                    .to_vec();
+                v[row] = bad;
+                cols[c] = Arc::new(Float64Array::from(v));
+                RecordBatch::try_new(b.schema(), cols).unwrap()
+            });
+            let e = open_and_load_error(&dir);
+            // `t` with a NaN is caught by the order check first.
+            assert!(e.contains(&format!("column `{name}`")) && e.contains(&format!("row {row}")), "{name}: {e}");
+            fs::remove_dir_all(&dir).unwrap();
+            one_trial_dataset(tmp.path());
+        }
+        // and the writer never writes one
+        let (mut r, t) = sample("t2", 50, true);
+        r.tray.as_mut().unwrap().imu_accel[3][2] = f64::NAN;
+        let w = DatasetWriter::create(tmp.path().join("w"), false).unwrap();
+        let e = w
+            .write_trial(&meta_for(&r, 0, true), &r, Some(&t))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("column `imu_az`: row 3 is NaN"), "{e}");
+    }
+
+    #[test]
+    fn a_duplicated_column_name_is_refused() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = one_trial_dataset(tmp.path());
+        rewrite_with(&dir, |b| {
+            let schema = b.schema();
+            let mut fields: Vec<Field> = schema.fields().iter().map(|f| f.as_ref().clone()).collect();
+            let mut cols = b.columns().to_vec();
+            fields.push(fields[5].clone());
+            cols.push(cols[5].clone());
+            RecordBatch::try_new(Arc::new(Schema::new(fields)), cols).unwrap()
+        });
+        let e = open_and_load_error(&dir);
+        assert!(e.contains("column `p1_y` appears twice"), "{e}");
     }
 
     #[test]

@@ -28,6 +28,7 @@ mod meta;
 mod recording;
 mod truth;
 
+pub mod atomic;
 pub mod dataset;
 pub mod import;
 

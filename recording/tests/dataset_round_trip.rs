@@ -1,6 +1,7 @@
-//! Property: whatever f64 bit patterns a recording holds (NaN payloads,
-//! infinities, subnormals, -0.0), the dataset reads back exactly what was
-//! written, bit for bit, with and without tray and truth.
+//! Property: whatever finite f64 bit patterns a recording holds (subnormals,
+//! -0.0, the extremes), the dataset reads back exactly what was written, bit
+//! for bit, with and without tray and truth; and a recording holding a NaN or
+//! an infinity anywhere is refused by the writer, naming the column and row.
 
 use proptest::prelude::*;
 use recording::dataset::{Dataset, DatasetWriter};
@@ -9,12 +10,23 @@ use recording::{
     Phase, Recording, TraySignals, TrialMeta, FORMAT_VERSION,
 };
 
-fn any_f64() -> impl Strategy<Value = f64> {
+fn any_finite_f64() -> impl Strategy<Value = f64> {
     prop_oneof![
-        any::<u64>().prop_map(f64::from_bits),
+        any::<u64>()
+            .prop_map(f64::from_bits)
+            .prop_filter("finite", |v| v.is_finite()),
         -100.0..100.0f64,
         Just(-0.0),
+        Just(f64::MAX),
+        Just(f64::MIN_POSITIVE / 4.0),
+    ]
+}
+
+fn non_finite_f64() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        any::<u64>().prop_map(|b| f64::from_bits(b | 0x7ff0_0000_0000_0001)),
         Just(f64::INFINITY),
+        Just(f64::NEG_INFINITY),
     ]
 }
 
@@ -40,7 +52,8 @@ fn build(n: usize, vals: &[f64], tray: bool, truth: bool) -> (Recording, Option<
         trial_id: "p".into(),
         sample_rate_hz: 200.0,
         time: (0..n).map(|i| i as f64 * 0.005).collect(),
-        beep_time: 1.0 / 3.0,
+        // an awkward value that lies within the recording when it can
+        beep_time: (1.0f64 / 3.0).min(n.saturating_sub(1) as f64 * 0.005),
         goals: vec![
             Goal {
                 name: "g1".into(),
@@ -84,7 +97,7 @@ proptest! {
     #[test]
     fn reads_back_bit_exact(
         n in 0usize..300,
-        vals in prop::collection::vec(any_f64(), 1..64),
+        vals in prop::collection::vec(any_finite_f64(), 1..64),
         tray in any::<bool>(),
         has_truth in any::<bool>(),
     ) {
@@ -120,5 +133,45 @@ proptest! {
         prop_assert_eq!(bits(&back), bits(&rec));
         prop_assert_eq!(back.tray.is_some(), tray);
         prop_assert_eq!(back_truth, truth);
+    }
+
+    #[test]
+    fn a_non_finite_sample_is_refused_by_the_writer(
+        n in 1usize..120,
+        at in 0usize..10_000,
+        bad in non_finite_f64(),
+        tray in any::<bool>(),
+    ) {
+        let (mut rec, _) = build(n, &[0.25, -1.5, 3.0], tray, false);
+        let mut cells: Vec<&mut f64> = Vec::new();
+        for h in &mut rec.handles {
+            for sig in [&mut h.force, &mut h.position, &mut h.velocity] {
+                cells.extend(sig.iter_mut().flatten());
+            }
+        }
+        if let Some(t) = &mut rec.tray {
+            cells.extend(t.position.iter_mut().flatten());
+            cells.extend(t.imu_gyro.iter_mut().flatten());
+        }
+        let k = at % cells.len();
+        *cells[k] = bad;
+        let tmp = tempfile::tempdir().unwrap();
+        let w = DatasetWriter::create(tmp.path().join("ds"), false).unwrap();
+        let meta = TrialMeta {
+            id: "p".into(),
+            index: 0,
+            dyad: "d0".into(),
+            partners: [
+                GoalConfig { importance: Importance::Follower, goal: None },
+                GoalConfig { importance: Importance::Hard, goal: Some(1) },
+            ],
+            beep_time: 0.0,
+            n_samples: n,
+            goals: rec.goals.clone(),
+            outcome: Outcome::default(),
+            has_truth: false,
+        };
+        let e = w.write_trial(&meta, &rec, None).unwrap_err().to_string();
+        prop_assert!(e.contains("column `") && e.contains("finite number"), "{}", e);
     }
 }

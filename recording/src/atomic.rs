@@ -1,0 +1,265 @@
+//! Writing without leaving anything half-done: the one temporary-file-then-
+//! rename helper of the workspace, and the register of temporary paths that
+//! an interrupted process removes on its way out.
+//!
+//! * [`write_atomic`] writes bytes to a temporary sibling (`.<stem>.tmp-<pid>
+//!   .<ext>`, extension last because plotters picks an image format from it),
+//!   flushes it to disk (`sync_all`, so a crash after the rename cannot leave
+//!   an empty file under the final name) and renames it over the target; on
+//!   any failure the temporary file is removed. [`temp_sibling`] and
+//!   [`finish_atomic`] are the two halves, for writers that need a path to
+//!   write to themselves (a plotting backend).
+//! * [`TempGuard`] registers a temporary file or folder for as long as it
+//!   lives; [`remove_registered`] removes every registered path. The binary's
+//!   SIGINT/SIGTERM handler calls it before exiting, so an interrupted
+//!   `simulate --out X` leaves no `X.tmp-<pid>` behind (destructors do not
+//!   run when a signal ends a process).
+//! * [`remove_stale_temp_dirs`] removes `<name>.tmp-<pid>` folders of
+//!   processes that no longer run (killed with SIGKILL, or by a power cut), so
+//!   they do not pile up beside an output folder.
+//!
+//! Written by hand: the `tempfile` crate's `persist` does the rename but
+//! neither keeps the extension last nor lets a signal handler find the path.
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// Paths registered by live [`TempGuard`]s, with the guard's id.
+static REGISTERED: Mutex<Vec<(u64, PathBuf)>> = Mutex::new(Vec::new());
+/// Next [`TempGuard`] id.
+static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// Keeps a temporary path in the register until dropped (dropping does not
+/// remove the path itself: its owner does, or renames it into place).
+#[derive(Debug)]
+pub struct TempGuard {
+    id: u64,
+}
+
+impl TempGuard {
+    /// Registers `path` for [`remove_registered`].
+    #[must_use]
+    pub fn new(path: &Path) -> TempGuard {
+        let id = NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        lock().push((id, path.to_path_buf()));
+        TempGuard { id }
+    }
+}
+
+impl Drop for TempGuard {
+    fn drop(&mut self) {
+        lock().retain(|(id, _)| *id != self.id);
+    }
+}
+
+fn lock() -> std::sync::MutexGuard<'static, Vec<(u64, PathBuf)>> {
+    REGISTERED.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+/// Removes every registered temporary file and folder (for a signal handler:
+/// other threads may still be writing into a folder, so a removal that finds
+/// new entries is retried a few times). Returns the paths that could not be
+/// removed.
+pub fn remove_registered() -> Vec<PathBuf> {
+    let paths: Vec<PathBuf> = lock().iter().map(|(_, p)| p.clone()).collect();
+    let mut left = Vec::new();
+    for p in paths {
+        let mut removed = false;
+        for _ in 0..50 {
+            let r = if p.is_dir() {
+                fs::remove_dir_all(&p)
+            } else {
+                fs::remove_file(&p)
+            };
+            match r {
+                Ok(()) => {
+                    removed = true;
+                    break;
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                    removed = true;
+                    break;
+                }
+                Err(_) => std::thread::sleep(std::time::Duration::from_millis(10)),
+            }
+        }
+        if !removed {
+            left.push(p);
+        }
+    }
+    left
+}
+
+/// The temporary sibling of `path`: `.<stem>.tmp-<pid>.<ext>` in the same
+/// folder (same file system, so the rename is atomic).
+#[must_use]
+pub fn temp_sibling(path: &Path) -> PathBuf {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    let ext = path
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .unwrap_or_default();
+    dir.join(format!(".{stem}.tmp-{}{ext}", std::process::id()))
+}
+
+/// Flushes the finished temporary file `tmp` to disk and renames it over
+/// `path`; on failure `tmp` is removed.
+pub fn finish_atomic(tmp: &Path, path: &Path) -> std::io::Result<()> {
+    let r = fs::File::open(tmp)
+        .and_then(|f| f.sync_all())
+        .and_then(|()| fs::rename(tmp, path));
+    if r.is_err() {
+        let _ = fs::remove_file(tmp);
+    }
+    r
+}
+
+/// Writes `bytes` to `path` through a temporary sibling, `sync_all` and a
+/// rename: a reader sees the old file or the whole new one, never a part.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = temp_sibling(path);
+    let _guard = TempGuard::new(&tmp);
+    let written = fs::File::create(&tmp).and_then(|mut f| {
+        f.write_all(bytes)?;
+        f.sync_all()
+    });
+    if let Err(e) = written {
+        let _ = fs::remove_file(&tmp);
+        return Err(e);
+    }
+    fs::rename(&tmp, path).inspect_err(|_| {
+        let _ = fs::remove_file(&tmp);
+    })
+}
+
+/// Whether process `pid` runs. Where that cannot be told (no `/proc`), every
+/// process counts as running, so nothing of a live run is ever removed.
+fn process_runs(pid: u32) -> bool {
+    let proc = Path::new("/proc");
+    if !proc.join("self").exists() {
+        return true;
+    }
+    proc.join(pid.to_string()).exists()
+}
+
+/// Removes the folders `<name>.tmp-<pid>` in `parent` whose process no
+/// longer runs; returns the ones removed. A `<name>.tmp-<pid>.old` folder is
+/// kept: it is the previous dataset that `--force` was replacing when the run
+/// died, possibly its only copy.
+pub fn remove_stale_temp_dirs(parent: &Path, name: &str) -> Vec<PathBuf> {
+    let Ok(entries) = fs::read_dir(parent) else {
+        return Vec::new();
+    };
+    let prefix = format!("{name}.tmp-");
+    let own = std::process::id();
+    let mut removed = Vec::new();
+    for entry in entries.flatten() {
+        let file_name = entry.file_name();
+        let Some(rest) = file_name.to_str().and_then(|n| n.strip_prefix(&prefix)) else {
+            continue;
+        };
+        let Ok(pid) = rest.parse::<u32>() else {
+            continue;
+        };
+        if pid == own || process_runs(pid) || !entry.path().is_dir() {
+            continue;
+        }
+        if fs::remove_dir_all(entry.path()).is_ok() {
+            removed.push(entry.path());
+        }
+    }
+    removed
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn temp_sibling_keeps_extension_and_folder() {
+        let t = temp_sibling(Path::new("/a/b/fig3.png"));
+        assert_eq!(t.parent().unwrap(), Path::new("/a/b"));
+        assert_eq!(t.extension().unwrap(), "png");
+        let n = t.file_name().unwrap().to_string_lossy().into_owned();
+        assert_eq!(n, format!(".fig3.tmp-{}.png", std::process::id()));
+        assert_eq!(temp_sibling(Path::new("m.json")).parent().unwrap(), Path::new("."));
+    }
+
+    #[test]
+    fn write_atomic_leaves_only_the_target_and_replaces_it_whole() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("x.json");
+        write_atomic(&p, b"[1]").unwrap();
+        write_atomic(&p, b"[1, 2]").unwrap();
+        assert_eq!(names(d.path()), ["x.json"]);
+        assert_eq!(fs::read(&p).unwrap(), b"[1, 2]");
+        let e = write_atomic(&d.path().join("no/such/x.json"), b"x").unwrap_err();
+        assert_eq!(e.kind(), std::io::ErrorKind::NotFound);
+        assert_eq!(names(d.path()), ["x.json"]);
+    }
+
+    #[test]
+    fn registered_paths_are_removed_and_dropped_guards_forgotten() {
+        let d = tempfile::tempdir().unwrap();
+        let dir = d.path().join("out.tmp-1");
+        fs::create_dir_all(dir.join("trials")).unwrap();
+        fs::write(dir.join("trials/a.parquet"), b"x").unwrap();
+        let file = d.path().join(".m.tmp-1.json");
+        fs::write(&file, b"x").unwrap();
+        let kept = d.path().join("kept");
+        fs::write(&kept, b"x").unwrap();
+        let g1 = TempGuard::new(&dir);
+        let g2 = TempGuard::new(&file);
+        drop(TempGuard::new(&kept));
+        assert!(remove_registered().is_empty());
+        assert_eq!(names(d.path()), ["kept"]);
+        drop((g1, g2));
+        assert!(lock().iter().all(|(_, p)| !p.starts_with(d.path())));
+    }
+
+    #[test]
+    fn stale_temp_dirs_of_dead_processes_are_removed() {
+        let d = tempfile::tempdir().unwrap();
+        // No process has a pid above the kernel's pid_max (at most 2^22).
+        let dead = 999_999_999u32;
+        for n in [
+            format!("ds.tmp-{dead}"),
+            format!("ds.tmp-{dead}.old"),
+            "ds.tmp-1".to_string(), // init runs
+            format!("ds.tmp-{}", std::process::id()),
+            format!("other.tmp-{dead}"),
+            "ds.tmp-x".to_string(),
+        ] {
+            fs::create_dir(d.path().join(n)).unwrap();
+        }
+        let removed = remove_stale_temp_dirs(d.path(), "ds");
+        assert_eq!(removed, [d.path().join(format!("ds.tmp-{dead}"))]);
+        let mut expect = vec![
+            format!("ds.tmp-{dead}.old"),
+            "ds.tmp-1".to_string(),
+            format!("ds.tmp-{}", std::process::id()),
+            "ds.tmp-x".to_string(),
+            format!("other.tmp-{dead}"),
+        ];
+        expect.sort();
+        assert_eq!(names(d.path()), expect);
+    }
+}
