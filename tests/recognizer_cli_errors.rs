@@ -71,7 +71,7 @@ fn damaged_or_foreign_model_files_are_refused() {
     assert!(!ok && err.contains("format version 7"), "{err}");
     std::fs::write(
         &m,
-        "{\"format_version\": 1, \"comanip_version\": \"9.9.9\"}",
+        "{\"format_version\": 2, \"comanip_version\": \"9.9.9\"}",
     )
     .unwrap();
     let (ok, err) = comanip(&["stream", "--model", ms]);

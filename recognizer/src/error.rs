@@ -35,6 +35,10 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// A model used on data it was not trained for (another goal count or
+    /// sample rate).
+    #[error("the model does not fit the data: {0}")]
+    ModelMismatch(String),
     /// Fitting or validating a classifier failed.
     #[error(transparent)]
     Classifier(#[from] classifiers::Error),

@@ -16,9 +16,9 @@ use classifiers::Classifier;
 use recording::Label;
 use serde::{Deserialize, Serialize};
 
-use crate::pipeline::{sample_windows, Pipeline, Prepared, Use};
+use crate::pipeline::{check_window_fits, sample_windows, Pipeline, Prepared, Use};
 use crate::vote::vote_sequence;
-use crate::{Result, Trial};
+use crate::{Error, Result, Trial};
 
 /// A confusion matrix: `counts[true][predicted]`.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -199,8 +199,32 @@ pub fn evaluate<M: Classifier>(
     prep: &Prepared,
 ) -> Result<Metrics> {
     let params = &pipe.params;
+    if prep.n_goals != pipe.n_goals() {
+        return Err(Error::ModelMismatch(format!(
+            "the dataset has {} goals, the model was trained for {}; \
+             evaluate it on a dataset of its own goal layout or train a model on this one",
+            prep.n_goals,
+            pipe.n_goals()
+        )));
+    }
+    if let Some(t) = trials.iter().find(|t| {
+        (t.recording.sample_rate_hz - pipe.sample_rate_hz).abs() > 1e-9 * pipe.sample_rate_hz
+    }) {
+        return Err(Error::ModelMismatch(format!(
+            "trial `{}` is sampled at {} Hz, the model was trained at {} Hz",
+            t.meta.id, t.recording.sample_rate_hz, pipe.sample_rate_hz
+        )));
+    }
     let test = prep.positions(true);
+    check_window_fits(trials, &test, params.features.window, "test")?;
     let ws = sample_windows(trials, &prep.instances, &test, params, pipe.seed, Use::Test)?;
+    if ws.is_empty() {
+        return Err(Error::NotEnoughData(format!(
+            "no test windows were sampled from the {} test trials (window {} samples)",
+            test.len(),
+            params.features.window
+        )));
+    }
     let pred = pipe.predict_windows(&ws);
     let nc = pipe.n_classes();
     let confusion = Confusion::from_pairs(&ws.y, &pred, nc);

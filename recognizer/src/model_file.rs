@@ -1,11 +1,19 @@
 //! The versioned model file: JSON with the file-format version, the comanip
-//! version that wrote it, every parameter, the seed, the training goals, the
-//! fitted scaler, reducer and classifier. A file of another format version
-//! or comanip version, or a damaged one, is refused with a clear error.
-//! Writes go to a temporary file in the same folder that is renamed into
-//! place.
+//! version that wrote it, a checksum of the payload, every parameter, the
+//! seed, the training goals, the fitted scaler, reducer and classifier. A
+//! file of another format version or comanip version, or a damaged one, is
+//! refused with a clear error. Writes go to a temporary file in the same
+//! folder that is renamed into place.
+//!
+//! The checksum is CRC-32 (the `crc32fast` crate) of the compact JSON of
+//! `model_params` followed by that of `pipeline`, as serde_json writes a
+//! parsed value back: float text round-trips exactly (`float_roundtrip`),
+//! so the bytes hashed on load are the bytes hashed on save. It catches a
+//! changed digit that would still parse (a scaler mean edited by hand, a bit
+//! flipped on disk); it is not a signature. After the checksum, the payload
+//! is checked for meaning: shapes that fit together, finite numbers,
+//! positive scales, valid parameters.
 
-use std::io::Write;
 use std::path::Path;
 
 use classifiers::{AnyModel, ModelParams};
@@ -15,7 +23,7 @@ use crate::pipeline::Pipeline;
 use crate::{Error, Result};
 
 /// Version of the model file format written by this crate.
-pub const MODEL_FORMAT_VERSION: u32 = 1;
+pub const MODEL_FORMAT_VERSION: u32 = 2;
 
 /// The comanip version compiled into this build.
 pub const COMANIP_VERSION: &str = env!("CARGO_PKG_VERSION");
@@ -32,6 +40,20 @@ pub struct ModelFile {
     pub model_params: ModelParams,
     /// The trained recognizer.
     pub pipeline: Pipeline<AnyModel>,
+}
+
+/// Name of the checksum field at the top level of a model file.
+const CHECKSUM_FIELD: &str = "checksum";
+
+/// `crc32:<8 hex digits>` of the compact JSON of `model_params` and
+/// `pipeline` in `v` (see the [module docs](self)).
+fn payload_checksum(v: &serde_json::Value) -> serde_json::Result<String> {
+    let mut h = crc32fast::Hasher::new();
+    for key in ["model_params", "pipeline"] {
+        let part = v.get(key).unwrap_or(&serde_json::Value::Null);
+        h.update(&serde_json::to_vec(part)?);
+    }
+    Ok(format!("crc32:{:08x}", h.finalize()))
 }
 
 impl ModelFile {
@@ -52,24 +74,15 @@ impl ModelFile {
             path: path.to_path_buf(),
             source: e,
         };
-        let json = serde_json::to_vec(self).map_err(|e| Error::ModelFile {
+        let ser = |e: serde_json::Error| Error::ModelFile {
             path: path.to_path_buf(),
             message: format!("cannot serialise: {e}"),
-        })?;
-        let dir = path
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
-        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("model");
-        let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-        let mut f = std::fs::File::create(&tmp).map_err(io)?;
-        f.write_all(&json).map_err(io)?;
-        f.sync_all().map_err(io)?;
-        drop(f);
-        std::fs::rename(&tmp, path).map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            io(e)
-        })
+        };
+        let mut v = serde_json::to_value(self).map_err(ser)?;
+        let sum = payload_checksum(&v).map_err(ser)?;
+        v[CHECKSUM_FIELD] = sum.into();
+        let json = serde_json::to_vec(&v).map_err(ser)?;
+        recording::atomic::write_atomic(path, &json).map_err(io)
     }
 
     /// Reads and checks a model file.
@@ -113,6 +126,18 @@ impl ModelFile {
         if cv != COMANIP_VERSION {
             return Err(err(format!(
                 "written by comanip {cv}, this is comanip {COMANIP_VERSION}; retrain the model"
+            )));
+        }
+        let stored = obj
+            .get(CHECKSUM_FIELD)
+            .and_then(|x| x.as_str())
+            .ok_or_else(|| err(format!("not a model file: no `{CHECKSUM_FIELD}` field")))?
+            .to_string();
+        let sum = payload_checksum(&v).map_err(|e| err(format!("damaged model file: {e}")))?;
+        if sum != stored {
+            return Err(err(format!(
+                "damaged model file: the payload's checksum is {sum}, the file says {stored} \
+                 (the file was changed after it was written; retrain the model)"
             )));
         }
         let mf: ModelFile =

@@ -164,6 +164,38 @@ pub fn check_trials(trials: &[Trial]) -> Result<usize> {
     Ok(n)
 }
 
+/// Checks that a window of `window` samples fits in at least one of the
+/// trials at positions `which` (`role` names them in the error: "training",
+/// "test"). A longer window samples nothing, and would otherwise surface as
+/// "no windows" or as all-zero metrics.
+pub fn check_window_fits(
+    trials: &[Trial],
+    which: &[usize],
+    window: usize,
+    role: &str,
+) -> Result<()> {
+    let Some((longest, rate)) = which
+        .iter()
+        .map(|&i| &trials[i].recording)
+        .map(|r| (r.len(), r.sample_rate_hz))
+        .max_by_key(|&(n, _)| n)
+    else {
+        return Ok(());
+    };
+    if window > longest {
+        return Err(Error::param(
+            "window",
+            format!(
+                "{window} samples ({:.2} s) is longer than every {role} trial (the longest \
+                 has {longest} samples, {:.2} s)",
+                window as f64 / rate,
+                longest as f64 / rate
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// The 85/15 split by interaction: `is_test[i]` for `trials[i]`. Trials are
 /// ordered by (interaction index, id) before a seeded shuffle, so the split
 /// does not depend on load order. At least one trial goes to each side when
@@ -406,24 +438,21 @@ impl<M: Classifier> Pipeline<M> {
                 self.feature_names.len()
             ));
         }
-        if self.scaler.mean.len() != d || self.scaler.std.len() != d {
+        self.scaler.check(d)?;
+        self.reducer.check(d)?;
+        if self.reducer.spec != self.params.reduce {
             return Err(format!(
-                "scaler has {} features, expected {d}",
-                self.scaler.mean.len()
+                "reducer is {}, the parameters say {}",
+                self.reducer.spec, self.params.reduce
             ));
         }
-        if self.reducer.d != d {
+        if !(self.sample_rate_hz.is_finite() && self.sample_rate_hz > 0.0) {
             return Err(format!(
-                "reducer takes {} features, expected {d}",
-                self.reducer.d
+                "sample rate {} Hz, expected a positive number",
+                self.sample_rate_hz
             ));
         }
-        let k = self.reducer.k;
-        if self.reducer.spec != ReduceSpec::None
-            && (self.reducer.w.len() != k * d || self.reducer.mu.len() != d)
-        {
-            return Err("reducer matrix has the wrong shape".into());
-        }
+        let k = self.reducer.out_dim();
         if self.model.n_features() != k {
             return Err(format!(
                 "model takes {} features, the reducer gives {k}",
@@ -644,6 +673,7 @@ where
 {
     let prep = Prepared::new(trials, params, seed)?;
     let train_pos = prep.positions(false);
+    check_window_fits(trials, &train_pos, params.features.window, "training")?;
     let ws = sample_windows(
         trials,
         &prep.instances,

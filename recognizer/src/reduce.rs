@@ -117,6 +117,29 @@ impl Scaler {
         Scaler { mean, std }
     }
 
+    /// Checks a scaler read from a file for `d` features: `d` finite means
+    /// and `d` finite, positive standard deviations (a 0 would divide by
+    /// zero; [`fit`](Self::fit) never gives one).
+    pub fn check(&self, d: usize) -> std::result::Result<(), String> {
+        if self.mean.len() != d || self.std.len() != d {
+            return Err(format!(
+                "scaler has {} means and {} standard deviations, expected {d}",
+                self.mean.len(),
+                self.std.len()
+            ));
+        }
+        if let Some(i) = self.mean.iter().position(|m| !m.is_finite()) {
+            return Err(format!("scaler mean[{i}] is {}", self.mean[i]));
+        }
+        if let Some(i) = self.std.iter().position(|s| !(s.is_finite() && *s > 0.0)) {
+            return Err(format!(
+                "scaler std[{i}] is {}, expected a positive number",
+                self.std[i]
+            ));
+        }
+        Ok(())
+    }
+
     /// Standardises one row into `out`.
     #[inline]
     pub fn apply(&self, x: &[f64], out: &mut [f64]) {
@@ -146,6 +169,37 @@ pub struct Reducer {
 }
 
 impl Reducer {
+    /// Checks a reducer read from a file: it takes `d` features, its matrix
+    /// and centre have the shape of its output dimension, every number is
+    /// finite, and the identity has nothing to project with.
+    pub fn check(&self, d: usize) -> std::result::Result<(), String> {
+        if self.d != d {
+            return Err(format!("reducer takes {} features, expected {d}", self.d));
+        }
+        let k = self.k;
+        match self.spec {
+            ReduceSpec::None => {
+                if k != d || !self.w.is_empty() || !self.mu.is_empty() {
+                    return Err("the identity reducer carries a projection".into());
+                }
+            }
+            ReduceSpec::Pca(_) | ReduceSpec::Lda(_) => {
+                if k == 0 || self.w.len() != k * d || self.mu.len() != d {
+                    return Err("reducer matrix has the wrong shape".into());
+                }
+            }
+        }
+        if let ReduceSpec::Pca(n) | ReduceSpec::Lda(Some(n)) = self.spec {
+            if k > n {
+                return Err(format!("reducer keeps {k} components, asked for {n}"));
+            }
+        }
+        if !self.w.iter().chain(&self.mu).all(|v| v.is_finite()) {
+            return Err("reducer matrix holds a non-finite number".into());
+        }
+        Ok(())
+    }
+
     /// Fits the reduction on standardised row-major `x` (`d` columns) with
     /// classes `y` in `0..n_classes`.
     pub fn fit(

@@ -187,12 +187,38 @@ fn model_file_round_trips_and_refuses_bad_files() {
     std::fs::write(&bad, v.to_string()).unwrap();
     let e = ModelFile::load(&bad).unwrap_err();
     assert!(e.to_string().contains("0.0.1-other"), "{e}");
-    // inconsistent: a field of the wrong shape
+    // a changed digit in the payload (still valid JSON, still parses)
+    let (at, _) = text.match_indices("\"mean\":[").next().unwrap();
+    let digit = at + text[at..].find(|c: char| c.is_ascii_digit()).unwrap();
+    let mut edited = text.clone().into_bytes();
+    edited[digit] = if edited[digit] == b'7' { b'8' } else { b'7' };
+    std::fs::write(&bad, &edited).unwrap();
+    let e = ModelFile::load(&bad).unwrap_err();
+    assert!(
+        e.to_string().contains("checksum") && e.to_string().contains("changed"),
+        "{e}"
+    );
+    // no checksum at all
     let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    v["pipeline"]["scaler"]["mean"] = serde_json::json!([1.0]);
+    v.as_object_mut().unwrap().remove("checksum");
     std::fs::write(&bad, v.to_string()).unwrap();
     let e = ModelFile::load(&bad).unwrap_err();
-    assert!(e.to_string().contains("inconsistent"), "{e}");
+    assert!(e.to_string().contains("`checksum`"), "{e}");
+    // inconsistent or meaningless payloads with a valid checksum
+    type Spoil = fn(&mut ModelFile);
+    let spoils: [(Spoil, &str); 4] = [
+        (|m| m.pipeline.scaler.mean = vec![1.0], "scaler has 1 means"),
+        (|m| m.pipeline.scaler.std[2] = 0.0, "scaler std[2] is 0"),
+        (|m| m.pipeline.scaler.std[0] = -1.0, "scaler std[0] is -1"),
+        (|m| m.pipeline.sample_rate_hz = 0.0, "sample rate 0 Hz"),
+    ];
+    for (spoil, what) in spoils {
+        let mut m = mf.clone();
+        spoil(&mut m);
+        m.save(&bad).unwrap();
+        let e = ModelFile::load(&bad).unwrap_err().to_string();
+        assert!(e.contains("inconsistent") && e.contains(what), "{e}");
+    }
     // missing file
     assert!(matches!(
         ModelFile::load(&dir.path().join("none.json")),
@@ -239,4 +265,51 @@ fn bad_parameters_get_their_error() {
         e.to_string().contains("t0001") && e.to_string().contains("velocity"),
         "{e}"
     );
+}
+
+#[test]
+fn a_model_of_another_goal_count_is_refused_both_ways() {
+    let three = common::study(12, 8);
+    let five = common::study_in(&common::goals_n(5), 15, 8);
+    let p = PipelineParams::default();
+    let (m3, _) = train(&three, &p, 2, common::NearestCentroid::fit).unwrap();
+    let (m5, _) = train(&five, &p, 2, common::NearestCentroid::fit).unwrap();
+    for (model, data, n_data, n_model) in [(&m3, &five, 5, 3), (&m5, &three, 3, 5)] {
+        let prep = Prepared::new(data, &p, 2).unwrap();
+        let e = evaluate(model, data, &prep).unwrap_err();
+        assert!(matches!(e, Error::ModelMismatch(_)), "{e}");
+        let msg = e.to_string();
+        assert!(
+            msg.contains(&format!("dataset has {n_data} goals"))
+                && msg.contains(&format!("trained for {n_model}")),
+            "{msg}"
+        );
+    }
+}
+
+#[test]
+fn a_window_longer_than_every_trial_is_named() {
+    let trials = common::study(10, 9);
+    let mut p = PipelineParams::default();
+    p.features.window = 10_000;
+    let e = train(&trials, &p, 0, common::NearestCentroid::fit)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("window")
+            && e.contains("longer than every training trial")
+            && e.contains("800 samples"),
+        "{e}"
+    );
+    // a model file whose window was edited to 6000: evaluation refuses
+    let (mut pipe, prep) = train(
+        &trials,
+        &PipelineParams::default(),
+        0,
+        common::NearestCentroid::fit,
+    )
+    .unwrap();
+    pipe.params.features.window = 6000;
+    let e = evaluate(&pipe, &trials, &prep).unwrap_err().to_string();
+    assert!(e.contains("longer than every test trial"), "{e}");
 }

@@ -200,7 +200,10 @@ mod tests {
         assert_eq!(t.extension().unwrap(), "png");
         let n = t.file_name().unwrap().to_string_lossy().into_owned();
         assert_eq!(n, format!(".fig3.tmp-{}.png", std::process::id()));
-        assert_eq!(temp_sibling(Path::new("m.json")).parent().unwrap(), Path::new("."));
+        assert_eq!(
+            temp_sibling(Path::new("m.json")).parent().unwrap(),
+            Path::new(".")
+        );
     }
 
     #[test]

@@ -40,8 +40,8 @@ use parquet::basic::{Compression, Encoding};
 use parquet::file::properties::{EnabledStatistics, WriterProperties};
 
 use crate::{
-    DatasetManifest, Error, GroundTruth, HandleSignals, Importance, Label, Phase, Recording, Result,
-    TraySignals, TrialMeta, FORMAT_VERSION,
+    DatasetManifest, Error, GroundTruth, HandleSignals, Importance, Label, Phase, Recording,
+    Result, TraySignals, TrialMeta, FORMAT_VERSION,
 };
 
 /// Name of the manifest file inside a dataset directory.
@@ -164,7 +164,11 @@ fn check_trial_meta(t: &TrialMeta) -> std::result::Result<(), (String, String)> 
             }
             (Importance::Follower, None) => {}
             (imp, None) => {
-                let imp = if imp == Importance::Hard { "hard" } else { "soft" };
+                let imp = if imp == Importance::Hard {
+                    "hard"
+                } else {
+                    "soft"
+                };
                 return bad(
                     field,
                     format!("a {imp} partner needs a goal (1 to {n}), found none"),
@@ -1497,25 +1501,51 @@ mod tests {
         use serde_json::json;
         type Edit = fn(&mut serde_json::Value);
         let cases: [(&str, Edit, &str); 9] = [
-            ("trials[0].outcome.reached_goal", |v| {
-                v["trials"][0]["outcome"]["reached_goal"] = json!(7)
-            }, "goal 7"),
-            ("trials[0].beep_time", |v| v["trials"][0]["beep_time"] = json!(-0.5), "-0.5"),
-            ("trials[0].beep_time", |v| v["trials"][0]["beep_time"] = json!(1000.0), "after the end"),
-            ("trials[0].partners[1].goal", |v| {
-                v["trials"][0]["partners"][1] = json!({"importance": "follower", "goal": 2})
-            }, "follower"),
-            ("trials[0].partners[0].goal", |v| {
-                v["trials"][0]["partners"][0] = json!({"importance": "hard", "goal": null})
-            }, "hard partner needs a goal"),
-            ("trials[0].partners[0].goal", |v| {
-                v["trials"][0]["partners"][0] = json!({"importance": "soft", "goal": 4})
-            }, "goal 4"),
-            ("sample_rate_hz", |v| v["sample_rate_hz"] = json!(100.0), "200.000 Hz"),
-            ("trials[0].goals", |v| v["trials"][0]["goals"] = json!([]), "empty"),
-            ("trials[0].goals", |v| {
-                v["trials"][0]["goals"].as_array_mut().unwrap().truncate(1)
-            }, "lists 1 goals"),
+            (
+                "trials[0].outcome.reached_goal",
+                |v| v["trials"][0]["outcome"]["reached_goal"] = json!(7),
+                "goal 7",
+            ),
+            (
+                "trials[0].beep_time",
+                |v| v["trials"][0]["beep_time"] = json!(-0.5),
+                "-0.5",
+            ),
+            (
+                "trials[0].beep_time",
+                |v| v["trials"][0]["beep_time"] = json!(1000.0),
+                "after the end",
+            ),
+            (
+                "trials[0].partners[1].goal",
+                |v| v["trials"][0]["partners"][1] = json!({"importance": "follower", "goal": 2}),
+                "follower",
+            ),
+            (
+                "trials[0].partners[0].goal",
+                |v| v["trials"][0]["partners"][0] = json!({"importance": "hard", "goal": null}),
+                "hard partner needs a goal",
+            ),
+            (
+                "trials[0].partners[0].goal",
+                |v| v["trials"][0]["partners"][0] = json!({"importance": "soft", "goal": 4}),
+                "goal 4",
+            ),
+            (
+                "sample_rate_hz",
+                |v| v["sample_rate_hz"] = json!(100.0),
+                "200.000 Hz",
+            ),
+            (
+                "trials[0].goals",
+                |v| v["trials"][0]["goals"] = json!([]),
+                "empty",
+            ),
+            (
+                "trials[0].goals",
+                |v| v["trials"][0]["goals"].as_array_mut().unwrap().truncate(1),
+                "lists 1 goals",
+            ),
         ];
         for (i, (field, edit, what)) in cases.into_iter().enumerate() {
             let tmp = tempfile::tempdir().unwrap();
@@ -1524,7 +1554,9 @@ mod tests {
             edit_manifest(&dir, edit);
             let e = open_and_load_error(&dir);
             assert!(
-                e.contains("manifest.json") && e.contains(&format!("field `{field}`")) && e.contains(what),
+                e.contains("manifest.json")
+                    && e.contains(&format!("field `{field}`"))
+                    && e.contains(what),
                 "case {i}: {e}"
             );
         }
@@ -1535,7 +1567,11 @@ mod tests {
         let tmp = tempfile::tempdir().unwrap();
         let dir = one_trial_dataset(tmp.path());
         let names = column_names(true, true);
-        for (c, name) in names.iter().enumerate().filter(|(_, n)| !n.starts_with("truth")) {
+        for (c, name) in names
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| !n.starts_with("truth"))
+        {
             let bad = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY][c % 3];
             let row = 7 + c;
             rewrite_with(&dir, |b| {
@@ -1552,7 +1588,10 @@ mod tests {
             });
             let e = open_and_load_error(&dir);
             // `t` with a NaN is caught by the order check first.
-            assert!(e.contains(&format!("column `{name}`")) && e.contains(&format!("row {row}")), "{name}: {e}");
+            assert!(
+                e.contains(&format!("column `{name}`")) && e.contains(&format!("row {row}")),
+                "{name}: {e}"
+            );
             fs::remove_dir_all(&dir).unwrap();
             one_trial_dataset(tmp.path());
         }
@@ -1573,7 +1612,8 @@ mod tests {
         let dir = one_trial_dataset(tmp.path());
         rewrite_with(&dir, |b| {
             let schema = b.schema();
-            let mut fields: Vec<Field> = schema.fields().iter().map(|f| f.as_ref().clone()).collect();
+            let mut fields: Vec<Field> =
+                schema.fields().iter().map(|f| f.as_ref().clone()).collect();
             let mut cols = b.columns().to_vec();
             fields.push(fields[5].clone());
             cols.push(cols[5].clone());

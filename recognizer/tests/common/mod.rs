@@ -17,9 +17,14 @@ use serde::{Deserialize, Serialize};
 
 /// The paper's layout: 3 goals 2.4 m away, 40° apart, g2 straight ahead (+x).
 pub fn goals() -> Vec<Goal> {
-    (0..3)
+    goals_n(3)
+}
+
+/// `n` goals 2.4 m away, 40° apart, centred on +x.
+pub fn goals_n(n: usize) -> Vec<Goal> {
+    (0..n)
         .map(|i| {
-            let a = (i as f64 - 1.0) * 40f64.to_radians();
+            let a = (i as f64 - (n as f64 - 1.0) / 2.0) * 40f64.to_radians();
             Goal {
                 name: format!("g{}", i + 1),
                 position: [2.4 * a.cos(), 2.4 * a.sin()],
@@ -31,9 +36,20 @@ pub fn goals() -> Vec<Goal> {
 /// A trial where both partners head for `goal` (1-based) after reacting to
 /// the beep at 1 s; `reaction` per partner, seconds after the beep.
 pub fn synthetic_trial(index: usize, goal: usize, reaction: [f64; 2], seed: u64) -> Trial {
+    synthetic_trial_in(&goals(), index, goal, reaction, seed)
+}
+
+/// [`synthetic_trial`] in the layout `gs`.
+pub fn synthetic_trial_in(
+    gs: &[Goal],
+    index: usize,
+    goal: usize,
+    reaction: [f64; 2],
+    seed: u64,
+) -> Trial {
     let rate = 200.0;
     let n = 800;
-    let gs = goals();
+    let gs = gs.to_vec();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let noise = Normal::new(0.0, 0.05).unwrap();
     let g = gs[goal - 1].position;
@@ -137,10 +153,15 @@ pub fn synthetic_trial(index: usize, goal: usize, reaction: [f64; 2], seed: u64)
 
 /// A small study: trials cycling through the goals with varied reactions.
 pub fn study(n: usize, seed: u64) -> Vec<Trial> {
+    study_in(&goals(), n, seed)
+}
+
+/// [`study`] in the layout `gs`, cycling through all its goals.
+pub fn study_in(gs: &[Goal], n: usize, seed: u64) -> Vec<Trial> {
     (0..n)
         .map(|i| {
             let r = [0.15 + 0.05 * (i % 4) as f64, 0.2 + 0.04 * (i % 3) as f64];
-            synthetic_trial(i, 1 + i % 3, r, seed * 1000 + i as u64)
+            synthetic_trial_in(gs, i, 1 + i % gs.len(), r, seed * 1000 + i as u64)
         })
         .collect()
 }
