@@ -107,3 +107,109 @@ fn bad_run_options() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/x.toml"));
     assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 0);
 }
+
+/// Runs `comanip args`, killing it and failing the test after `limit`.
+fn run_with_deadline(args: &[&std::ffi::OsStr], limit: std::time::Duration) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_comanip"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("comanip {args:?} still running after {limit:?}");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    child.wait_with_output().unwrap()
+}
+
+#[test]
+fn a_hundred_thousand_jobs_are_refused_at_once() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let o = run_with_deadline(
+        &[
+            "simulate".as_ref(),
+            "--trials".as_ref(),
+            "2".as_ref(),
+            "--jobs".as_ref(),
+            "100000".as_ref(),
+            "--out".as_ref(),
+            out.as_os_str(),
+        ],
+        std::time::Duration::from_secs(60),
+    );
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{e}");
+    assert!(
+        e.contains("--jobs 100000") && e.contains("at most") && !e.contains("panicked"),
+        "{e}"
+    );
+    assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 0);
+}
+
+/// Starts `simulate --out <tmp>/out`, sends `signal` once the first trial is
+/// on disk, and checks that the process ends and leaves nothing behind.
+fn interrupted_run_leaves_nothing(signal: &str) {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_comanip"))
+        .args(["simulate", "--trials", "60", "--jobs", "1", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let trials = tmp
+        .path()
+        .join(format!("out.tmp-{}", child.id()))
+        .join("trials");
+    let start = std::time::Instant::now();
+    while std::fs::read_dir(&trials).map_or(0, |d| d.count()) == 0 {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "ended before the signal"
+        );
+        assert!(start.elapsed().as_secs() < 120, "no trial written in 120 s");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let killed = Command::new("kill")
+        .args(["-s", signal, &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let o = child.wait_with_output().unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{e}");
+    assert!(e.contains("interrupted"), "{e}");
+    assert_eq!(names(tmp.path()), Vec::<String>::new(), "{e}");
+}
+
+#[test]
+fn sigint_removes_the_temporary_dataset() {
+    interrupted_run_leaves_nothing("INT");
+}
+
+#[test]
+fn sigterm_removes_the_temporary_dataset() {
+    interrupted_run_leaves_nothing("TERM");
+}
+
+#[test]
+fn a_later_run_removes_the_temporary_folder_of_a_killed_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    // What `kill -9` leaves: the folder of a process that no longer runs
+    // (no pid is above the kernel's pid_max, at most 2^22).
+    let stale = tmp.path().join("out.tmp-999999999");
+    std::fs::create_dir_all(stale.join("trials")).unwrap();
+    std::fs::write(stale.join("trials/t0000.parquet"), b"partial").unwrap();
+    let out = tmp.path().join("out");
+    let (o, e) = simulate(&["--out".as_ref(), out.as_os_str()]);
+    assert!(o.status.success(), "{e}");
+    assert_eq!(names(tmp.path()), ["out"]);
+}

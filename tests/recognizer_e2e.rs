@@ -58,6 +58,50 @@ fn simulate_train_evaluate_beats_chance() {
         "{table}"
     );
 
+    // The same model refuses a 5-goal layout's data and bad streams.
+    let stream = |goals: Option<&str>, input: &str| {
+        use std::io::Write;
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_comanip"));
+        cmd.args(["stream", "--model", m]);
+        if let Some(g) = goals {
+            cmd.args(["--goals", g]);
+        }
+        let mut child = cmd
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        child
+            .stdin
+            .take()
+            .unwrap()
+            .write_all(input.as_bytes())
+            .unwrap();
+        let o = child.wait_with_output().unwrap();
+        (
+            o.status.success(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    let header = recording::dataset::column_names(false, false).join(",");
+    let row = |t: f64| {
+        let mut v = vec![t.to_string()];
+        v.extend(std::iter::repeat_n("0.5".to_string(), 18));
+        v.join(",")
+    };
+    let input = format!("{header}\n{}\n{}\n{}\n", row(0.0), row(0.005), row(0.001));
+    let (ok, err) = stream(None, &input);
+    assert!(
+        !ok && err.contains("line 4") && err.contains("increase"),
+        "{err}"
+    );
+    let (ok, err) = stream(Some("1,2;NaN,0;1,-2"), &input);
+    assert!(
+        !ok && err.contains("--goals") && err.contains("finite"),
+        "{err}"
+    );
+
     run(&["features", "--data", d, "--window", "40", "--out", c]);
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();

@@ -1,6 +1,6 @@
-//! Atomic file writes: content goes to a temporary sibling
-//! (`.<name>.tmp-<pid>`), which is then renamed over the target, so a reader
-//! never sees a half-written table or figure.
+//! Atomic file writes of the results, through the workspace's one helper
+//! ([`recording::atomic`]: temporary sibling `.<name>.tmp-<pid>.<ext>`,
+//! `sync_all`, rename), with this crate's errors naming the file.
 
 use crate::{Error, Result};
 use std::path::{Path, PathBuf};
@@ -9,16 +9,7 @@ use std::path::{Path, PathBuf};
 /// bitmap backend picks the image format from the extension).
 #[must_use]
 pub fn temp_sibling(path: &Path) -> PathBuf {
-    let dir = path.parent().unwrap_or_else(|| Path::new("."));
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let ext = path
-        .extension()
-        .map(|e| format!(".{}", e.to_string_lossy()))
-        .unwrap_or_default();
-    dir.join(format!(".{stem}.tmp-{}{ext}", std::process::id()))
+    recording::atomic::temp_sibling(path)
 }
 
 /// Creates `dir` and its parents.
@@ -28,17 +19,13 @@ pub fn create_dir(dir: &Path) -> Result<()> {
 
 /// Writes `bytes` to `path` through a temporary sibling and a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = temp_sibling(path);
-    std::fs::write(&tmp, bytes).map_err(|e| Error::io(&tmp, e))?;
-    finish_atomic(&tmp, path)
+    recording::atomic::write_atomic(path, bytes).map_err(|e| Error::io(path, e))
 }
 
-/// Renames a finished temporary file over `path` (removing it on failure).
+/// Flushes a finished temporary file and renames it over `path` (removing
+/// it on failure).
 pub fn finish_atomic(tmp: &Path, path: &Path) -> Result<()> {
-    std::fs::rename(tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(tmp);
-        Error::io(path, e)
-    })
+    recording::atomic::finish_atomic(tmp, path).map_err(|e| Error::io(path, e))
 }
 
 /// Serialises `value` as pretty JSON (trailing newline) to `path`, atomically.
@@ -54,18 +41,6 @@ pub fn write_json<T: serde::Serialize + ?Sized>(path: &Path, value: &T) -> Resul
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn temp_sibling_keeps_extension_and_folder() {
-        let t = temp_sibling(Path::new("/a/b/fig3.png"));
-        assert_eq!(t.parent().unwrap(), Path::new("/a/b"));
-        assert_eq!(t.extension().unwrap(), "png");
-        assert!(t
-            .file_name()
-            .unwrap()
-            .to_string_lossy()
-            .starts_with(".fig3.tmp-"));
-    }
 
     #[test]
     fn write_atomic_leaves_only_the_target() {

@@ -21,7 +21,7 @@ use crate::study::Study;
 /// Options of a study run.
 #[derive(Debug, Clone)]
 pub struct RunOptions {
-    /// Worker threads (>= 1).
+    /// Worker threads (>= 1; no more than there are trials are started).
     pub jobs: usize,
     /// Replace an existing dataset at the output folder.
     pub force: bool,
@@ -77,11 +77,13 @@ pub fn run_study(
     }
     let study_text = study.to_toml()?;
     let writer = DatasetWriter::create(out_dir, options.force)?;
+    // No more workers than trials: an idle worker is only a stack.
+    let jobs = options.jobs.min(specs.len().max(1));
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.jobs)
+        .num_threads(jobs)
         .build()
         .map_err(|e| Error::Threads {
-            jobs: options.jobs,
+            jobs,
             message: e.to_string(),
         })?;
     let bar = (options.progress && std::io::stderr().is_terminal()).then(|| {

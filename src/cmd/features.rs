@@ -56,7 +56,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         n_rows += ws.len();
     }
-    super::evaluate::write_atomic(&args.out, s.as_bytes())
+    recording::atomic::write_atomic(&args.out, s.as_bytes())
         .with_context(|| format!("cannot write {}", args.out.display()))?;
     println!(
         "wrote {n_rows} windows x {} features to {}",

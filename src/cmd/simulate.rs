@@ -30,7 +30,8 @@ pub struct Args {
     /// (repeatable; an unknown name lists the valid ones).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
-    /// Worker threads (default: the number of available cores).
+    /// Worker threads (default: the number of available cores; at most 4 per
+    /// core, and never more than there are trials).
     #[arg(long, value_name = "J")]
     pub jobs: Option<usize>,
     /// Replace an existing dataset at --out.
@@ -70,6 +71,28 @@ pub fn load_study(
     Ok(study)
 }
 
+/// Worker threads per available core that `--jobs` may ask for. A trial is
+/// compute-bound (one rapier world, no I/O wait), so more threads than cores
+/// only add memory (each a stack) and contention; a few times the cores still
+/// lets a user oversubscribe on purpose.
+pub const MAX_JOBS_PER_CORE: usize = 4;
+
+/// The worker count for `--jobs` (default: the cores): at least 1 and at most
+/// [`MAX_JOBS_PER_CORE`] times the `cores`, else a clear error. (The runner
+/// further uses no more workers than there are trials.)
+pub fn check_jobs(jobs: Option<usize>, cores: usize) -> anyhow::Result<usize> {
+    let max = MAX_JOBS_PER_CORE * cores.max(1);
+    match jobs {
+        None => Ok(cores.max(1)),
+        Some(0) => anyhow::bail!("--jobs 0: expected at least 1 worker thread"),
+        Some(j) if j > max => anyhow::bail!(
+            "--jobs {j}: expected at most {max} worker threads ({MAX_JOBS_PER_CORE} per available \
+             core, {cores} here); trials are compute-bound, so more threads only cost memory"
+        ),
+        Some(j) => Ok(j),
+    }
+}
+
 /// Human-readable byte count.
 fn human_bytes(b: u64) -> String {
     let units = ["B", "KiB", "MiB", "GiB"];
@@ -99,12 +122,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             );
         }
     }
-    let jobs = args
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
-    if jobs == 0 {
-        anyhow::bail!("--jobs 0: expected at least 1 worker thread");
-    }
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    let jobs = check_jobs(args.jobs, cores)?;
     let specs = study.trial_specs(args.trials);
     let options = RunOptions {
         jobs,

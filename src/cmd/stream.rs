@@ -44,6 +44,12 @@ pub fn parse_goals(s: &str) -> anyhow::Result<Vec<Goal>> {
                 .trim()
                 .parse()
                 .with_context(|| format!("--goals: goal {} y `{}`", i + 1, v[1]))?;
+            if !(x.is_finite() && y.is_finite()) {
+                bail!(
+                    "--goals: goal {} is `{p}`, expected finite metres `x,y`",
+                    i + 1
+                );
+            }
             Ok(Goal {
                 name: format!("g{}", i + 1),
                 position: [x, y],
@@ -51,9 +57,6 @@ pub fn parse_goals(s: &str) -> anyhow::Result<Vec<Goal>> {
         })
         .collect()
 }
-
-const SIGNALS: [&str; 3] = ["f", "p", "v"];
-const AXES: [&str; 3] = ["x", "y", "z"];
 
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -77,15 +80,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .with_context(|| format!("stdin line 1: header has no column `{name}`"))
     };
     let t_col = find("t")?;
-    // idx[k][signal][axis]
+    // idx[k][signal][axis], in the dataset's column order (force, position,
+    // velocity; x, y, z).
     let mut idx = [[[0usize; 3]; 3]; 2];
     for (k, ik) in idx.iter_mut().enumerate() {
-        for (si, s) in SIGNALS.iter().enumerate() {
-            for (ai, a) in AXES.iter().enumerate() {
-                ik[si][ai] = find(&format!("{s}{}_{a}", k + 1))?;
-            }
+        let names = recording::dataset::handle_columns(k + 1);
+        for (i, name) in names.iter().enumerate() {
+            ik[i / 3][i % 3] = find(name)?;
         }
     }
+    let mut t_prev: Option<f64> = None;
     let out = std::io::stdout();
     let mut out = out.lock();
     let mut last: [Option<recording::Label>; 2] = [None, None];
@@ -119,6 +123,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             }
             vals[c] = v;
         }
+        let t = vals[t_col];
+        if let Some(p) = t_prev.filter(|&p| t <= p) {
+            bail!("stdin line {lineno}, column `t`: {t} after {p}; times must increase strictly");
+        }
+        t_prev = Some(t);
         let h = |k: usize| {
             let g = |si: usize| {
                 [
@@ -163,5 +172,7 @@ mod tests {
         assert_eq!(g[1].position, [0.0, 2.4]);
         assert!(parse_goals("1,2,3").is_err());
         assert!(parse_goals("a,2").is_err());
+        let e = parse_goals("1,2;NaN,2").unwrap_err().to_string();
+        assert!(e.contains("goal 2") && e.contains("finite"), "{e}");
     }
 }
