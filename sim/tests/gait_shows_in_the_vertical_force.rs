@@ -44,6 +44,14 @@ fn step_frequency_peak_while_walking_not_at_rest() {
             );
             let (w0, w1) = (walking[0], *walking.last().unwrap());
             let fz: Vec<f64> = r.handles[k].force[w0..w1].iter().map(|f| f[2]).collect();
+            // The cadence rises with walking speed as sqrt(v / v_ref)
+            // (constant walk ratio): the expected peak at the median
+            // walking speed of the handle.
+            let v_med = common::median(&speed[w0..w1]);
+            let f_step = f_step
+                * (v_med / s.traits[k].gait_reference_speed)
+                    .clamp(0.4, 1.6)
+                    .sqrt();
             let (ratio, f_peak) = peak_ratio(&fz, fs, f_step);
             assert!(
                 ratio > 20.0,

@@ -49,7 +49,9 @@ fn two_followers_holding_still_share_the_weight() {
 
 #[test]
 fn before_the_beep_the_table_carries_the_tray() {
-    let s = spec("table", [hard(2), hard(2)], 3);
+    // The older protocol: the tray rests on the table until the beep.
+    let mut s = spec("table", [hard(2), hard(2)], 3);
+    s.protocol.lift = sim::LiftTiming::AfterBeep;
     let out = run(&s);
     let r = &out.recording;
     let i1 = r.index_at(s.beep_time);

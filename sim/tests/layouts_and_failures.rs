@@ -33,7 +33,7 @@ fn absurd_stiffness_is_a_named_instability() {
         Err(Error::Unstable { trial, time, what }) => {
             assert_eq!(trial, "boom");
             assert!(
-                time.is_finite() && time >= 0.0 && time < s.max_duration,
+                time.is_finite() && time >= -s.protocol.preroll_time() && time < s.max_duration,
                 "{time}"
             );
             assert!(!what.is_empty());

@@ -13,7 +13,9 @@ fn the_tray_stays_put_until_a_partner_reacts() {
             [soft(2), soft(2)],
             [follower(), hard(3)],
         ][seed as usize % 4];
-        let s = spec(&format!("onset-{seed}"), c, 500 + seed);
+        // The older protocol (the lift follows the reaction to the beep).
+        let mut s = spec(&format!("onset-{seed}"), c, 500 + seed);
+        s.protocol.lift = sim::LiftTiming::AfterBeep;
         let out = run(&s);
         let r = &out.recording;
         let on = [onset(&out, 0), onset(&out, 1)];
