@@ -36,6 +36,10 @@ fn plots_png_and_svg() {
                 s.contains("<svg") && s.contains("partner 2") && s.contains("polyline"),
                 "svg"
             );
+            // The top view under the time series, with the goals and start.
+            for text in ["top view", "tray centre", "start", "g1", "g3", "tray yaw"] {
+                assert!(s.contains(text), "svg lacks `{text}`");
+            }
         }
     }
     let mut left: Vec<_> = std::fs::read_dir(tmp.path())

@@ -13,7 +13,8 @@
 //! ```
 //!
 //! The writers ([`table`], [`plot`]) work on plain data and know nothing of
-//! recordings; [`reproduce`] and [`sweep`] wire them to the simulator and
+//! recordings ([`trial_plot`], the figure of one recorded trial, draws with
+//! their palette and font); [`reproduce`] and [`sweep`] wire them to the simulator and
 //! the recognizer. Every file is written to a temporary sibling first and
 //! renamed into place ([`io`]).
 #![warn(missing_docs)]
@@ -33,6 +34,7 @@ pub mod sweep;
 pub mod table;
 pub mod tables;
 pub mod traces;
+pub mod trial_plot;
 
 pub use classifiers::ModelParams;
 pub use error::{Error, Result};
