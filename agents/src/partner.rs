@@ -531,9 +531,9 @@ impl Partner {
         self.last_force
     }
 
-    /// When the partner conceded its own goal, if it did.
+    /// When the partner first conceded its own goal in this trial, if it did.
     #[must_use]
-    pub fn conceded_at(&self) -> Option<f64> {
+    pub fn first_concession(&self) -> Option<f64> {
         self.first_concession
     }
 

@@ -73,7 +73,7 @@ fn against_a_pull(mut p: Partner, secs: f64) -> (f64, Partner) {
 fn soft_partner_concedes_to_a_steady_pull_and_adopts_another_goal() {
     let (_, p) = against_a_pull(partner(Importance::Soft, Some(1), 1), 6.0);
     let tc = p
-        .conceded_at()
+        .first_concession()
         .expect("a soft partner pulled elsewhere concedes");
     assert!(tc > 1.0 && tc < 5.0, "conceded at {tc}");
     assert_ne!(
@@ -87,8 +87,8 @@ fn soft_partner_concedes_to_a_steady_pull_and_adopts_another_goal() {
 fn hard_partner_holds_out_longer_and_pulses() {
     let (f_soft, soft) = against_a_pull(partner(Importance::Soft, Some(1), 2), 6.0);
     let (f_hard, hard) = against_a_pull(partner(Importance::Hard, Some(1), 2), 6.0);
-    let ts = soft.conceded_at().unwrap();
-    match hard.conceded_at() {
+    let ts = soft.first_concession().unwrap();
+    match hard.first_concession() {
         None => {}
         Some(th) => assert!(th > ts + 1.0, "hard {th} vs soft {ts}"),
     }
@@ -147,6 +147,6 @@ fn same_seed_same_behaviour() {
     let (fa, a) = against_a_pull(partner(Importance::Soft, Some(2), 9), 3.0);
     let (fb, b) = against_a_pull(partner(Importance::Soft, Some(2), 9), 3.0);
     assert_eq!(fa.to_bits(), fb.to_bits());
-    assert_eq!(a.conceded_at(), b.conceded_at());
+    assert_eq!(a.first_concession(), b.first_concession());
     assert_eq!(a.onset_time(), b.onset_time());
 }

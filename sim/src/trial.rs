@@ -208,7 +208,7 @@ pub fn run_trial(spec: &TrialSpec) -> Result<TrialOutput, Error> {
         for ((o, f), &x) in out.iter_mut().zip(filters.iter_mut()).zip(&ch) {
             *o = f.process(x);
         }
-        if i >= i0 && (i - i0) % dec == 0 {
+        if i >= i0 && (i - i0).is_multiple_of(dec) {
             log.channels.push(out);
             for (k, p) in partners.iter().enumerate() {
                 log.intent[k].push(p.intent());
@@ -242,7 +242,10 @@ pub fn run_trial(spec: &TrialSpec) -> Result<TrialOutput, Error> {
             None
         },
         timed_out: !ended_at_goal,
-        conceded_at: [partners[0].conceded_at(), partners[1].conceded_at()],
+        conceded_at: [
+            partners[0].first_concession(),
+            partners[1].first_concession(),
+        ],
     };
     let (recording, truth) = finish(spec, log)?;
     Ok(TrialOutput {
