@@ -121,12 +121,16 @@ pub fn measure(rec: &Recording, kin: &Kinematics, defs: &Definitions) -> ForceMe
         _ => {
             let [h1, h2] = &rec.handles;
             let v = |i: usize, j: usize| 0.5 * (h1.velocity[i][j] + h2.velocity[i][j]);
-            let mut a = vec![0.0; n];
-            for i in 1..n.saturating_sub(1) {
-                let ax = (v(i + 1, 0) - v(i - 1, 0)) * 0.5 * rec.sample_rate_hz;
-                let ay = (v(i + 1, 1) - v(i - 1, 1)) * 0.5 * rec.sample_rate_hz;
-                a[i] = ax.hypot(ay);
-            }
+            let a = (0..n)
+                .map(|i| {
+                    if i == 0 || i + 1 >= n {
+                        return 0.0;
+                    }
+                    let ax = (v(i + 1, 0) - v(i - 1, 0)) * 0.5 * rec.sample_rate_hz;
+                    let ay = (v(i + 1, 1) - v(i - 1, 1)) * 0.5 * rec.sample_rate_hz;
+                    ax.hypot(ay)
+                })
+                .collect();
             (a, AccelSource::HandleVelocity)
         }
     };

@@ -67,7 +67,7 @@ impl Kinematics {
             })
             .collect();
         let speed_h = vel.iter().map(|v| v[0].hypot(v[1])).collect();
-        let speed_3d = vel.iter().map(|v| norm3(v)).collect();
+        let speed_3d = vel.iter().map(norm3).collect();
         let mut axis = Vec::with_capacity(n);
         let mut yaw = Vec::with_capacity(n);
         let mut last = [0.0, 1.0];

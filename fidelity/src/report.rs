@@ -340,7 +340,7 @@ fn number(v: f64, unit: &str) -> String {
     }
     let a = v.abs();
     if unit == "%" {
-        return if a >= 99.0 && a < 100.0 {
+        return if (99.0..100.0).contains(&a) {
             format!("{v:.2}")
         } else {
             format!("{v:.1}")

@@ -202,7 +202,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             truth: false,
             applies: Applies::All,
             range: |_| Some(Range::AtLeast { min: 99.9 }),
-            source: "issue 9; Brooks 1990",
+            source: "bound; Brooks 1990",
             compute: |ts, _| {
                 let total: usize = ts.iter().map(|t| t.force.steps_total).sum();
                 let within: usize = ts.iter().map(|t| t.force.steps_within).sum();
@@ -225,7 +225,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             truth: false,
             applies: Applies::All,
             range: |_| Some(Range::AtMost { max: 4.0 }),
-            source: "issue 9; Brooks 1990",
+            source: "bound; Brooks 1990",
             compute: |ts, _| {
                 let v = vals(ts, |t| t.force.step_max);
                 Stat {
@@ -282,7 +282,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             truth: false,
             applies: Applies::All,
             range: |_| Some(Range::AtLeast { min: 95.0 }),
-            source: "issue 9",
+            source: "bound",
             compute: |ts, _| {
                 let v: Vec<f64> = ts.iter().map(|t| t.yaw_range_deg).collect();
                 let mut s = percent_stat(&v, |x| x <= 60.0);
@@ -340,7 +340,7 @@ pub fn catalogue() -> Vec<RowSpec> {
                 Some(ClassKind::SameGoal) => Some(Range::Below { max: 5.0 }),
                 _ => None,
             },
-            source: "paper (>5 N); issue 9",
+            source: "paper (>5 N); bound",
             compute: |ts, _| median_stat(&vals(ts, |t| t.stretch.peak)),
         },
         // ---- negotiation, from the signals ----
@@ -366,7 +366,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             truth: false,
             applies: Applies::Conflict,
             range: |_| Some(Range::Between { min: 0.5, max: 2.0 }),
-            source: "paper (brief); issue 9",
+            source: "paper (brief); bound",
             compute: |ts, _| {
                 median_stat(&vals(ts, |t| {
                     t.stretch.low.first().map(|p| p.duration(t.dt))
@@ -419,7 +419,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             truth: true,
             applies: Applies::Conflict,
             range: |_| Some(Range::Between { min: 0.5, max: 2.0 }),
-            source: "paper (brief); issue 9",
+            source: "paper (brief); bound",
             compute: |ts, _| {
                 let mut s = median_stat(&vals(ts, |t| truth_of(t).negotiation));
                 let none = ts
@@ -455,7 +455,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             truth: true,
             applies: Applies::Conflict,
             range: |_| Some(Range::AtLeast { min: 70.0 }),
-            source: "paper; issue 9",
+            source: "paper; bound",
             compute: |ts, _| {
                 let v: Vec<f64> = ts
                     .iter()
@@ -473,7 +473,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             truth: true,
             applies: Applies::All,
             range: |_| Some(Range::AtLeast { min: 90.0 }),
-            source: "issue 9; Crago 1976",
+            source: "bound; Crago 1976",
             compute: |ts, _| {
                 let v = flat(ts, |t| truth_of(t).latencies.clone());
                 let mut s = percent_stat(&v, |x| x <= 0.5);
@@ -539,7 +539,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             truth: true,
             applies: Applies::All,
             range: |_| Some(Range::AtMost { max: 0.0 }),
-            source: "issue 9",
+            source: "bound",
             compute: |ts, _| {
                 let v: Vec<f64> = ts.iter().map(|t| truth_of(t).stand_still).collect();
                 Stat {
@@ -561,7 +561,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             truth: true,
             applies: Applies::All,
             range: |_| Some(Range::AtMost { max: 2.0 }),
-            source: "issue 9",
+            source: "bound",
             compute: |ts, _| {
                 let v: Vec<f64> = ts
                     .iter()
@@ -581,7 +581,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             truth: true,
             applies: Applies::All,
             range: |_| Some(Range::AtLeast { min: 95.0 }),
-            source: "paper (idle); issue 9",
+            source: "paper (idle); bound",
             compute: |ts, d| {
                 let q: Vec<_> = ts.iter().filter_map(|t| t.quiet).collect();
                 let ok: Vec<f64> = q
@@ -703,7 +703,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             truth: false,
             applies: Applies::All,
             range: |_| Some(Range::Between { min: 1.6, max: 2.1 }),
-            source: "issue 9; Pachi & Ji 2005",
+            source: "bound; Bachmann & Ammann 1987",
             compute: |ts, _| {
                 let v = flat(ts, |t| t.gait.iter().map(|g| g.freq).collect());
                 Stat {

@@ -96,7 +96,7 @@ impl AmplitudeSpectrum {
         }
         let j = (a..=b).max_by(|&i, &k| self.amp[i].total_cmp(&self.amp[k]))?;
         let (l, c, r) = (self.amp[j - 1], self.amp[j], self.amp[j + 1]);
-        if !(c > 0.0) {
+        if c.is_nan() || c <= 0.0 {
             return None;
         }
         let den = l - 2.0 * c + r;

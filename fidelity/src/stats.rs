@@ -65,7 +65,7 @@ pub fn line_fit(x: &[f64], y: &[f64]) -> Option<LineFit> {
     let mx = x[..n].iter().sum::<f64>() / nf;
     let my = y[..n].iter().sum::<f64>() / nf;
     let sxx: f64 = x[..n].iter().map(|v| (v - mx).powi(2)).sum();
-    if !(sxx > 0.0) {
+    if sxx.is_nan() || sxx <= 0.0 {
         return None;
     }
     let sxy: f64 = x[..n]

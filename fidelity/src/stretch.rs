@@ -80,18 +80,22 @@ pub fn measure(time: &[f64], kin: &Kinematics, defs: &Definitions) -> StretchMea
 fn pulses(time: &[f64], kin: &Kinematics, base: f64, thr: f64, merge_s: f64) -> Vec<Pulse> {
     let mut out: Vec<Pulse> = Vec::new();
     let mut cur: Option<Pulse> = None;
-    for i in kin.beep..kin.len() {
-        let e = (kin.stretch[i] - base).abs();
-        if kin.carried[i] && e > thr {
+    let samples = time
+        .iter()
+        .zip(kin.stretch.iter().zip(&kin.carried))
+        .skip(kin.beep);
+    for (&t, (&s, &carried)) in samples {
+        let e = (s - base).abs();
+        if carried && e > thr {
             match &mut cur {
                 Some(p) => {
-                    p.end = time[i];
+                    p.end = t;
                     p.peak = p.peak.max(e);
                 }
                 None => {
                     cur = Some(Pulse {
-                        start: time[i],
-                        end: time[i],
+                        start: t,
+                        end: t,
                         peak: e,
                     });
                 }

@@ -142,7 +142,7 @@ pub fn measure(
         .collect();
 
     // Dragged time after every concession.
-    let half = ((0.5 * defs.power_smooth_s * rec.sample_rate_hz).round() as usize).max(0);
+    let half = (0.5 * defs.power_smooth_s * rec.sample_rate_hz).round() as usize;
     let dragged = changes
         .iter()
         .filter(|c| is_concession(c))

@@ -1,0 +1,187 @@
+//! `comanip stats` end to end: the fidelity report of a small simulated
+//! study (with ground truth) and of the same study with the truth stripped
+//! (as an imported real dataset would be), side by side, as JSON; bad input
+//! is a clear error with a non-zero exit.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use recording::dataset::{Dataset, DatasetWriter};
+
+fn comanip(args: &[&std::ffi::OsStr]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_comanip"))
+        .args(args)
+        .output()
+        .expect("run comanip")
+}
+
+fn ok(o: &Output) -> String {
+    assert!(
+        o.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// Copies a dataset without its ground truth (`has_truth = false`).
+fn strip_truth(from: &Path, to: &Path) {
+    let ds = Dataset::open(from).unwrap();
+    let w = DatasetWriter::create(to, false).unwrap();
+    let mut manifest = ds.manifest().clone();
+    for (i, meta) in manifest.trials.iter_mut().enumerate() {
+        let (rec, _) = ds.load(i).unwrap();
+        meta.has_truth = false;
+        w.write_trial(meta, &rec, None).unwrap();
+    }
+    manifest.source = "import".into();
+    w.finish(manifest).unwrap();
+}
+
+#[test]
+fn stats_reports_a_simulated_study_and_the_same_study_without_truth() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sim = tmp.path().join("sim");
+    let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
+        .args(["simulate", "--trials", "12", "--out"])
+        .arg(&sim)
+        .output()
+        .unwrap();
+    ok(&o);
+
+    let json = tmp.path().join("report.json");
+    let out = ok(&comanip(&[
+        "stats".as_ref(),
+        "--data".as_ref(),
+        sim.as_os_str(),
+        "--json".as_ref(),
+        json.as_os_str(),
+    ]));
+    assert!(
+        out.contains("== all: 12 trials (12 with ground truth) =="),
+        "{out}"
+    );
+    for label in [
+        "per-sample horizontal force change",
+        "tray yaw stays within +-60 deg",
+        "peak stretch excursion",
+        "intent changes whose force favours the new goal",
+        "peak frequency of the vertical hand force",
+    ] {
+        assert!(out.contains(label), "{label}:\n{out}");
+    }
+    assert!(out.contains("rows: ") && out.contains(" PASS, "), "{out}");
+    assert!(
+        !out.contains("needs ground truth: the trials have none"),
+        "{out}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["n_trials"], 12);
+    assert_eq!(v["n_with_truth"], 12);
+    let all = &v["blocks"][0];
+    assert_eq!(all["name"], "all");
+    let rows = all["rows"].as_array().unwrap();
+    assert!(rows.len() > 25, "{}", rows.len());
+    let step = rows
+        .iter()
+        .find(|r| r["id"] == "force_step_within")
+        .unwrap();
+    let p = step["value"].as_f64().unwrap();
+    assert!(p > 90.0 && p <= 100.0, "{p}");
+    // Every class of the first 12 interactions has its block.
+    assert!(v["blocks"].as_array().unwrap().len() > 2);
+
+    // The same trials without ground truth: the truth rows say so; the rest
+    // is the same measurement.
+    let real = tmp.path().join("real");
+    strip_truth(&sim, &real);
+    let json2 = tmp.path().join("real.json");
+    let out = ok(&comanip(&[
+        "stats".as_ref(),
+        "--data".as_ref(),
+        real.as_os_str(),
+        "--json".as_ref(),
+        json2.as_os_str(),
+    ]));
+    assert!(
+        out.contains("(import, 12 trials, 0 with ground truth)"),
+        "{out}"
+    );
+    assert!(
+        out.contains("needs ground truth: the trials have none"),
+        "{out}"
+    );
+    let w: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json2).unwrap()).unwrap();
+    let rows2 = w["blocks"][0]["rows"].as_array().unwrap();
+    let find = |rows: &Vec<serde_json::Value>, id: &str| {
+        rows.iter().find(|r| r["id"] == id).cloned().unwrap()
+    };
+    assert_eq!(find(rows2, "concession_latency")["status"], "needs_truth");
+    assert_eq!(find(rows2, "timed_out")["status"], "needs_truth");
+    assert_eq!(
+        find(rows2, "yaw_within_60")["value"],
+        find(rows, "yaw_within_60")["value"]
+    );
+    assert_eq!(
+        find(rows2, "gait_freq")["value"],
+        find(rows, "gait_freq")["value"]
+    );
+
+    // Side by side.
+    let out = ok(&comanip(&[
+        "stats".as_ref(),
+        "--data".as_ref(),
+        sim.as_os_str(),
+        "--against".as_ref(),
+        real.as_os_str(),
+    ]));
+    assert!(
+        out.contains("side by side") && out.contains("A: ") && out.contains("B: "),
+        "{out}"
+    );
+    assert!(out.contains("A value") && out.contains("B value"), "{out}");
+}
+
+#[test]
+fn bad_input_is_a_clear_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let missing = tmp.path().join("nowhere");
+    let o = comanip(&["stats".as_ref(), "--data".as_ref(), missing.as_os_str()]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("nowhere") && err.contains("no such dataset folder"),
+        "{err}"
+    );
+    assert!(o.stdout.is_empty());
+
+    let notds = tmp.path().join("notds");
+    std::fs::create_dir(&notds).unwrap();
+    let o = comanip(&["stats".as_ref(), "--data".as_ref(), notds.as_os_str()]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("manifest.json"), "{err}");
+
+    // A good dataset against a bad one: refused, nothing printed or written.
+    let sim = tmp.path().join("sim");
+    ok(&Command::new(env!("CARGO_BIN_EXE_comanip"))
+        .args(["simulate", "--trials", "1", "--jobs", "1", "--out"])
+        .arg(&sim)
+        .output()
+        .unwrap());
+    let json = tmp.path().join("r.json");
+    let o = comanip(&[
+        "stats".as_ref(),
+        "--data".as_ref(),
+        sim.as_os_str(),
+        "--against".as_ref(),
+        missing.as_os_str(),
+        "--json".as_ref(),
+        json.as_os_str(),
+    ]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("nowhere"));
+    assert!(!json.exists());
+}
