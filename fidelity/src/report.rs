@@ -52,9 +52,12 @@ pub struct Row {
     pub label: String,
     /// Unit of value and range.
     pub unit: String,
-    /// The value (`null`: not measured).
+    /// The value (`null`: not measured; `"inf"`: e.g. a median of latencies
+    /// of partners that mostly never turned).
+    #[serde(with = "json_num::opt")]
     pub value: Option<f64>,
     /// The value checked against the range, when it is not `value`.
+    #[serde(with = "json_num::opt")]
     pub checked: Option<f64>,
     /// The reference range (`null`: informative row).
     pub range: Option<Range>,
@@ -63,6 +66,7 @@ pub struct Row {
     /// Trials or events measured.
     pub n: usize,
     /// Further numbers by name.
+    #[serde(with = "json_num::map")]
     pub detail: BTreeMap<String, f64>,
     /// Short name of the range's source (see `docs/fidelity.md`).
     pub source: String,
@@ -100,6 +104,82 @@ pub struct Report {
     pub definitions: Definitions,
     /// Blocks: every trial first, then each class present.
     pub blocks: Vec<BlockReport>,
+}
+
+/// JSON has no infinity: non-finite numbers are written as the strings
+/// `"inf"`, `"-inf"`, `"nan"` and read back from them, so a report
+/// round-trips.
+mod json_num {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    #[derive(Serialize, Deserialize)]
+    #[serde(untagged)]
+    enum Num {
+        Finite(f64),
+        Text(String),
+    }
+
+    fn to(v: f64) -> Num {
+        if v.is_finite() {
+            Num::Finite(v)
+        } else if v.is_nan() {
+            Num::Text("nan".into())
+        } else if v > 0.0 {
+            Num::Text("inf".into())
+        } else {
+            Num::Text("-inf".into())
+        }
+    }
+
+    fn from<E: serde::de::Error>(n: Num) -> Result<f64, E> {
+        match n {
+            Num::Finite(v) => Ok(v),
+            Num::Text(s) => match s.as_str() {
+                "inf" => Ok(f64::INFINITY),
+                "-inf" => Ok(f64::NEG_INFINITY),
+                "nan" => Ok(f64::NAN),
+                _ => Err(E::custom(format!(
+                    "expected a number, \"inf\", \"-inf\" or \"nan\", found \"{s}\""
+                ))),
+            },
+        }
+    }
+
+    pub mod opt {
+        use super::*;
+
+        pub fn serialize<S: Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+            v.map(to).serialize(s)
+        }
+
+        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+            Option::<Num>::deserialize(d)?.map(from).transpose()
+        }
+    }
+
+    pub mod map {
+        use super::*;
+        use std::collections::BTreeMap;
+
+        pub fn serialize<S: Serializer>(
+            m: &BTreeMap<String, f64>,
+            s: S,
+        ) -> Result<S::Ok, S::Error> {
+            m.iter()
+                .map(|(k, v)| (k, to(*v)))
+                .collect::<BTreeMap<_, _>>()
+                .serialize(s)
+        }
+
+        pub fn deserialize<'de, D: Deserializer<'de>>(
+            d: D,
+        ) -> Result<BTreeMap<String, f64>, D::Error> {
+            BTreeMap::<String, Num>::deserialize(d)?
+                .into_iter()
+                .map(|(k, v)| from(v).map(|v| (k, v)))
+                .collect()
+        }
+    }
 }
 
 /// Counts of row statuses.

@@ -309,7 +309,7 @@ pub fn catalogue() -> Vec<RowSpec> {
         RowSpec {
             id: "stretch_median",
             group: "stretch",
-            label: "stretch while carried, median: the grasp baseline (median of trials)",
+            label: "stretch baseline (median while carried; median of trials)",
             unit: "N",
             truth: false,
             applies: Applies::All,
@@ -328,7 +328,7 @@ pub fn catalogue() -> Vec<RowSpec> {
         RowSpec {
             id: "stretch_peak",
             group: "stretch",
-            label: "peak stretch excursion from the baseline while carried (median of trials)",
+            label: "peak stretch excursion while carried (median of trials)",
             unit: "N",
             truth: false,
             applies: Applies::All,
@@ -361,7 +361,7 @@ pub fn catalogue() -> Vec<RowSpec> {
         RowSpec {
             id: "exchange_duration",
             group: "negotiation (signals)",
-            label: "first push-pull exchange (5 N pulse) duration (median of conflicts)",
+            label: "first push-pull exchange (5 N pulse) duration (median)",
             unit: "s",
             truth: false,
             applies: Applies::Conflict,
@@ -414,7 +414,7 @@ pub fn catalogue() -> Vec<RowSpec> {
         RowSpec {
             id: "negotiation_duration",
             group: "negotiation (truth)",
-            label: "negotiation: lift or beep to the first concession (median of conflicts)",
+            label: "negotiation: lift or beep to the first concession (median)",
             unit: "s",
             truth: true,
             applies: Applies::Conflict,
@@ -433,7 +433,7 @@ pub fn catalogue() -> Vec<RowSpec> {
         RowSpec {
             id: "pulses_before_concession",
             group: "negotiation (truth)",
-            label: "pulses above 10 N before the first concession (median of conflicts)",
+            label: "pulses above 10 N before the first concession (median)",
             unit: "",
             truth: true,
             applies: Applies::Conflict,
@@ -450,7 +450,7 @@ pub fn catalogue() -> Vec<RowSpec> {
         RowSpec {
             id: "first_round",
             group: "negotiation (truth)",
-            label: "conflicts resolved in the first round (no 5 N pulse after the concession)",
+            label: "conflicts resolved in the first round",
             unit: "%",
             truth: true,
             applies: Applies::Conflict,
@@ -491,7 +491,7 @@ pub fn catalogue() -> Vec<RowSpec> {
         RowSpec {
             id: "dragged_time",
             group: "intent and force (truth)",
-            label: "time dragged (power < -0.5 W) after conceding (median of concessions)",
+            label: "time dragged (power < -0.5 W) after a concession (median)",
             unit: "s",
             truth: true,
             applies: Applies::All,
@@ -606,7 +606,7 @@ pub fn catalogue() -> Vec<RowSpec> {
         RowSpec {
             id: "idle_span_motion",
             group: "idle and timing",
-            label: "tray motion from the beep to the action phase (Algorithm 1) (median)",
+            label: "tray motion from the beep to the action phase (median)",
             unit: "cm",
             truth: false,
             applies: Applies::All,
@@ -717,7 +717,7 @@ pub fn catalogue() -> Vec<RowSpec> {
         RowSpec {
             id: "gait_slope",
             group: "gait and noise",
-            label: "peak frequency against walking speed: slope (checked: 95 % CI low end)",
+            label: "gait frequency against walking speed: slope (CI low end checked)",
             unit: "Hz/(m/s)",
             truth: false,
             applies: Applies::All,
@@ -749,7 +749,7 @@ pub fn catalogue() -> Vec<RowSpec> {
         RowSpec {
             id: "gait_harmonic",
             group: "gait and noise",
-            label: "2nd harmonic of the vertical hand force, relative to the peak (median)",
+            label: "2nd harmonic of the vertical hand force vs its peak (median)",
             unit: "dB",
             truth: false,
             applies: Applies::All,

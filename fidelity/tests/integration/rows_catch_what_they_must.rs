@@ -177,6 +177,14 @@ fn long_negotiations_and_forces_that_ignore_the_intent_fail() {
         );
     }
     assert_eq!(status(&r, Block::All, "concession_latency"), Status::Fail);
+    // Every conflict's partner never turned: the median latency is infinite,
+    // and the JSON report still reads back.
+    let lat = r.row(CONFLICT, "concession_latency").unwrap();
+    assert_eq!(lat.detail["median_s"], f64::INFINITY);
+    let text = serde_json::to_string(&r).unwrap();
+    assert!(text.contains("\"median_s\":\"inf\""), "{text}");
+    let back: Report = serde_json::from_str(&text).unwrap();
+    assert_eq!(back.row(CONFLICT, "concession_latency"), Some(lat));
     // The tray stood still with goal labels for seconds.
     assert_eq!(status(&r, Block::All, "stand_still"), Status::Fail);
 }
