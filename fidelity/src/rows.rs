@@ -202,7 +202,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             truth: false,
             applies: Applies::All,
             range: |_| Some(Range::AtLeast { min: 99.9 }),
-            source: "issue 9; Brooks 1990",
+            source: "bound; Brooks 1990",
             compute: |ts, _| {
                 let total: usize = ts.iter().map(|t| t.force.steps_total).sum();
                 let within: usize = ts.iter().map(|t| t.force.steps_within).sum();
@@ -225,7 +225,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             truth: false,
             applies: Applies::All,
             range: |_| Some(Range::AtMost { max: 4.0 }),
-            source: "issue 9; Brooks 1990",
+            source: "bound; Brooks 1990",
             compute: |ts, _| {
                 let v = vals(ts, |t| t.force.step_max);
                 Stat {
@@ -282,7 +282,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             truth: false,
             applies: Applies::All,
             range: |_| Some(Range::AtLeast { min: 95.0 }),
-            source: "issue 9",
+            source: "bound",
             compute: |ts, _| {
                 let v: Vec<f64> = ts.iter().map(|t| t.yaw_range_deg).collect();
                 let mut s = percent_stat(&v, |x| x <= 60.0);
@@ -309,7 +309,7 @@ pub fn catalogue() -> Vec<RowSpec> {
         RowSpec {
             id: "stretch_median",
             group: "stretch",
-            label: "stretch while carried, median: the grasp baseline (median of trials)",
+            label: "stretch baseline (median while carried; median of trials)",
             unit: "N",
             truth: false,
             applies: Applies::All,
@@ -328,7 +328,7 @@ pub fn catalogue() -> Vec<RowSpec> {
         RowSpec {
             id: "stretch_peak",
             group: "stretch",
-            label: "peak stretch excursion from the baseline while carried (median of trials)",
+            label: "peak stretch excursion while carried (median of trials)",
             unit: "N",
             truth: false,
             applies: Applies::All,
@@ -340,7 +340,7 @@ pub fn catalogue() -> Vec<RowSpec> {
                 Some(ClassKind::SameGoal) => Some(Range::Below { max: 5.0 }),
                 _ => None,
             },
-            source: "paper (>5 N); issue 9",
+            source: "paper (>5 N); bound",
             compute: |ts, _| median_stat(&vals(ts, |t| t.stretch.peak)),
         },
         // ---- negotiation, from the signals ----
@@ -361,12 +361,12 @@ pub fn catalogue() -> Vec<RowSpec> {
         RowSpec {
             id: "exchange_duration",
             group: "negotiation (signals)",
-            label: "first push-pull exchange (5 N pulse) duration (median of conflicts)",
+            label: "first push-pull exchange (5 N pulse) duration (median)",
             unit: "s",
             truth: false,
             applies: Applies::Conflict,
             range: |_| Some(Range::Between { min: 0.5, max: 2.0 }),
-            source: "paper (brief); issue 9",
+            source: "paper (brief); bound",
             compute: |ts, _| {
                 median_stat(&vals(ts, |t| {
                     t.stretch.low.first().map(|p| p.duration(t.dt))
@@ -414,12 +414,12 @@ pub fn catalogue() -> Vec<RowSpec> {
         RowSpec {
             id: "negotiation_duration",
             group: "negotiation (truth)",
-            label: "negotiation: lift or beep to the first concession (median of conflicts)",
+            label: "negotiation: lift or beep to the first concession (median)",
             unit: "s",
             truth: true,
             applies: Applies::Conflict,
             range: |_| Some(Range::Between { min: 0.5, max: 2.0 }),
-            source: "paper (brief); issue 9",
+            source: "paper (brief); bound",
             compute: |ts, _| {
                 let mut s = median_stat(&vals(ts, |t| truth_of(t).negotiation));
                 let none = ts
@@ -433,7 +433,7 @@ pub fn catalogue() -> Vec<RowSpec> {
         RowSpec {
             id: "pulses_before_concession",
             group: "negotiation (truth)",
-            label: "pulses above 10 N before the first concession (median of conflicts)",
+            label: "pulses above 10 N before the first concession (median)",
             unit: "",
             truth: true,
             applies: Applies::Conflict,
@@ -450,12 +450,12 @@ pub fn catalogue() -> Vec<RowSpec> {
         RowSpec {
             id: "first_round",
             group: "negotiation (truth)",
-            label: "conflicts resolved in the first round (no 5 N pulse after the concession)",
+            label: "conflicts resolved in the first round",
             unit: "%",
             truth: true,
             applies: Applies::Conflict,
             range: |_| Some(Range::AtLeast { min: 70.0 }),
-            source: "paper; issue 9",
+            source: "paper; bound",
             compute: |ts, _| {
                 let v: Vec<f64> = ts
                     .iter()
@@ -473,7 +473,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             truth: true,
             applies: Applies::All,
             range: |_| Some(Range::AtLeast { min: 90.0 }),
-            source: "issue 9; Crago 1976",
+            source: "bound; Crago 1976",
             compute: |ts, _| {
                 let v = flat(ts, |t| truth_of(t).latencies.clone());
                 let mut s = percent_stat(&v, |x| x <= 0.5);
@@ -491,7 +491,7 @@ pub fn catalogue() -> Vec<RowSpec> {
         RowSpec {
             id: "dragged_time",
             group: "intent and force (truth)",
-            label: "time dragged (power < -0.5 W) after conceding (median of concessions)",
+            label: "time dragged (power < -0.5 W) after a concession (median)",
             unit: "s",
             truth: true,
             applies: Applies::All,
@@ -539,7 +539,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             truth: true,
             applies: Applies::All,
             range: |_| Some(Range::AtMost { max: 0.0 }),
-            source: "issue 9",
+            source: "bound",
             compute: |ts, _| {
                 let v: Vec<f64> = ts.iter().map(|t| truth_of(t).stand_still).collect();
                 Stat {
@@ -561,7 +561,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             truth: true,
             applies: Applies::All,
             range: |_| Some(Range::AtMost { max: 2.0 }),
-            source: "issue 9",
+            source: "bound",
             compute: |ts, _| {
                 let v: Vec<f64> = ts
                     .iter()
@@ -581,7 +581,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             truth: true,
             applies: Applies::All,
             range: |_| Some(Range::AtLeast { min: 95.0 }),
-            source: "paper (idle); issue 9",
+            source: "paper (idle); bound",
             compute: |ts, d| {
                 let q: Vec<_> = ts.iter().filter_map(|t| t.quiet).collect();
                 let ok: Vec<f64> = q
@@ -606,7 +606,7 @@ pub fn catalogue() -> Vec<RowSpec> {
         RowSpec {
             id: "idle_span_motion",
             group: "idle and timing",
-            label: "tray motion from the beep to the action phase (Algorithm 1) (median)",
+            label: "tray motion from the beep to the action phase (median)",
             unit: "cm",
             truth: false,
             applies: Applies::All,
@@ -703,7 +703,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             truth: false,
             applies: Applies::All,
             range: |_| Some(Range::Between { min: 1.6, max: 2.1 }),
-            source: "issue 9; Pachi & Ji 2005",
+            source: "bound; Bachmann & Ammann 1987",
             compute: |ts, _| {
                 let v = flat(ts, |t| t.gait.iter().map(|g| g.freq).collect());
                 Stat {
@@ -717,7 +717,7 @@ pub fn catalogue() -> Vec<RowSpec> {
         RowSpec {
             id: "gait_slope",
             group: "gait and noise",
-            label: "peak frequency against walking speed: slope (checked: 95 % CI low end)",
+            label: "gait frequency against walking speed: slope (CI low end checked)",
             unit: "Hz/(m/s)",
             truth: false,
             applies: Applies::All,
@@ -749,7 +749,7 @@ pub fn catalogue() -> Vec<RowSpec> {
         RowSpec {
             id: "gait_harmonic",
             group: "gait and noise",
-            label: "2nd harmonic of the vertical hand force, relative to the peak (median)",
+            label: "2nd harmonic of the vertical hand force vs its peak (median)",
             unit: "dB",
             truth: false,
             applies: Applies::All,
