@@ -196,6 +196,8 @@ pub struct Partner {
     /// it adopted): each time it commits harder to the next (a change of
     /// mind costs more the more often one has changed it).
     concessions: u32,
+    /// Time the tray has not come toward the own goal, s (urgency).
+    stuck_timer: f64,
     /// Time the dyad has stood still with the partner holding a goal, s.
     stall_timer: f64,
     /// How long this person tolerates a stall before taking the lead, s.
@@ -325,6 +327,18 @@ const GAIT_HARMONICS: [(f64, f64, f64); 3] = [
     (3.0, 0.25 / 9.0, std::f64::consts::FRAC_PI_2),
 ];
 
+/// How far past the handle toward the adopted goal a conceding partner's
+/// arm equilibrium moves, m (est: with K of 200-300 N/m a push of a few
+/// newtons, the size of a follower's assisting force).
+const CONCEDE_LEAD: f64 = 0.015;
+
+/// Fraction of the arrival radius within which a partner sets the tray down
+/// while still moving (est).
+const RELEASE_AIM: f64 = 0.5;
+
+/// Time over which the urgency to resolve a stalemate doubles, s (est).
+const URGENCY_TIME: f64 = 3.0;
+
 /// Tray speed below which the dyad stands still, m/s.
 const STALL_SPEED: f64 = 0.05;
 
@@ -428,6 +442,7 @@ impl Partner {
             release_w: 0.0,
             concessions: 0,
             stall_timer: 0.0,
+            stuck_timer: 0.0,
             patience,
             perception: DelayLine::new(delay_steps),
             started: false,
@@ -700,10 +715,20 @@ impl Partner {
                 // other is already yielding.
                 let coming = seen.velocity.norm() > COMING_SPEED
                     && self.cosine_to(g, seen.velocity, seen.centre) > COMING_COSINE;
+                // Urgency: the longer the tray does not come toward the own
+                // goal, the less opposition it takes to give in (an urgency
+                // signal growing with elapsed time, Cisek et al. 2009): a
+                // weak but endless opposition ends a stalemate too.
+                if coming {
+                    self.stuck_timer = 0.0;
+                } else {
+                    self.stuck_timer += dt;
+                }
+                let urgency = 1.0 + self.stuck_timer / URGENCY_TIME;
                 let drive = if coming {
                     0.0
                 } else {
-                    (effort - t.opposition_deadband).max(0.0)
+                    urgency * (effort - t.opposition_deadband / urgency).max(0.0)
                 };
                 // A hard partner holds out longer: it forgets more slowly and
                 // needs more before it gives up (a long struggle).
@@ -789,6 +814,7 @@ impl Partner {
                     self.a_own = (self.a_own + self.a_inf).min(1.0);
                     self.a_inf = 0.0;
                     self.disagreement = 0.0;
+                    self.stuck_timer = 0.0;
                     self.stall_timer = 0.0;
                 }
             }
@@ -866,7 +892,14 @@ impl Partner {
                         self.phase = Phase::Navigate;
                     }
                 }
-                if (self.goal_pos(g) - centre).norm() < self.ctx.arrival_radius {
+                // People aim at the goal's mark, not at the edge of the
+                // experimenter's tolerance: they set the tray down within
+                // `RELEASE_AIM` of the radius, or anywhere inside it once
+                // they have come to a stop there.
+                let d = (self.goal_pos(g) - centre).norm();
+                if d < RELEASE_AIM * self.ctx.arrival_radius
+                    || (d < self.ctx.arrival_radius && speed < STALL_SPEED)
+                {
                     self.phase = Phase::Release;
                 }
             }
@@ -912,7 +945,15 @@ impl Partner {
             let w = minjerk(x / CORRECTION_ONSET)
                 * (1.0 - minjerk((x - t.concession_ramp) / CORRECTION_ONSET));
             if w > 0.0 {
-                v_corr += w * (horizontal(h) - self.body) / RELEASE_RELAX;
+                // ... and a little past it toward the adopted goal: the
+                // partner goes with the other rather than only stops
+                // resisting (`CONCEDE_LEAD`).
+                let lead = self
+                    .inferred
+                    .map(|g| self.goal_pos(g) - centre)
+                    .filter(|d| d.norm() > 1e-6)
+                    .map_or(Vector2::zeros(), |d| d.normalize() * CONCEDE_LEAD);
+                v_corr += w * (horizontal(h) + lead - self.body) / RELEASE_RELAX;
             }
         }
         if moving && !releasing {
