@@ -69,25 +69,97 @@ fn wrong_type() {
 }
 
 #[test]
-fn unknown_set_parameter_lists_valid_names() {
+fn unknown_set_parameter_names_the_nearest_valid_ones_on_short_lines() {
     let tmp = tempfile::tempdir().unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
-        .args([
-            "simulate",
-            "--trials",
-            "1",
-            "--set",
-            "noise.nonsense=1",
-            "--out",
-        ])
-        .arg(tmp.path().join("out"))
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    let e = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        e.contains("noise.nonsense") && e.contains("noise.mocap_sigma"),
-        "{e}"
-    );
+    for (typo, nearest) in [
+        ("noise.mocap_sigm", "`noise.mocap_sigma`"),
+        ("traits.stifness_vertical", "`traits.stiffness_vertical`"),
+        ("rig.physics_td", "`rig.physics_dt`"),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
+            .args(["simulate", "--trials", "1", "--set"])
+            .arg(format!("{typo}=1"))
+            .arg("--out")
+            .arg(tmp.path().join("out"))
+            .output()
+            .unwrap();
+        assert!(!o.status.success());
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(e.contains(typo) && e.contains(nearest), "{e}");
+        assert!(e.contains("sections") && e.contains("traits"), "{e}");
+        // was every valid name on one 2.8 kB line
+        assert!(e.lines().all(|l| l.len() <= 240), "{e}");
+    }
     assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 0);
+}
+
+#[test]
+fn a_physics_blow_up_is_one_sentence_naming_the_first_trial_and_the_override() {
+    let tmp = tempfile::tempdir().unwrap();
+    for run in 0..3 {
+        let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
+            .args([
+                "simulate",
+                "--trials",
+                "4",
+                "--jobs",
+                "2",
+                "--set",
+                "traits.stiffness_vertical=5e7",
+                "--out",
+            ])
+            .arg(tmp.path().join("out"))
+            .output()
+            .unwrap();
+        assert!(!o.status.success());
+        let e = String::from_utf8_lossy(&o.stderr);
+        // every trial blows up: the first in study order is reported
+        assert_eq!(e.matches("t0000").count(), 1, "run {run}: {e}");
+        assert_eq!(e.matches("became unstable").count(), 1, "run {run}: {e}");
+        assert!(
+            e.contains("study `icmi23`") && e.contains("--set traits.stiffness_vertical=5e7"),
+            "run {run}: {e}"
+        );
+        assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 0);
+    }
+}
+
+#[test]
+fn an_operating_system_error_is_printed_once() {
+    let tmp = tempfile::tempdir().unwrap();
+    let missing = tmp.path().join("missing");
+    let m = missing.join("model.json");
+    let toml = missing.join("study.toml");
+    let cases: [Vec<&std::ffi::OsStr>; 3] = [
+        vec![
+            "evaluate".as_ref(),
+            "--data".as_ref(),
+            tmp.path().as_os_str(),
+            "--model".as_ref(),
+            m.as_os_str(),
+        ],
+        vec![
+            "simulate".as_ref(),
+            "--study".as_ref(),
+            toml.as_os_str(),
+            "--out".as_ref(),
+            missing.as_os_str(),
+        ],
+        vec![
+            "simulate".as_ref(),
+            "--trials".as_ref(),
+            "1".as_ref(),
+            "--out".as_ref(),
+            "/dev/null/x".as_ref(),
+        ],
+    ];
+    for args in cases {
+        let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
+            .args(&args)
+            .output()
+            .unwrap();
+        assert!(!o.status.success());
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(e.matches("(os error").count(), 1, "{args:?}: {e}");
+    }
 }

@@ -46,13 +46,13 @@ pub enum Error {
     #[error("dimensionality reduction failed: {0}")]
     Reduction(String),
     /// An I/O error on a file.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Io {
         /// The file.
         path: PathBuf,
-        /// The underlying error.
-        #[source]
-        source: std::io::Error,
+        /// The underlying error (printed in the text, so not returned by
+        /// `source()`: a cause is printed once).
+        error: std::io::Error,
     },
 }
 

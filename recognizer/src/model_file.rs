@@ -70,9 +70,9 @@ impl ModelFile {
 
     /// Writes the file atomically (temp file + rename).
     pub fn save(&self, path: &Path) -> Result<()> {
-        let io = |e: std::io::Error| Error::Io {
+        let io = |error: std::io::Error| Error::Io {
             path: path.to_path_buf(),
-            source: e,
+            error,
         };
         let ser = |e: serde_json::Error| Error::ModelFile {
             path: path.to_path_buf(),
@@ -87,9 +87,9 @@ impl ModelFile {
 
     /// Reads and checks a model file.
     pub fn load(path: &Path) -> Result<ModelFile> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+        let text = std::fs::read_to_string(path).map_err(|error| Error::Io {
             path: path.to_path_buf(),
-            source: e,
+            error,
         })?;
         Self::from_json(&text, path)
     }

@@ -23,8 +23,11 @@ fn at(loc: &Option<Location>) -> String {
 /// expected.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// A study file could not be read.
-    #[error("{path}: {source}")]
+    /// A study file could not be read. (Sources stay out of the text of
+    /// this type and are returned by `source()`; a wrapped error that
+    /// already prints its cause has no `source()`: every cause is printed
+    /// once by `{:#}`.)
+    #[error("cannot read {path}")]
     Io {
         /// The file.
         path: PathBuf,
@@ -46,21 +49,21 @@ pub enum Error {
     },
     /// [`crate::Study::set_param`] got a name that is not a numeric study
     /// parameter.
-    #[error("unknown study parameter `{name}`; valid names are: {}", .valid.join(", "))]
+    #[error("{}", unknown_param_message(.name, .valid))]
     UnknownParam {
         /// The name given.
         name: String,
         /// Every valid name.
         valid: Vec<String>,
     },
-    /// A simulated trial failed.
-    #[error("trial `{trial}`: {source}")]
+    /// A simulated trial failed. Printed once, as the simulator's message
+    /// (which names the trial; the id is added when it does not).
+    #[error("{}", trial_message(.trial, .error))]
     Trial {
         /// The trial id.
         trial: String,
         /// The simulator's error (names the time for an unstable run).
-        #[source]
-        source: sim::Error,
+        error: sim::Error,
     },
     /// Writing the dataset failed.
     #[error(transparent)]
@@ -76,6 +79,49 @@ pub enum Error {
     /// A run option is out of range (e.g. more trials asked than the study has).
     #[error("{0}")]
     Options(String),
+}
+
+/// The simulator's message, prefixed with the trial when it does not name it.
+fn trial_message(trial: &str, error: &sim::Error) -> String {
+    let text = error.to_string();
+    if text.contains(&format!("trial `{trial}`")) {
+        text
+    } else {
+        format!("trial `{trial}`: {text}")
+    }
+}
+
+/// How many of the nearest valid names an unknown parameter lists.
+const NEAREST: usize = 4;
+
+/// The unknown-parameter message: the nearest valid names (by Jaro-Winkler
+/// similarity, `strsim`) and the sections, not all the names on one line.
+fn unknown_param_message(name: &str, valid: &[String]) -> String {
+    let mut scored: Vec<(f64, &String)> = valid
+        .iter()
+        .map(|v| (strsim::jaro_winkler(name, v), v))
+        .collect();
+    scored.sort_by(|a, b| b.0.total_cmp(&a.0).then_with(|| a.1.cmp(b.1)));
+    let near: Vec<String> = scored
+        .iter()
+        .take(NEAREST)
+        .map(|(_, v)| format!("`{v}`"))
+        .collect();
+    let mut sections: Vec<&str> = valid
+        .iter()
+        .map(|v| v.split(['.', '[']).next().unwrap_or(v))
+        .collect();
+    sections.dedup();
+    sections.sort_unstable();
+    sections.dedup();
+    format!(
+        "unknown study parameter `{name}`\n  nearest valid names: {}\n  \
+         (a name is the dotted path of a number in the study file, e.g. `noise.mocap_sigma`; \
+         {} names in the sections {})",
+        near.join(", "),
+        valid.len(),
+        sections.join(", ")
+    )
 }
 
 /// `Result` with this crate's [`Error`].

@@ -9,6 +9,7 @@
 
 use std::io::IsTerminal;
 use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
@@ -97,23 +98,38 @@ pub fn run_study(
         );
         b
     });
-    let metas: Vec<TrialMeta> = pool.install(|| {
+    // On a failure, trials after the first failing one (in study order) are
+    // skipped and those before it still run, so the error reported is the
+    // first in study order for any number of workers.
+    let first_failure = AtomicUsize::new(usize::MAX);
+    let results: Vec<Option<Result<TrialMeta>>> = pool.install(|| {
         specs
             .par_iter()
-            .map(|spec| -> Result<TrialMeta> {
-                let out = sim::run_trial(spec).map_err(|e| Error::Trial {
-                    trial: spec.id.clone(),
-                    source: e,
-                })?;
-                let meta = out.meta(spec);
-                writer.write_trial(&meta, &out.recording, Some(&out.truth))?;
-                if let Some(b) = &bar {
-                    b.inc(1);
+            .enumerate()
+            .map(|(i, spec)| {
+                if i > first_failure.load(Ordering::Relaxed) {
+                    return None;
                 }
-                Ok(meta)
+                let r = (|| -> Result<TrialMeta> {
+                    let out = sim::run_trial(spec).map_err(|error| Error::Trial {
+                        trial: spec.id.clone(),
+                        error,
+                    })?;
+                    let meta = out.meta(spec);
+                    writer.write_trial(&meta, &out.recording, Some(&out.truth))?;
+                    if let Some(b) = &bar {
+                        b.inc(1);
+                    }
+                    Ok(meta)
+                })();
+                if r.is_err() {
+                    first_failure.fetch_min(i, Ordering::Relaxed);
+                }
+                Some(r)
             })
-            .collect::<Result<Vec<_>>>()
-    })?;
+            .collect()
+    });
+    let metas: Vec<TrialMeta> = results.into_iter().flatten().collect::<Result<_>>()?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }

@@ -180,7 +180,7 @@ fn set_param_overrides_and_validates() {
         "{e}"
     );
     assert!(
-        e.contains("noise.mocap_sigma") && e.contains("timing.max_duration"),
+        e.contains("`noise.mocap_sigma`") && e.contains("sections") && e.contains("timing"),
         "{e}"
     );
     let e = s

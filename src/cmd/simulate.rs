@@ -130,7 +130,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         force: args.force,
         progress: true,
     };
-    let summary = run_study(&study, &specs, &args.out, &options)?;
+    let summary = run_study(&study, &specs, &args.out, &options).map_err(|e| {
+        // A failing trial: say which study (and overrides) it came from.
+        if matches!(e, scenarios::Error::Trial { .. }) {
+            let mut from = format!("study `{}`", study.name);
+            if let Some(p) = &args.study {
+                from.push_str(&format!(" ({})", p.display()));
+            }
+            if !args.set.is_empty() {
+                from.push_str(&format!(" with --set {}", args.set.join(" --set ")));
+            }
+            anyhow::Error::new(e).context(from)
+        } else {
+            e.into()
+        }
+    })?;
     println!(
         "simulated {} trials of study `{}` (seed {}): {} timed out; {:.1} s wall, \
          {:.0} s simulated (real-time factor {:.0}x), {} on disk in {}",
