@@ -10,7 +10,9 @@
 //! Cholesky via nalgebra) to the standardised objective values, and
 //! evaluates the point of largest expected improvement, found over random
 //! candidates (uniform + around the best points) and refined by a
-//! compass search. Everything random comes from the passed RNG.
+//! compass search. Everything random comes from the passed RNG. With a
+//! start point ([`BayesOptValidParams::minimize_from`], the model's default)
+//! the result is never worse than the default's objective.
 //!
 //! [`cv_loss`] is the objective the SVM and MLP tunings minimise: the
 //! grouped k-fold cross-validated `1 − macro-F1`.
@@ -57,6 +59,15 @@ impl Dim {
         } else {
             self.lo + u * (self.hi - self.lo)
         }
+    }
+
+    fn value_to_unit(self, v: f64) -> f64 {
+        let u = if self.log {
+            (v.ln() - self.lo.ln()) / (self.hi.ln() - self.lo.ln())
+        } else {
+            (v - self.lo) / (self.hi - self.lo)
+        };
+        u.clamp(0.0, 1.0)
     }
 
     fn check(self) -> Result<()> {
@@ -144,13 +155,40 @@ pub struct BayesOptResult {
     pub xs: Vec<Vec<f64>>,
     /// Their objective values.
     pub ys: Vec<f64>,
+    /// Objective at the start point, when one was given (it is `ys[0]`).
+    pub start_y: Option<f64>,
+}
+
+impl BayesOptResult {
+    /// `true` when a start point was given and no point scored strictly
+    /// better: the optimiser returns the start point itself.
+    #[must_use]
+    pub fn kept_start(&self) -> bool {
+        self.start_y.is_some_and(|y| self.best_y >= y)
+    }
 }
 
 impl BayesOptValidParams {
     /// Minimises `f` over the box `space`.
-    pub fn minimize<F>(
+    pub fn minimize<F>(&self, space: &[Dim], f: F, rng: &mut ChaCha8Rng) -> Result<BayesOptResult>
+    where
+        F: FnMut(&[f64]) -> Result<f64>,
+    {
+        self.minimize_from(space, None, f, rng)
+    }
+
+    /// Minimises `f` over the box `space`, evaluating `start` (a model's
+    /// default, exactly as given, inside the box) first as one point of the
+    /// initial design. The result is never worse than `start`: the best
+    /// point is the first of the lowest objective, so on a tie the start
+    /// point wins, and a tuning that finds nothing better returns it
+    /// ([`BayesOptResult::kept_start`]). On small, noisy cross-validation
+    /// this is what keeps tuning from choosing a point that merely got
+    /// lucky folds over a default that scores as well.
+    pub fn minimize_from<F>(
         &self,
         space: &[Dim],
+        start: Option<&[f64]>,
         mut f: F,
         rng: &mut ChaCha8Rng,
     ) -> Result<BayesOptResult>
@@ -166,11 +204,38 @@ impl BayesOptValidParams {
         for d in space {
             d.check()?;
         }
+        if let Some(x0) = start {
+            let inside = x0.len() == space.len()
+                && x0.iter().zip(space).all(|(&v, d)| v >= d.lo && v <= d.hi);
+            if !inside {
+                return Err(Error::InvalidParam {
+                    name: "start",
+                    message: format!("start point {x0:?} is not inside the search box"),
+                });
+            }
+        }
         let p = &self.0;
         let dim = space.len();
-        let mut us: Vec<Vec<f64>> = latin_hypercube(p.n_init, dim, rng);
         let mut xs = Vec::with_capacity(p.n_evals);
         let mut ys = Vec::with_capacity(p.n_evals);
+        let mut us: Vec<Vec<f64>> = Vec::with_capacity(p.n_evals);
+        let mut start_y = None;
+        if let Some(x0) = start {
+            let y = f(x0)?;
+            if !y.is_finite() {
+                return Err(Error::Fit(format!("objective is not finite at {x0:?}")));
+            }
+            us.push(
+                x0.iter()
+                    .zip(space)
+                    .map(|(&v, d)| d.value_to_unit(v))
+                    .collect(),
+            );
+            xs.push(x0.to_vec());
+            ys.push(y);
+            start_y = Some(y);
+        }
+        let design = latin_hypercube(p.n_init - us.len(), dim, rng);
         let mut eval = |u: &[f64], xs: &mut Vec<Vec<f64>>, ys: &mut Vec<f64>| -> Result<()> {
             let x: Vec<f64> = u
                 .iter()
@@ -185,8 +250,9 @@ impl BayesOptValidParams {
             ys.push(y);
             Ok(())
         };
-        for u in &us {
-            eval(u, &mut xs, &mut ys)?;
+        for u in design {
+            eval(&u, &mut xs, &mut ys)?;
+            us.push(u);
         }
         while ys.len() < p.n_evals {
             let gp = Gp::fit(&us, &ys)?;
@@ -200,6 +266,7 @@ impl BayesOptValidParams {
             best_y: ys[best],
             xs,
             ys,
+            start_y,
         })
     }
 }

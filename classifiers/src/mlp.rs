@@ -223,8 +223,19 @@ impl MlpValidParams {
                 // One initialisation seed per evaluation, drawn up front.
                 let seeds: Vec<u64> = (0..n_evals).map(|_| rng.random()).collect();
                 let mut k = 0;
-                let res = opt.minimize(
+                // The untuned network (a1, a2, lambda) is a candidate:
+                // tuning never returns worse than it.
+                let mut default = vec![p.a1, p.a2];
+                if tune_lambda {
+                    default.push(p.lambda);
+                }
+                let inside = default
+                    .iter()
+                    .zip(&space)
+                    .all(|(&v, d)| v >= d.lo && v <= d.hi);
+                let res = opt.minimize_from(
                     &space,
+                    inside.then_some(&default[..]),
                     |v| {
                         let lambda = if tune_lambda { v[2] } else { p.lambda };
                         let seed = seeds[k.min(n_evals - 1)];

@@ -358,8 +358,16 @@ impl SvmValidParams {
                     ..BayesOptParams::default()
                 }
                 .check()?;
-                let res = opt.minimize(
+                // The untuned model (scale `base`, C = box_constraint) is a
+                // candidate: tuning never returns worse than it.
+                let default = [base, p.box_constraint];
+                let inside = default
+                    .iter()
+                    .zip(&space)
+                    .all(|(&v, d)| v >= d.lo && v <= d.hi);
+                let res = opt.minimize_from(
                     &space,
+                    inside.then_some(&default[..]),
                     |v| bayesopt::cv_loss(data, &folds, |t| fit_ecoc(t, v[0], v[1], p)),
                     rng,
                 )?;

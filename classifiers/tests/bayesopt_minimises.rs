@@ -134,3 +134,61 @@ fn bad_settings_and_errors_are_reported() {
         .unwrap_err();
     assert!(e.to_string().contains("boom"));
 }
+
+#[test]
+fn a_start_point_is_evaluated_first_and_never_beaten_by_a_worse_one() {
+    let opt = BayesOptParams {
+        n_evals: 10,
+        n_init: 4,
+        ..BayesOptParams::default()
+    }
+    .check()
+    .unwrap();
+    let space = [Dim::log(0.1, 10.0), Dim::linear(0.0, 1.0)];
+    let start = [1.0, 0.25];
+    // Flat objective: nothing is better, the start point itself comes back.
+    let r = opt
+        .minimize_from(
+            &space,
+            Some(&start),
+            |_| Ok(0.3),
+            &mut ChaCha8Rng::seed_from_u64(5),
+        )
+        .unwrap();
+    assert_eq!(r.xs[0], start);
+    assert_eq!(r.best_x, start);
+    assert!(r.kept_start());
+    // Bumpy objectives with the start near but not at the minimum.
+    for seed in 0..6 {
+        let f = |x: &[f64]| {
+            (x[0].ln() - 0.2).powi(2)
+                + (x[1] - 0.3).powi(2)
+                + 0.1 * (7.0 * x[0] + seed as f64).sin()
+        };
+        let r = opt
+            .minimize_from(
+                &space,
+                Some(&start),
+                |x| Ok(f(x)),
+                &mut ChaCha8Rng::seed_from_u64(seed),
+            )
+            .unwrap();
+        assert_eq!(r.start_y, Some(f(&start)));
+        assert!(
+            r.best_y <= f(&start),
+            "seed {seed}: {} > {}",
+            r.best_y,
+            f(&start)
+        );
+        assert_eq!(r.kept_start(), r.best_x == start);
+    }
+    // A start outside the box is refused.
+    assert!(opt
+        .minimize_from(
+            &space,
+            Some(&[20.0, 0.5]),
+            |_| Ok(0.0),
+            &mut ChaCha8Rng::seed_from_u64(1)
+        )
+        .is_err());
+}

@@ -242,3 +242,56 @@ fn svm_and_mlp_fit_through_model_params() {
     let bad: ModelParams = serde_json::from_str(r#"{"svm": {"box_constraint": 0.0}}"#).unwrap();
     assert!(fit(ModelKind::Svm, &bad, &train, &mut rng).is_err());
 }
+
+#[test]
+fn svm_tuning_never_scores_below_the_untuned_default_in_cross_validation() {
+    use classifiers::bayesopt::cv_loss;
+    use classifiers::cv::grouped_stratified_kfold;
+    // Small, overlapping data: cross-validation is noisy, the setting where
+    // tuning without the default as a candidate could return a worse point.
+    for seed in 0..4u64 {
+        let train = blobs(120, 3, 1.2, 40 + seed);
+        let tuned = SvmParams::default()
+            .tuning(SvmTuning::Bayes {
+                n_evals: 4,
+                scale_lo: 0.1,
+                scale_hi: 10.0,
+                c_lo: 0.1,
+                c_hi: 100.0,
+            })
+            .check()
+            .unwrap()
+            .fit(&train, &mut ChaCha8Rng::seed_from_u64(seed))
+            .unwrap();
+        // the same folds the tuning drew first from its RNG
+        let folds = grouped_stratified_kfold(
+            &train.groups,
+            &train.y,
+            5,
+            &mut ChaCha8Rng::seed_from_u64(seed),
+        )
+        .unwrap();
+        let loss = |scale: KernelScale, c: f64| {
+            let p = SvmParams::fixed(scale, c).check().unwrap();
+            cv_loss(&train, &folds, |t| {
+                p.fit(t, &mut ChaCha8Rng::seed_from_u64(0))
+            })
+            .unwrap()
+        };
+        // the untuned model: the automatic scale of the whole training set
+        let default = loss(
+            KernelScale::Fixed(classifiers::svm::auto_scale(&train)),
+            1.0,
+        );
+        let chosen = loss(
+            KernelScale::Fixed(tuned.kernel_scale()),
+            tuned.box_constraint(),
+        );
+        assert!(
+            chosen <= default,
+            "seed {seed}: tuned CV loss {chosen} > default {default} (scale {}, C {})",
+            tuned.kernel_scale(),
+            tuned.box_constraint()
+        );
+    }
+}

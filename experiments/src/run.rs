@@ -228,23 +228,46 @@ pub fn tune_once(
         };
         match kind {
             ModelKind::Svm => {
+                // The tuning starts from the default and never returns a
+                // worse point: the same numbers back mean nothing scored
+                // better in cross-validation.
+                let kept = a == 1.0
+                    && b == mp.svm.box_constraint
+                    && mp.svm.kernel_scale == classifiers::svm::KernelScale::Auto;
                 out.svm.kernel_scale = classifiers::svm::KernelScale::Relative(a);
                 out.svm.box_constraint = b;
                 out.svm.tuning = classifiers::svm::SvmTuning::None;
-                notes.push(format!(
-                    "svm: kernel scale {a:.4} x the automatic scale, C = {b:.4} (tuned once on {})",
-                    key.describe()
-                ));
+                notes.push(if kept {
+                    format!(
+                        "svm: tuning kept the default (the automatic kernel scale, C = {b:.4}): \
+                         no candidate scored better in cross-validation on {}",
+                        key.describe()
+                    )
+                } else {
+                    format!(
+                        "svm: kernel scale {a:.4} x the automatic scale, C = {b:.4} (tuned once on {})",
+                        key.describe()
+                    )
+                });
             }
             ModelKind::Mlp => {
+                let kept = (a, b, c) == (mp.mlp.a1, mp.mlp.a2, mp.mlp.lambda);
                 out.mlp.a1 = a;
                 out.mlp.a2 = b;
                 out.mlp.lambda = c;
                 out.mlp.tuning = classifiers::mlp::MlpTuning::None;
-                notes.push(format!(
-                    "mlp: a1 = {a:.4}, a2 = {b:.4}, lambda = {c:.3e} (tuned once on {})",
-                    key.describe()
-                ));
+                notes.push(if kept {
+                    format!(
+                        "mlp: tuning kept the default (a1 = {a:.4}, a2 = {b:.4}, lambda = {c:.3e}): \
+                         no candidate scored better in cross-validation on {}",
+                        key.describe()
+                    )
+                } else {
+                    format!(
+                        "mlp: a1 = {a:.4}, a2 = {b:.4}, lambda = {c:.3e} (tuned once on {})",
+                        key.describe()
+                    )
+                });
             }
             _ => {}
         }
