@@ -14,9 +14,12 @@ use crate::{Error, Result};
 use classifiers::{AnyModel, ModelKind, ModelParams};
 
 use recognizer::annotate::{Instance, LabelSource};
-use recognizer::eval::{evaluate, Metrics};
+use recognizer::eval::{evaluate, evaluate_windows, Metrics};
 use recognizer::features::FeatureSet;
-use recognizer::pipeline::{sample_windows, train, Pipeline, PipelineParams, Prepared, Use};
+use recognizer::pipeline::{
+    check_window_fits, sample_windows, train, Pipeline, PipelineParams, Prepared, Reduced, Use,
+    WindowSet,
+};
 use recognizer::power::PowerSignals;
 use recognizer::reduce::ReduceSpec;
 use recognizer::vote::vote_sequence;
@@ -171,6 +174,168 @@ pub fn run_cell(
         },
         pipe,
     ))
+}
+
+/// A value computed once and shared: the first caller computes it, the
+/// others wait for it (errors are kept as their message).
+type Shared<T> =
+    std::sync::Arc<std::sync::OnceLock<std::result::Result<std::sync::Arc<T>, String>>>;
+
+/// A map from key to [`Shared`] value.
+struct Memo<T> {
+    map: std::sync::Mutex<std::collections::HashMap<String, Shared<T>>>,
+}
+
+impl<T> Memo<T> {
+    fn new() -> Self {
+        Memo {
+            map: std::sync::Mutex::new(std::collections::HashMap::new()),
+        }
+    }
+
+    fn get(
+        &self,
+        key: String,
+        f: impl FnOnce() -> recognizer::Result<T>,
+    ) -> std::result::Result<std::sync::Arc<T>, String> {
+        let slot = {
+            let mut m = self.map.lock().unwrap_or_else(|e| e.into_inner());
+            m.entry(key).or_default().clone()
+        };
+        slot.get_or_init(|| f().map(std::sync::Arc::new).map_err(|e| e.to_string()))
+            .clone()
+    }
+}
+
+/// The work that cells share, each piece computed once: the split and
+/// annotation (per label source), the training and test windows (per
+/// feature set, window and label source) and the scaler + reduction of the
+/// training windows (per those and the reduction). A cell then only fits
+/// its model and scores it. Every piece is what [`run_cell`] computes for
+/// itself, from the same inputs and seeds, so the results are the same bytes
+/// (`cached_cells_equal_uncached_ones`).
+pub struct CellCache<'a> {
+    trials: &'a [Trial],
+    seed: u64,
+    preps: Memo<Prepared>,
+    train_windows: Memo<WindowSet>,
+    test_windows: Memo<WindowSet>,
+    reduced: Memo<Reduced>,
+}
+
+impl<'a> CellCache<'a> {
+    /// An empty cache over `trials` with the run's `seed`.
+    #[must_use]
+    pub fn new(trials: &'a [Trial], seed: u64) -> Self {
+        CellCache {
+            trials,
+            seed,
+            preps: Memo::new(),
+            train_windows: Memo::new(),
+            test_windows: Memo::new(),
+            reduced: Memo::new(),
+        }
+    }
+
+    fn prep(
+        &self,
+        params: &PipelineParams,
+    ) -> std::result::Result<std::sync::Arc<Prepared>, String> {
+        self.preps.get(format!("{:?}", params.labels), || {
+            Prepared::new(self.trials, params, self.seed)
+        })
+    }
+
+    fn windows(
+        &self,
+        params: &PipelineParams,
+        prep: &Prepared,
+        usage: Use,
+    ) -> std::result::Result<std::sync::Arc<WindowSet>, String> {
+        let key = format!(
+            "{:?}/{}/{:?}",
+            params.features.set, params.features.window, params.labels
+        );
+        let memo = match usage {
+            Use::Train => &self.train_windows,
+            Use::Test => &self.test_windows,
+        };
+        memo.get(key, || {
+            let which = prep.positions(usage == Use::Test);
+            sample_windows(
+                self.trials,
+                &prep.instances,
+                &which,
+                params,
+                self.seed,
+                usage,
+            )
+        })
+    }
+
+    /// Trains and evaluates one cell, sharing the work other cells did.
+    pub fn run_cell(
+        &self,
+        base: &PipelineParams,
+        key: &CellKey,
+        mp: &ModelParams,
+    ) -> Result<(CellResult, Pipeline<AnyModel>)> {
+        let stage = key.describe();
+        let kind = model_kind(&key.model)?;
+        let params = cell_params(base, key)?;
+        let err = |m: String| Error::stage(&stage, m);
+        let rec = |e: recognizer::Error| Error::stage(&stage, e);
+        params.check().map_err(rec)?;
+        let trials = self.trials;
+        let prep = self.prep(&params).map_err(err)?;
+        let train_pos = prep.positions(false);
+        check_window_fits(trials, &train_pos, params.features.window, "training").map_err(rec)?;
+        let ws = self.windows(&params, &prep, Use::Train).map_err(err)?;
+        let first = &trials[train_pos[0]].recording;
+        let rkey = format!(
+            "{:?}/{}/{:?}/{}",
+            params.features.set, params.features.window, params.labels, params.reduce
+        );
+        let reduced = self
+            .reduced
+            .get(rkey, || Reduced::fit(&ws, first.goals.len(), &params))
+            .map_err(err)?;
+        let pipe = reduced
+            .fit_model(
+                first.goals.clone(),
+                first.sample_rate_hz,
+                &params,
+                self.seed,
+                fit_with(kind, mp),
+            )
+            .map_err(rec)?;
+        let score = |scored: &Pipeline<AnyModel>| -> Result<Metrics> {
+            let prep = self.prep(&scored.params).map_err(err)?;
+            let test = prep.positions(true);
+            check_window_fits(trials, &test, scored.params.features.window, "test").map_err(rec)?;
+            let ws = self
+                .windows(&scored.params, &prep, Use::Test)
+                .map_err(err)?;
+            evaluate_windows(scored, trials, &prep, &ws).map_err(rec)
+        };
+        let metrics = match key.labels {
+            LabelUse::Pipeline | LabelUse::Truth => score(&pipe)?,
+            LabelUse::PipelineVsTruth => {
+                let mut scored = pipe.clone();
+                scored.params.labels = LabelSource::Truth;
+                score(&scored)?
+            }
+        };
+        let full = serde_json::to_value(&metrics).map_err(|e| Error::stage(&stage, e))?;
+        Ok((
+            CellResult {
+                key: key.clone(),
+                metrics: cell_metrics(&metrics),
+                full,
+            },
+            pipe,
+        ))
+    }
 }
 
 /// Hyper-parameters chosen once per model: the models that tune themselves
@@ -335,6 +500,7 @@ pub fn run_cells_keep(
         .collect();
     order.sort_by(|&a, &b| cost[b].total_cmp(&cost[a]));
     let next = AtomicUsize::new(0);
+    let cache = CellCache::new(trials, seed);
     type Slot = Option<Result<(CellResult, Option<Pipeline<AnyModel>>)>>;
     let slots: Vec<std::sync::Mutex<Slot>> = (0..n).map(|_| std::sync::Mutex::new(None)).collect();
     rayon::scope(|s| {
@@ -344,7 +510,7 @@ pub fn run_cells_keep(
                 let Some(&c) = order.get(j) else { break };
                 let k = &keys[c];
                 let t0 = std::time::Instant::now();
-                let r = run_cell(trials, base, k, mp, seed);
+                let r = cache.run_cell(base, k, mp);
                 let i = done.fetch_add(1, Ordering::Relaxed) + 1;
                 match &r {
                     Ok((r, _)) => progress.say(format!(

@@ -192,13 +192,12 @@ pub struct InstanceCounts {
     pub reannotated: u64,
 }
 
-/// Evaluates a pipeline on the test interactions of `prep`.
-pub fn evaluate<M: Classifier>(
+/// Refuses a model of another goal count or sample rate than the data.
+fn check_model_fits_data<M: Classifier>(
     pipe: &Pipeline<M>,
     trials: &[Trial],
     prep: &Prepared,
-) -> Result<Metrics> {
-    let params = &pipe.params;
+) -> Result<()> {
     if prep.n_goals != pipe.n_goals() {
         return Err(Error::ModelMismatch(format!(
             "the dataset has {} goals, the model was trained for {}; \
@@ -215,9 +214,43 @@ pub fn evaluate<M: Classifier>(
             t.meta.id, t.recording.sample_rate_hz, pipe.sample_rate_hz
         )));
     }
+    Ok(())
+}
+
+/// Evaluates a pipeline on the test interactions of `prep`.
+pub fn evaluate<M: Classifier>(
+    pipe: &Pipeline<M>,
+    trials: &[Trial],
+    prep: &Prepared,
+) -> Result<Metrics> {
+    let params = &pipe.params;
+    check_model_fits_data(pipe, trials, prep)?;
     let test = prep.positions(true);
     check_window_fits(trials, &test, params.features.window, "test")?;
     let ws = sample_windows(trials, &prep.instances, &test, params, pipe.seed, Use::Test)?;
+    evaluate_windows(pipe, trials, prep, &ws)
+}
+
+/// [`evaluate`] on test windows already sampled (by [`sample_windows`] with
+/// the pipeline's parameters and seed, [`Use::Test`], over the test trials
+/// of `prep`): `reproduce` samples them once for every model of a feature
+/// set and window.
+pub fn evaluate_windows<M: Classifier>(
+    pipe: &Pipeline<M>,
+    trials: &[Trial],
+    prep: &Prepared,
+    ws: &crate::pipeline::WindowSet,
+) -> Result<Metrics> {
+    check_model_fits_data(pipe, trials, prep)?;
+    let params = &pipe.params;
+    let test = prep.positions(true);
+    if ws.n_features != pipe.feature_names.len() {
+        return Err(Error::ModelMismatch(format!(
+            "test windows have {} features, the model takes {}",
+            ws.n_features,
+            pipe.feature_names.len()
+        )));
+    }
     if ws.is_empty() {
         return Err(Error::NotEnoughData(format!(
             "no test windows were sampled from the {} test trials (window {} samples)",
@@ -225,7 +258,7 @@ pub fn evaluate<M: Classifier>(
             params.features.window
         )));
     }
-    let pred = pipe.predict_windows(&ws);
+    let pred = pipe.predict_windows(ws);
     let nc = pipe.n_classes();
     let confusion = Confusion::from_pairs(&ws.y, &pred, nc);
     let per_class: PerClass = (0..nc)

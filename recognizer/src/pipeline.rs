@@ -552,7 +552,108 @@ fn classifiers_argmax(v: &[f64]) -> usize {
     best
 }
 
-/// Fits scaler, reducer and classifier on a training window set.
+/// The classifier-independent half of fitting: the scaler and the reducer
+/// fitted on a training window set, and the reduced training set the
+/// classifier is fitted on. One [`Reduced`] serves every model of a
+/// (feature set, window, labels, reduction): `reproduce` fits four models on
+/// each.
+#[derive(Debug, Clone)]
+pub struct Reduced {
+    scaler: Scaler,
+    reducer: Reducer,
+    train_set: TrainSet,
+    n_goals: usize,
+    n_windows: usize,
+}
+
+impl Reduced {
+    /// Standardises and reduces `windows` (labels in `0..=n_goals`) as
+    /// `params` say.
+    pub fn fit(windows: &WindowSet, n_goals: usize, params: &PipelineParams) -> Result<Reduced> {
+        params.check()?;
+        let d = params.features.n_features(n_goals);
+        if windows.is_empty() {
+            return Err(Error::NotEnoughData(
+                "no training windows were sampled".into(),
+            ));
+        }
+        if windows.n_features != d {
+            return Err(Error::param(
+                "features",
+                format!("windows have {} features, expected {d}", windows.n_features),
+            ));
+        }
+        let n_classes = n_goals + 1;
+        let y: Vec<usize> = windows.y.iter().map(|l| l.class()).collect();
+        let scaler = Scaler::fit(&windows.x, d);
+        let mut xs = vec![0.0; windows.x.len()];
+        for (src, dst) in windows.x.chunks_exact(d).zip(xs.chunks_exact_mut(d)) {
+            scaler.apply(src, dst);
+        }
+        let reducer = Reducer::fit(params.reduce, &xs, d, &y, n_classes)?;
+        let k = reducer.out_dim();
+        let mut xr = vec![0.0; windows.len() * k];
+        for (src, dst) in xs.chunks_exact(d).zip(xr.chunks_exact_mut(k)) {
+            reducer.apply(src, dst);
+        }
+        let groups: Vec<u32> = windows.trial.clone();
+        let train_set = TrainSet::new(xr, k, y, n_classes, groups)?;
+        Ok(Reduced {
+            scaler,
+            reducer,
+            train_set,
+            n_goals,
+            n_windows: windows.len(),
+        })
+    }
+
+    /// The reduced training set.
+    #[must_use]
+    pub fn train_set(&self) -> &TrainSet {
+        &self.train_set
+    }
+
+    /// Fits the classifier on the reduced windows and assembles the
+    /// pipeline. `params` must be the ones [`Reduced::fit`] was given (up to
+    /// the evaluation settings); the fitting RNG is seeded from `seed`.
+    pub fn fit_model<M, F>(
+        &self,
+        goals: Vec<Goal>,
+        sample_rate_hz: f64,
+        params: &PipelineParams,
+        seed: u64,
+        fit: F,
+    ) -> Result<Pipeline<M>>
+    where
+        M: Classifier,
+        F: FnOnce(&TrainSet, &mut ChaCha8Rng) -> Result<M>,
+    {
+        if goals.len() != self.n_goals || params.reduce != self.reducer.spec {
+            return Err(Error::param(
+                "features",
+                "the reduced windows were made for other goals or another reduction",
+            ));
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, 0, Purpose::Fit));
+        let model = fit(&self.train_set, &mut rng)?;
+        let p = Pipeline {
+            params: *params,
+            feature_names: params.features.feature_names(self.n_goals),
+            goals,
+            scaler: self.scaler.clone(),
+            reducer: self.reducer.clone(),
+            model,
+            seed,
+            sample_rate_hz,
+            n_train_windows: self.n_windows,
+        };
+        p.check_consistency().map_err(Error::NotEnoughData)?;
+        Ok(p)
+    }
+}
+
+/// Fits scaler, reducer and classifier on a training window set
+/// ([`Reduced::fit`], then [`Reduced::fit_model`]).
 pub fn fit_pipeline<M, F>(
     windows: &WindowSet,
     goals: Vec<Goal>,
@@ -565,50 +666,7 @@ where
     M: Classifier,
     F: FnOnce(&TrainSet, &mut ChaCha8Rng) -> Result<M>,
 {
-    params.check()?;
-    let n_goals = goals.len();
-    let d = params.features.n_features(n_goals);
-    if windows.is_empty() {
-        return Err(Error::NotEnoughData(
-            "no training windows were sampled".into(),
-        ));
-    }
-    if windows.n_features != d {
-        return Err(Error::param(
-            "features",
-            format!("windows have {} features, expected {d}", windows.n_features),
-        ));
-    }
-    let n_classes = n_goals + 1;
-    let y: Vec<usize> = windows.y.iter().map(|l| l.class()).collect();
-    let scaler = Scaler::fit(&windows.x, d);
-    let mut xs = vec![0.0; windows.x.len()];
-    for (src, dst) in windows.x.chunks_exact(d).zip(xs.chunks_exact_mut(d)) {
-        scaler.apply(src, dst);
-    }
-    let reducer = Reducer::fit(params.reduce, &xs, d, &y, n_classes)?;
-    let k = reducer.out_dim();
-    let mut xr = vec![0.0; windows.len() * k];
-    for (src, dst) in xs.chunks_exact(d).zip(xr.chunks_exact_mut(k)) {
-        reducer.apply(src, dst);
-    }
-    let groups: Vec<u32> = windows.trial.clone();
-    let ts = TrainSet::new(xr, k, y, n_classes, groups)?;
-    let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, 0, Purpose::Fit));
-    let model = fit(&ts, &mut rng)?;
-    let p = Pipeline {
-        params: *params,
-        feature_names: params.features.feature_names(n_goals),
-        goals,
-        scaler,
-        reducer,
-        model,
-        seed,
-        sample_rate_hz,
-        n_train_windows: windows.len(),
-    };
-    p.check_consistency().map_err(Error::NotEnoughData)?;
-    Ok(p)
+    Reduced::fit(windows, goals.len(), params)?.fit_model(goals, sample_rate_hz, params, seed, fit)
 }
 
 /// Everything training produces besides the model: the split and the
