@@ -196,6 +196,8 @@ pub struct Partner {
     /// it adopted): each time it commits harder to the next (a change of
     /// mind costs more the more often one has changed it).
     concessions: u32,
+    /// Force of the push-pull pulse as the muscles deliver it, N.
+    pulse_force: Vector2<f64>,
     /// Time the tray has not come toward the own goal, s (urgency).
     stuck_timer: f64,
     /// Time the dyad has stood still with the partner holding a goal, s.
@@ -339,6 +341,10 @@ const RELEASE_AIM: f64 = 0.5;
 /// Time over which the urgency to resolve a stalemate doubles, s (est).
 const URGENCY_TIME: f64 = 3.0;
 
+/// Time constant of muscle activation and deactivation for a voluntary
+/// push, s (lit: activation 10-20 ms, deactivation 30-60 ms, Zajac 1989).
+const MUSCLE_ACTIVATION: f64 = 0.04;
+
 /// Tray speed below which the dyad stands still, m/s.
 const STALL_SPEED: f64 = 0.05;
 
@@ -443,6 +449,7 @@ impl Partner {
             concessions: 0,
             stall_timer: 0.0,
             stuck_timer: 0.0,
+            pulse_force: Vector2::zeros(),
             patience,
             perception: DelayLine::new(delay_steps),
             started: false,
@@ -1039,6 +1046,11 @@ impl Partner {
                 let mut step =
                     walker * t.length_keeping_gain * (along - t.follow_deadband * along.signum());
                 if releasing {
+                    // The side-step slows as it nears its bound (a step
+                    // ends, it does not hit a wall).
+                    if step * self.release_step > 0.0 {
+                        step *= (1.0 - self.release_step.abs() / RELEASE_STEP_MAX).max(0.0);
+                    }
                     let next =
                         (self.release_step + step * dt).clamp(-RELEASE_STEP_MAX, RELEASE_STEP_MAX);
                     step = (next - self.release_step) / dt;
@@ -1211,7 +1223,9 @@ impl Partner {
             force += u3 * grip + z3 * (t.grasp_crosstalk * grip);
         }
 
-        // Push-pull pulse toward the own goal.
+        // Push-pull pulse toward the own goal: the command, which a
+        // concession cuts off at once ...
+        let mut pulse_cmd = Vector2::zeros();
         if let (Some(t0), Some(g)) = (self.pulse_start, self.own_goal) {
             let x = (time - t0) / t.pulse_duration;
             if x >= 1.0 || self.conceded_at.is_some() {
@@ -1221,11 +1235,15 @@ impl Partner {
                 let to = self.goal_pos(g) - centre;
                 if to.norm() > 1e-6 {
                     let d = to.normalize();
-                    let m = t.pulse_amplitude * (std::f64::consts::PI * x).sin().powi(2);
-                    force += Vector3::new(d.x, d.y, 0.0) * m;
+                    pulse_cmd = d * (t.pulse_amplitude * (std::f64::consts::PI * x).sin().powi(2));
                 }
             }
         }
+        // ... and the muscle force, which follows the command through its
+        // activation dynamics (`MUSCLE_ACTIVATION`), so a cut-off push dies
+        // out over tens of milliseconds instead of within one step.
+        self.pulse_force += (pulse_cmd - self.pulse_force) * (dt / MUSCLE_ACTIVATION).min(1.0);
+        force += Vector3::new(self.pulse_force.x, self.pulse_force.y, 0.0);
 
         // Wrist: keep the tray level about its long axis.
         let axis = axis3.normalize();
