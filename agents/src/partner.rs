@@ -756,9 +756,21 @@ impl Partner {
                     self.exclude_until = time + EXCLUDE_TIME;
                     self.in_conflict = false;
                     self.pulse_start = None;
-                    // Adopt the goal the other pulls toward: the felt force
-                    // (during a stalemate the motion points between goals).
-                    let dir = seen.velocity + felt / 3.0;
+                    // Adopt the goal the other wants. A dyad in a conflict
+                    // moves between the two goals, so the other's lies on
+                    // the far side of the motion from the own: the own
+                    // goal's direction mirrored about the direction of
+                    // travel. Standing still, the felt force is all there
+                    // is to go by.
+                    let to_own = self.goal_pos(g) - seen.centre;
+                    let speed = seen.velocity.norm();
+                    let dir = if speed > COMING_SPEED && to_own.norm() > 1e-6 {
+                        let m = seen.velocity / speed;
+                        let o = to_own.normalize();
+                        m * (2.0 * m.dot(&o)) - o
+                    } else {
+                        seen.velocity + felt / 3.0
+                    };
                     self.inferred = self.infer(dir, seen.centre);
                     self.perceived = dir;
                     self.agree_timer = 0.0;
