@@ -758,8 +758,8 @@ impl Partner {
                     self.pulse_start = None;
                     // Adopt the goal the other wants. A dyad in a conflict
                     // moves between the two goals, so the other's lies on
-                    // the far side of the motion from the own: the own
-                    // goal's direction mirrored about the direction of
+                    // the far side of the motion from the own: toward the
+                    // own goal's direction mirrored about the direction of
                     // travel. Standing still, the felt force is all there
                     // is to go by.
                     let to_own = self.goal_pos(g) - seen.centre;
@@ -767,7 +767,11 @@ impl Partner {
                     let dir = if speed > COMING_SPEED && to_own.norm() > 1e-6 {
                         let m = seen.velocity / speed;
                         let o = to_own.normalize();
-                        m * (2.0 * m.dot(&o)) - o
+                        // Halfway between the travel and the mirror image:
+                        // a dyad already heading for the other's goal has
+                        // its own goal far off, and the mirror alone would
+                        // overshoot to a goal beyond.
+                        m + (m * (2.0 * m.dot(&o)) - o)
                     } else {
                         seen.velocity + felt / 3.0
                     };
