@@ -54,12 +54,6 @@ impl Finding {
     }
 }
 
-/// `true` when `v` is non-increasing (each step down or within `tol` up).
-#[must_use]
-pub fn non_increasing(v: &[f64], tol: f64) -> bool {
-    v.windows(2).all(|w| w[1] <= w[0] + tol)
-}
-
 /// `true` when `v` is non-decreasing (each step up or within `tol` down).
 #[must_use]
 pub fn non_decreasing(v: &[f64], tol: f64) -> bool {
@@ -72,9 +66,6 @@ mod tests {
 
     #[test]
     fn monotonicity_with_tolerance() {
-        assert!(non_increasing(&[0.8, 0.7, 0.7], 0.0));
-        assert!(!non_increasing(&[0.7, 0.8], 0.0));
-        assert!(non_increasing(&[0.7, 0.705], 0.01));
         assert!(non_decreasing(&[0.1, 0.2, 0.2], 0.0));
         assert!(!non_decreasing(&[0.3, 0.2], 0.05));
     }

@@ -34,5 +34,5 @@ pub mod table;
 pub mod tables;
 pub mod traces;
 
-pub use classifiers::ModelParams;
+pub use classifiers::{ModelKind, ModelParams};
 pub use error::{Error, Result};

@@ -156,12 +156,6 @@ pub struct Instance {
 }
 
 impl Instance {
-    /// May the instance's windows be used for training?
-    #[must_use]
-    pub fn trainable(&self) -> bool {
-        self.action.is_some() && self.label.is_some() && !self.opposing && !self.weak
-    }
-
     /// The idle segment `[beep, t0 - 1]` as inclusive sample indices, when
     /// non-empty.
     #[must_use]

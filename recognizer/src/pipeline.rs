@@ -482,7 +482,7 @@ impl<M: Classifier> Pipeline<M> {
         self.scaler.apply(features, &mut scratch.scaled);
         self.reducer.apply(&scratch.scaled, &mut scratch.reduced);
         self.model.scores(&scratch.reduced, &mut scratch.scores);
-        Label(classifiers_argmax(&scratch.scores) as u8)
+        Label(classifiers::argmax(&scratch.scores) as u8)
     }
 
     /// Per-sample raw predictions of both partners over a whole recording
@@ -540,16 +540,6 @@ impl<M: Classifier> Pipeline<M> {
             .map(|i| self.classify(ws.row(i), &mut ps))
             .collect()
     }
-}
-
-fn classifiers_argmax(v: &[f64]) -> usize {
-    let mut best = 0;
-    for (i, &s) in v.iter().enumerate() {
-        if s > v[best] {
-            best = i;
-        }
-    }
-    best
 }
 
 /// The classifier-independent half of fitting: the scaler and the reducer

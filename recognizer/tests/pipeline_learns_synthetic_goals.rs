@@ -143,7 +143,12 @@ fn adaboost_model_file() -> ModelFile {
         ..classifiers::ModelParams::default()
     };
     let (pipe, _) = train(&trials, &p, 1, |ts, rng| {
-        recognizer::experiment::fit_model_with(classifiers::ModelKind::Adaboost, &mp, ts, rng)
+        Ok(classifiers::fit(
+            classifiers::ModelKind::Adaboost,
+            &mp,
+            ts,
+            rng,
+        )?)
     })
     .unwrap();
     ModelFile::new(pipe, mp)

@@ -7,22 +7,13 @@ use toml::Spanned;
 
 use crate::error::Location;
 
-/// 1-based line and column (in characters) of byte `offset` in `text`.
+/// 1-based line and column (in characters) of byte `offset` in `text`
+/// ([`recording::import::mapping::line_col`], the workspace's one
+/// conversion).
 #[must_use]
 pub fn line_col(text: &str, offset: usize) -> Location {
-    let offset = offset.min(text.len());
-    let before = &text[..floor_char_boundary(text, offset)];
-    let line = before.matches('\n').count() + 1;
-    let col_start = before.rfind('\n').map_or(0, |i| i + 1);
-    let column = before[col_start..].chars().count() + 1;
+    let (line, column) = recording::import::mapping::line_col(text, offset);
     Location { line, column }
-}
-
-fn floor_char_boundary(s: &str, mut i: usize) -> usize {
-    while i > 0 && !s.is_char_boundary(i) {
-        i -= 1;
-    }
-    i
 }
 
 /// One step of a dotted key path: a table key or an array index.
@@ -183,6 +174,9 @@ mod tests {
         assert_eq!(line_col("ab\ncd", 0), Location { line: 1, column: 1 });
         assert_eq!(line_col("ab\ncd", 4), Location { line: 2, column: 2 });
         assert_eq!(line_col("é\nx", 3), Location { line: 2, column: 1 });
+        // inside a character (was a slicing panic in the mapping's copy)
+        assert_eq!(line_col("aé\nx", 2), Location { line: 1, column: 2 });
+        assert_eq!(line_col("ab", 99), Location { line: 1, column: 3 });
     }
 
     #[test]

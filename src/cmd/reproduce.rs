@@ -23,7 +23,7 @@ pub struct Args {
     out: PathBuf,
     /// Models, comma-separated, in table order.
     #[arg(long, value_delimiter = ',', default_value = "svm,adaboost,forest,mlp")]
-    models: Vec<String>,
+    models: Vec<experiments::ModelKind>,
     /// Regression reference to update with this run's cells (default: `<out>/reference.json`).
     #[arg(long)]
     reference: Option<PathBuf>,
@@ -39,12 +39,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         (None, true) => StudySource::Quick,
         (None, false) => StudySource::Default,
     };
-    for m in &args.models {
-        experiments::run::model_kind(m)?;
-    }
     let mut opts = ReproduceOptions::new(src, args.out.clone());
     opts.seed = args.seed;
-    opts.models = args.models;
+    opts.models = args.models.iter().map(|m| m.name().to_owned()).collect();
     if let Some(r) = args.reference {
         opts.reference = Some(r);
     }

@@ -26,7 +26,7 @@ pub struct Args {
     seed: Option<u64>,
     /// Model.
     #[arg(long, default_value = "adaboost")]
-    model: String,
+    model: experiments::ModelKind,
     /// Output folder (table as CSV/JSON/Markdown, figure as PNG/SVG).
     #[arg(long, default_value = "results")]
     out: PathBuf,
@@ -35,7 +35,6 @@ pub struct Args {
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let values = experiments::sweep::parse_values(&args.values)?;
-    experiments::run::model_kind(&args.model)?;
     let src = match (args.study, args.quick) {
         (Some(p), _) => StudySource::File(p),
         (None, true) => StudySource::Quick,
@@ -49,7 +48,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         seed,
         &args.param,
         &values,
-        &args.model,
+        args.model.name(),
         &progress,
     )?;
     experiments::report::write_sweep(&args.out, &sweep)

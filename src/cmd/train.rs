@@ -18,7 +18,7 @@ pub struct Args {
     pub data: PathBuf,
     /// Model family: adaboost, svm, forest or mlp.
     #[arg(long)]
-    pub model: String,
+    pub model: recognizer::classifiers::ModelKind,
     /// Feature set of the paper's Table 1: 1, 2 or 3.
     #[arg(long, default_value_t = 1)]
     pub feature_set: u32,
@@ -98,10 +98,7 @@ pub fn model_params(path: Option<&Path>) -> anyhow::Result<ModelParams> {
 
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let kind: recognizer::classifiers::ModelKind = args
-        .model
-        .parse()
-        .map_err(|e: String| anyhow::anyhow!("--model: {e}"))?;
+    let kind = args.model;
     let params = params_from(args.feature_set, args.window, &args.reduce, &args.labels)?;
     let mp = model_params(args.params.as_deref())?;
     let trials = load_trials(&args.data)?;

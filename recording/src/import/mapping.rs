@@ -333,10 +333,17 @@ pub struct Mapping {
     trial_by_stem: HashMap<String, usize>,
 }
 
-/// Converts a byte offset of `text` to a 1-based (line, column).
+/// 1-based (line, column in characters) of byte `offset` in `text`; an
+/// offset inside a character counts as that character, one past the end as
+/// the end. The one conversion of the workspace (the study files'
+/// locations use it too).
 #[must_use]
 pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
+    let mut at = offset.min(text.len());
+    while !text.is_char_boundary(at) {
+        at -= 1;
+    }
+    let before = &text[..at];
     let line = before.matches('\n').count() + 1;
     let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
     (line, col)
