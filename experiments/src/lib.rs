@@ -36,5 +36,5 @@ pub mod tables;
 pub mod traces;
 pub mod trial_plot;
 
-pub use classifiers::ModelParams;
+pub use classifiers::{ModelKind, ModelParams};
 pub use error::{Error, Result};
