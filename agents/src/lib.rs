@@ -5,7 +5,7 @@
 //! (`F = K (h* - h) + B (dh* - dh) + g`, K anisotropic in the tray frame), a
 //! gait that moves the hand target while walking, a grasp (squeeze) force with
 //! slow Ornstein-Uhlenbeck drift, a reaction delay, and a policy (hard, soft,
-//! follower). See `shared/design/agent-model.md` for the sources of every
+//! follower). See the repository's `docs/agent-model.md` for the sources of every
 //! ingredient.
 #![warn(missing_docs)]
 

@@ -1,6 +1,6 @@
 //! The virtual partner: body, hand, gait, grasp, reaction delay and policy.
 //!
-//! # Model (see `shared/design/agent-model.md`)
+//! # Model (see `docs/agent-model.md` for the mechanisms and their sources)
 //!
 //! * **Hand.** The force the partner applies on the tray at its handle is a
 //!   spring-damper toward a hand target plus a grasp term and feed-forward
