@@ -67,6 +67,26 @@
 //!   and, once confident, assists toward it (`follower_assist`).
 //!   Nothing in the policies names a winner or a time: who concedes and when
 //!   comes out of the force exchange through the tray.
+//! * **Protocol.** With `TrialContext::lift_cue` (the paper's protocol) the
+//!   partner lifts on the cue, holds the tray still (`Phase::Hold`, no body
+//!   compliance) and starts moving on its reaction to the beep; its intent is
+//!   idle until that reaction. Without it the lift follows the beep.
+//! * **Band-limited commands.** Voluntary stance corrections build up with
+//!   `CORRECTION_ONSET` and side-steps are capped (`CORRECTION_SPEED_MAX`);
+//!   pulses pass through `MUSCLE_ACTIVATION`. They used to switch within one
+//!   step and jump the handle force by up to 26 N.
+//! * **Own side.** `stance_reach` bounds the walking plan along the tray axis
+//!   and makes the body step with a handle pulled past it; yaw keeping is
+//!   always on, with a reference that follows the tray over `YAW_MEMORY`
+//!   outside an agreement.
+//! * **Concession and stalls.** A conceding partner's arm equilibrium moves
+//!   onto the handle and `CONCEDE_LEAD` past it toward the adopted goal (the
+//!   other's goal: halfway between the travel and the own goal mirrored
+//!   about it); each concession raises the next threshold; urgency
+//!   (`URGENCY_TIME`) grows while the tray does not come toward the own
+//!   goal; a following partner in a stall takes the lead after its
+//!   patience. `docs/agent-model.md` gives the sources and the measurements
+//!   (`comanip stats`).
 
 use nalgebra::{Vector2, Vector3};
 use rand::Rng;
