@@ -185,3 +185,60 @@ fn bad_input_is_a_clear_error() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("nowhere"));
     assert!(!json.exists());
 }
+
+/// The default study's first 40 trials pass the fidelity rows that the
+/// reworked partners meet (issue 9). The rows it does not meet yet are left
+/// out on purpose and listed here with their values on these trials, so a
+/// change that meets one can add it: single 5 N exchange 23 % (>= 70 %),
+/// beep to first concession 2.5 s (0.5-2 s), first-round resolution 36 %
+/// (>= 70 %), force favouring the new goal within 0.5 s 31 % (>= 90 %),
+/// follower travel before commitment 10.6 cm (<= 5 cm), truth reaction p5
+/// 0.15 s (a lognormal draw clamped at 0.08 s).
+#[test]
+fn the_default_study_passes_the_fidelity_rows_it_meets() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sim = tmp.path().join("sim");
+    ok(&Command::new(env!("CARGO_BIN_EXE_comanip"))
+        .args(["simulate", "--trials", "40", "--out"])
+        .arg(&sim)
+        .output()
+        .unwrap());
+    let json = tmp.path().join("report.json");
+    ok(&comanip(&[
+        "stats".as_ref(),
+        "--data".as_ref(),
+        sim.as_os_str(),
+        "--json".as_ref(),
+        json.as_os_str(),
+    ]));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let all = &report["blocks"][0];
+    assert_eq!(all["block"], "all", "{all}");
+    let must_pass = [
+        "force_step_within",
+        "force_step_max",
+        "tray_accel_peak",
+        "yaw_within_60",
+        "exchange_duration",
+        "pulses_before_concession",
+        "dragged_time",
+        "stand_still",
+        "timed_out",
+        "idle_quiet",
+        "idle_span_motion",
+        "reaction_signals",
+        "gait_freq",
+        "gait_slope",
+        "gait_harmonic",
+        "rest_noise_beta",
+    ];
+    let rows = all["rows"].as_array().unwrap();
+    for id in must_pass {
+        let row = rows
+            .iter()
+            .find(|r| r["id"] == id)
+            .unwrap_or_else(|| panic!("no row {id}"));
+        assert_eq!(row["status"], "pass", "row {id}: {row}");
+    }
+}
