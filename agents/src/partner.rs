@@ -751,7 +751,14 @@ impl Partner {
                 } else {
                     self.stuck_timer += dt;
                 }
-                let urgency = 1.0 + self.stuck_timer / URGENCY_TIME;
+                // A hard partner must reach its goal: its urgency grows
+                // `hard_concession_factor` times more slowly (a hard-hard
+                // stalemate still ends; a soft partner gives in long before).
+                let urgency_time = match self.config.importance {
+                    Importance::Hard => URGENCY_TIME * t.hard_concession_factor,
+                    _ => URGENCY_TIME,
+                };
+                let urgency = 1.0 + self.stuck_timer / urgency_time;
                 let drive = if coming {
                     0.0
                 } else {

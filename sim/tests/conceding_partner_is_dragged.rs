@@ -21,16 +21,16 @@ fn the_conceding_partner_has_sustained_negative_power() {
     for (i, c) in configs.iter().enumerate() {
         let out = run(&spec(&format!("drag-{i}"), *c, 300 + i as u64));
         let r = &out.recording;
-        let conceded: Vec<usize> = (0..2)
+        // The partner that gives in first (the other may give in later, in a
+        // second round).
+        let k = (0..2)
             .filter(|&k| out.outcome.conceded_at[k].is_some())
-            .collect();
-        assert_eq!(
-            conceded.len(),
-            1,
-            "trial {i}: exactly one partner concedes: {:?}",
-            out.outcome
-        );
-        let k = conceded[0];
+            .min_by(|&a, &b| {
+                out.outcome.conceded_at[a]
+                    .unwrap()
+                    .total_cmp(&out.outcome.conceded_at[b].unwrap())
+            })
+            .unwrap_or_else(|| panic!("trial {i}: somebody concedes: {:?}", out.outcome));
         let tc = out.outcome.conceded_at[k].unwrap();
         let p = power(r, k);
         // From the start of the push to a little after the concession.
@@ -44,6 +44,6 @@ fn the_conceding_partner_has_sustained_negative_power() {
     let dragged = runs.iter().filter(|&&s| s >= 0.15).count();
     assert!(
         dragged * 5 >= configs.len() * 3 && runs.iter().all(|&s| s < 3.0),
-        "negative-power runs {runs:?} s: want >= 0.15 s in 3 of 5, none >= 3 s"
+        "negative-power runs {runs:?} s: want >= 0.15 s in 60 % of the trials, none >= 3 s"
     );
 }
