@@ -189,11 +189,11 @@ fn bad_input_is_a_clear_error() {
 /// The default study's first 40 trials pass the fidelity rows that the
 /// reworked partners meet (issue 9). The rows it does not meet yet are left
 /// out on purpose and listed here with their values on these trials, so a
-/// change that meets one can add it: single 5 N exchange 23 % (>= 70 %),
-/// beep to first concession 2.5 s (0.5-2 s), first-round resolution 36 %
-/// (>= 70 %), force favouring the new goal within 0.5 s 31 % (>= 90 %),
+/// change that meets one can add it: single 5 N exchange 32 % (>= 70 %),
+/// beep to first concession 2.5 s (0.5-2 s), first-round resolution 45 %
+/// (>= 70 %), force favouring the new goal within 0.5 s 32 % (>= 90 %),
 /// follower travel before commitment 10.6 cm (<= 5 cm), truth reaction p5
-/// 0.15 s (a lognormal draw clamped at 0.08 s).
+/// 0.148 s (a lognormal draw clamped at 0.08 s).
 #[test]
 fn the_default_study_passes_the_fidelity_rows_it_meets() {
     let tmp = tempfile::tempdir().unwrap();
