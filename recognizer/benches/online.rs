@@ -3,7 +3,7 @@
 //! 2 µs per sample. Also the sliding window stream alone and the batch
 //! feature function (the pre-sliding per-sample cost) alone.
 
-#[path = "../tests/common/mod.rs"]
+#[path = "../tests/integration/common/mod.rs"]
 mod common;
 
 use classifiers::{Classifier, ModelKind};

@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-const QUICK: &str = include_str!("../scenarios/studies/quick.toml");
+const QUICK: &str = include_str!("../../scenarios/studies/quick.toml");
 
 fn run_with_study(dir: &Path, text: &str) -> (Output, String) {
     let study = dir.join("bad.toml");

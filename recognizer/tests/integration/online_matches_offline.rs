@@ -3,7 +3,7 @@
 //! `features_at`, the feature extraction of training, + classify + voting)
 //! on the same stream.
 
-mod common;
+use crate::common;
 
 use proptest::prelude::*;
 use recognizer::features::{features_at, signal_matrix, FeatureSet};

@@ -2,7 +2,7 @@
 //! (forces, positions, velocities) and the goals about the vertical axis
 //! leaves them unchanged; set 1 is not invariant.
 
-mod common;
+use crate::common;
 
 use proptest::prelude::*;
 use recognizer::features::{features_at, signal_matrix, FeatureParams, FeatureSet};

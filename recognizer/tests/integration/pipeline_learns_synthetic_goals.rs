@@ -3,7 +3,7 @@
 //! classifier separate the goals, and evaluation reports it; the model file
 //! round-trips and refuses damaged or foreign files.
 
-mod common;
+use crate::common;
 
 use recognizer::annotate::LabelSource;
 use recognizer::eval::evaluate;

@@ -1,0 +1,16 @@
+//! The one integration-test binary of the `comanip` package: each module is
+//! one behaviour (formerly one test binary each; every binary linked the
+//! whole dependency tree, so one binary links once).
+
+mod bad_input_output;
+mod bad_input_plot;
+mod bad_input_study;
+mod import_cli;
+mod plot_trial;
+mod recognizer_cli_errors;
+mod recognizer_e2e;
+mod regression_recognizer;
+mod reproduce_quick;
+mod simulate_determinism;
+mod simulate_five_goals;
+mod simulate_seed;
