@@ -12,14 +12,19 @@ use recognizer::features::{FeatureSet, WindowScratch};
 use recognizer::pipeline::{train, PipelineParams};
 use recognizer::power::dyad_sample;
 use recognizer::window::WindowStream;
-use recognizer::{fit_model, OnlineRecognizer};
+use recognizer::OnlineRecognizer;
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let trials = common::study(30, 1);
     let params = PipelineParams::default();
     let (pipe, _) = train(&trials, &params, 1, |ts, rng| {
-        fit_model(ModelKind::Adaboost, ts, rng)
+        Ok(classifiers::fit(
+            ModelKind::Adaboost,
+            &classifiers::ModelParams::default(),
+            ts,
+            rng,
+        )?)
     })
     .expect("AdaBoost training on the fixture study");
     let rec = &trials[0].recording;

@@ -85,6 +85,17 @@ impl ModelFile {
         recording::atomic::write_atomic(path, &json).map_err(io)
     }
 
+    /// Sets the `checksum` of a model file's JSON value to that of its
+    /// payload, for tools (and tests) that edit a model file on purpose: the
+    /// edited file then reaches the checks for meaning.
+    pub fn seal(v: &mut serde_json::Value) -> serde_json::Result<()> {
+        let sum = payload_checksum(v)?;
+        if let Some(o) = v.as_object_mut() {
+            o.insert(CHECKSUM_FIELD.into(), sum.into());
+        }
+        Ok(())
+    }
+
     /// Reads and checks a model file.
     pub fn load(path: &Path) -> Result<ModelFile> {
         let text = std::fs::read_to_string(path).map_err(|error| Error::Io {

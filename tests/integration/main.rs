@@ -5,6 +5,7 @@
 mod bad_input_output;
 mod bad_input_plot;
 mod bad_input_study;
+mod fuzz;
 mod import_cli;
 mod plot_trial;
 mod recognizer_cli_errors;
