@@ -14,7 +14,7 @@ use crate::traces;
 use crate::{Error, Result};
 use classifiers::{AnyModel, ModelParams};
 use rayon::prelude::*;
-use recognizer::pipeline::{annotate_all, split_trials, Pipeline, PipelineParams, Prepared};
+use recognizer::pipeline::{split_trials, Pipeline, PipelineParams, Prepared};
 use std::path::PathBuf;
 
 /// Options of a reproduction.
@@ -90,13 +90,8 @@ pub fn run_sweep(
             .par_iter()
             .map(|pipe| {
                 // Every re-simulated interaction is a test interaction.
-                let instances = annotate_all(&lt, &pipe.params)
+                let prep = Prepared::all_test(&lt, &pipe.params)
                     .map_err(|e| Error::stage(format!("sweep {param}={v}"), e))?;
-                let prep = Prepared {
-                    n_goals: pipe.n_goals(),
-                    is_test: vec![true; lt.len()],
-                    instances,
-                };
                 recognizer::eval::evaluate(pipe, &lt, &prep)
                     .map_err(|e| Error::stage(format!("sweep {param}={v}"), e))
             })

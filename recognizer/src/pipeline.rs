@@ -699,6 +699,20 @@ impl Prepared {
         })
     }
 
+    /// Validates and annotates `trials` as test interactions only (no
+    /// split): for scoring a trained model on new data, e.g. a sweep's
+    /// re-simulated interactions.
+    pub fn all_test(trials: &[Trial], params: &PipelineParams) -> Result<Prepared> {
+        params.check()?;
+        let n_goals = check_trials(trials)?;
+        let instances = annotate_all(trials, params)?;
+        Ok(Prepared {
+            n_goals,
+            is_test: vec![true; trials.len()],
+            instances,
+        })
+    }
+
     /// Positions of the training (`false`) or test (`true`) trials.
     #[must_use]
     pub fn positions(&self, test: bool) -> Vec<usize> {
