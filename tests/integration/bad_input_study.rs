@@ -5,7 +5,7 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 /// A complete study file (no `base`), edited by each test.
-const STUDY: &str = include_str!("../scenarios/studies/icmi23.toml");
+const STUDY: &str = include_str!("../../scenarios/studies/icmi23.toml");
 
 fn run_with_study(dir: &Path, text: &str) -> (Output, String) {
     let study = dir.join("bad.toml");
