@@ -220,7 +220,8 @@ pub struct Partner {
     pulse_force: Vector2<f64>,
     /// Time the tray has not come toward the own goal, s (urgency).
     stuck_timer: f64,
-    /// Time the dyad has stood still with the partner holding a goal, s.
+    /// Time the partner has been in a stall (the dyad standing still, or, for
+    /// a following partner, not heading where it believes), s.
     stall_timer: f64,
     /// How long this person tolerates a stall before taking the lead, s.
     patience: f64,
@@ -266,8 +267,6 @@ pub struct Partner {
     first_concession: Option<f64>,
     /// A conceded own goal is excluded from the inference until then.
     exclude_until: f64,
-    /// Time of the current step.
-    now: f64,
     disagreement: f64,
     effort_timer: f64,
     in_conflict: bool,
@@ -495,7 +494,6 @@ impl Partner {
             conceded_at: None,
             first_concession: None,
             exclude_until: 0.0,
-            now: 0.0,
             disagreement: 0.0,
             effort_timer: 0.0,
             in_conflict: false,
@@ -603,13 +601,14 @@ impl Partner {
         Vector2::new(p[0], p[1])
     }
 
-    /// Best-matching goal for a direction, excluding a conceded own goal.
-    fn infer(&self, dir: Vector2<f64>, centre: Vector2<f64>) -> Option<usize> {
+    /// Best-matching goal for a direction at `time`, excluding an own goal
+    /// conceded less than `EXCLUDE_TIME` ago.
+    fn infer(&self, dir: Vector2<f64>, centre: Vector2<f64>, time: f64) -> Option<usize> {
         let n = dir.norm();
         if n < 1e-9 {
             return None;
         }
-        let excluded = if self.conceded_at.is_some() && self.now < self.exclude_until {
+        let excluded = if self.conceded_at.is_some() && time < self.exclude_until {
             self.own_goal
         } else {
             None
@@ -696,7 +695,6 @@ impl Partner {
         let since = time - self.lift_onset;
         let moving = time >= self.move_onset;
         self.reacted = time >= self.onset;
-        self.now = time;
         // ---------------- decision layer (delayed percepts) ----------------
         let felt = -seen.applied;
         let walking_to = self.walking_goal();
@@ -802,7 +800,7 @@ impl Partner {
                     } else {
                         seen.velocity + felt / 3.0
                     };
-                    self.inferred = self.infer(dir, seen.centre);
+                    self.inferred = self.infer(dir, seen.centre, time);
                     self.perceived = dir;
                     self.agree_timer = 0.0;
                     if self.phase == Phase::Navigate {
@@ -873,7 +871,7 @@ impl Partner {
                 let signal = seen.velocity / 0.5 + felt / 5.0;
                 self.perceived += (signal - self.perceived) * (dt / t.perception_time);
                 if self.perceived.norm() > 0.4 {
-                    let cand = self.infer(self.perceived, seen.centre);
+                    let cand = self.infer(self.perceived, seen.centre, time);
                     match (self.inferred, cand) {
                         (None, c) => self.inferred = c,
                         (Some(cur), Some(c)) if c != cur => {
