@@ -1,0 +1,777 @@
+//! Decision: what the partner makes of its delayed percepts.
+//!
+//! From the [`Percept`] a reaction delay old (own applied interaction force,
+//! the handle's velocity, the tray centre) and the goals it computes, in this
+//! order:
+//!
+//! 1. whether the dyad agrees on the way ([`DecisionState::agreement`]);
+//! 2. the opposing effort ([`DecisionState::effort`]);
+//! 3. from the lift's end (`moving`) until the release: the disagreement
+//!    integral with its urgency and, past the threshold, the concession and
+//!    the goal adopted ([`DecisionState::disagree`],
+//!    [`DecisionState::concede`]); the hard partner's pulse trigger
+//!    ([`DecisionState::pulse_trigger`]); stalls and taking the lead
+//!    ([`DecisionState::stall`]); the direction a following partner infers
+//!    ([`DecisionState::perceive_direction`]);
+//! 4. the own-goal and assist weights `a_own`, `a_inf`
+//!    ([`DecisionState::weights`]).
+//!
+//! It writes only [`DecisionState`], starts pulses in [`PulseState`] and
+//! tells the phase of a concession ([`PhaseState::on_concession`]).
+
+use nalgebra::Vector2;
+use recording::{Importance, Phase};
+
+use super::hand::PulseState;
+use super::perception::Percept;
+use super::phase::PhaseState;
+use super::{Env, Goals, Now};
+use crate::PartnerTraits;
+
+/// Speed toward the own goal (m/s) above which the partner perceives the
+/// dyad as making progress toward it.
+const PROGRESS_SPEED: f64 = 0.2;
+
+/// Speed (m/s) and cosine to the own goal above which a partner feels the
+/// tray come along toward its goal (the other is yielding).
+const COMING_SPEED: f64 = 0.15;
+const COMING_COSINE: f64 = 0.9;
+
+/// Cosine between the tray's motion and the way to the partner's goal above
+/// which the partner takes the dyad to agree on the way (about 14 degrees):
+/// stricter than `COMING_COSINE`, so that a dyad between two adjacent goals
+/// (20 degrees off each) still negotiates rather than keeps formation.
+const AGREE_COSINE: f64 = 0.97;
+
+/// Time over which the urgency to resolve a stalemate doubles, s (est).
+const URGENCY_TIME: f64 = 3.0;
+
+/// Tray speed below which the dyad stands still, m/s.
+pub(super) const STALL_SPEED: f64 = 0.05;
+
+/// Time for which a conceded own goal is excluded from the inference, s.
+const EXCLUDE_TIME: f64 = 2.0;
+
+/// What the partner has decided and the timers its decisions run on.
+#[derive(Debug, Clone)]
+pub(super) struct DecisionState {
+    /// 0-based own goal.
+    pub(super) own_goal: Option<usize>,
+    /// How many times the partner gave up a goal it held (its own, or one
+    /// it adopted): each time it commits harder to the next (a change of
+    /// mind costs more the more often one has changed it).
+    pub(super) concessions: u32,
+    /// Time the tray has not come toward the own goal, s (urgency).
+    pub(super) stuck_timer: f64,
+    /// Time the partner has been in a stall (the dyad standing still, or, for
+    /// a following partner, not heading where it believes), s.
+    pub(super) stall_timer: f64,
+    /// How long this person tolerates a stall before taking the lead, s.
+    pub(super) patience: f64,
+    /// Weight of walking toward the own goal (0..1).
+    pub(super) a_own: f64,
+    /// Weight of assisting toward the inferred goal (0..1).
+    pub(super) a_inf: f64,
+    /// When the partner conceded the goal it held, while it follows.
+    pub(super) conceded_at: Option<f64>,
+    /// The first concession of the trial (reported in the outcome).
+    pub(super) first_concession: Option<f64>,
+    /// A conceded own goal is excluded from the inference until then.
+    pub(super) exclude_until: f64,
+    /// Leaky integral of the opposing effort, N s.
+    pub(super) disagreement: f64,
+    /// Time the hard partner's effort has stayed above the pulse trigger, s.
+    pub(super) effort_timer: f64,
+    /// A hard partner feels opposition: it stiffens and pulses.
+    pub(super) in_conflict: bool,
+    /// The partner takes the dyad to agree on the way (delayed percepts: the
+    /// tray moves within `AGREE_COSINE` of where it walks, no push-pull, a
+    /// calm disagreement integral): yaw and length keeping act.
+    pub(super) agreeing: bool,
+    /// Time the hard partner's effort has stayed below the pulse trigger, s.
+    pub(super) calm_timer: f64,
+    /// Perceived direction of the dyad (followers and conceded partners).
+    pub(super) perceived: Vector2<f64>,
+    /// 0-based goal inferred from the perceived direction.
+    pub(super) inferred: Option<usize>,
+    /// Time the inferred goal has stood, s.
+    pub(super) confident_timer: f64,
+}
+
+impl DecisionState {
+    /// At the start of a trial: a partner with `own_goal` (none for a
+    /// `follower`) that tolerates a stall for `patience` seconds.
+    pub(super) fn new(own_goal: Option<usize>, follower: bool, patience: f64) -> Self {
+        DecisionState {
+            own_goal,
+            concessions: 0,
+            stuck_timer: 0.0,
+            stall_timer: 0.0,
+            patience,
+            a_own: if follower { 0.0 } else { 1.0 },
+            a_inf: 0.0,
+            conceded_at: None,
+            first_concession: None,
+            exclude_until: 0.0,
+            disagreement: 0.0,
+            effort_timer: 0.0,
+            in_conflict: false,
+            agreeing: false,
+            calm_timer: 0.0,
+            perceived: Vector2::zeros(),
+            inferred: None,
+            confident_timer: 0.0,
+        }
+    }
+
+    /// 0-based goal the partner currently works toward or believes in.
+    pub(super) fn current_goal(&self) -> Option<usize> {
+        if self.conceded_at.is_none() && self.own_goal.is_some() {
+            self.own_goal
+        } else {
+            self.inferred
+        }
+    }
+
+    /// The goal the partner walks toward: its own while it drives toward
+    /// it, else the one it has inferred and assists.
+    pub(super) fn walking_goal(&self) -> Option<usize> {
+        if self.a_own > 0.0 {
+            self.own_goal
+        } else {
+            self.inferred.filter(|_| self.a_inf > 0.0)
+        }
+    }
+
+    /// The partner follows: a follower, or one that conceded.
+    fn following(&self) -> bool {
+        self.own_goal.is_none() || self.conceded_at.is_some()
+    }
+
+    /// Best-matching goal for a direction at `time`, excluding an own goal
+    /// conceded less than `EXCLUDE_TIME` ago.
+    fn infer(
+        &self,
+        goals: Goals,
+        dir: Vector2<f64>,
+        centre: Vector2<f64>,
+        time: f64,
+    ) -> Option<usize> {
+        let n = dir.norm();
+        if n < 1e-9 {
+            return None;
+        }
+        let excluded = if self.conceded_at.is_some() && time < self.exclude_until {
+            self.own_goal
+        } else {
+            None
+        };
+        let mut best: Option<(usize, f64)> = None;
+        for g in 0..goals.len() {
+            if Some(g) == excluded {
+                continue;
+            }
+            let to = goals.pos(g) - centre;
+            let d = to.norm();
+            if d < 1e-9 {
+                continue;
+            }
+            let c = dir.dot(&to) / (n * d);
+            if best.is_none_or(|(_, bc)| c > bc) {
+                best = Some((g, c));
+            }
+        }
+        best.map(|(g, _)| g)
+    }
+
+    /// Agreement on the way: the tray goes where the partner walks, no
+    /// push-pull is on, and no disagreement is still on its mind (after a
+    /// struggle the winner takes a while to trust the agreement).
+    pub(super) fn agreement(&mut self, t: &PartnerTraits, goals: Goals, seen: &Percept) {
+        let walking_to = self.walking_goal();
+        let calm = self.disagreement < 0.2 * t.concession_threshold;
+        self.agreeing = !self.in_conflict
+            && calm
+            && walking_to.is_some_and(|g| {
+                seen.velocity.norm() > COMING_SPEED
+                    && goals.cosine_to(g, seen.velocity, seen.centre) > AGREE_COSINE
+            });
+    }
+
+    /// Disagreement effort. While the tray makes progress toward the own
+    /// goal, only the part of the interaction force across the goal
+    /// direction counts: a difference in preferred speed (force along the
+    /// shared direction) is low-level coordination, not a conflict about
+    /// the goal. When the tray is stuck or goes elsewhere, all of the
+    /// effort counts (pushing toward the goal and getting nowhere).
+    pub(super) fn effort(&self, goals: Goals, seen: &Percept) -> f64 {
+        match self.own_goal {
+            Some(g) if self.conceded_at.is_none() => {
+                let to = goals.pos(g) - seen.centre;
+                if to.norm() > 1e-6 {
+                    let d = to.normalize();
+                    if seen.velocity.dot(&d) > PROGRESS_SPEED
+                        && goals.cosine_to(g, seen.velocity, seen.centre) > COMING_COSINE
+                    {
+                        (seen.applied - d * seen.applied.dot(&d)).norm()
+                    } else {
+                        seen.applied.norm()
+                    }
+                } else {
+                    0.0
+                }
+            }
+            _ => seen.applied.norm(),
+        }
+    }
+
+    /// Disagreement: leaky integral of the effort above the deadband, with
+    /// the urgency; past the threshold the partner concedes.
+    pub(super) fn disagree(
+        &mut self,
+        env: &Env,
+        now: &Now,
+        seen: &Percept,
+        effort: f64,
+        pulse: &mut PulseState,
+        phase: &mut PhaseState,
+    ) {
+        let t = env.t;
+        let dt = now.dt;
+        if let (None, Some(g)) = (self.conceded_at, self.own_goal) {
+            // A partner who feels the tray come along toward its own goal
+            // does not count the remaining force as disagreement: the
+            // other is already yielding.
+            let coming = seen.velocity.norm() > COMING_SPEED
+                && env.goals.cosine_to(g, seen.velocity, seen.centre) > COMING_COSINE;
+            // Urgency: the longer the tray does not come toward the own
+            // goal, the less opposition it takes to give in (an urgency
+            // signal growing with elapsed time, Cisek et al. 2009): a
+            // weak but endless opposition ends a stalemate too.
+            if coming {
+                self.stuck_timer = 0.0;
+            } else {
+                self.stuck_timer += dt;
+            }
+            // A hard partner must reach its goal: its urgency grows
+            // `hard_concession_factor` times more slowly (a hard-hard
+            // stalemate still ends; a soft partner gives in long before).
+            let urgency_time = match env.importance {
+                Importance::Hard => URGENCY_TIME * t.hard_concession_factor,
+                _ => URGENCY_TIME,
+            };
+            let urgency = 1.0 + self.stuck_timer / urgency_time;
+            let drive = if coming {
+                0.0
+            } else {
+                urgency * (effort - t.opposition_deadband / urgency).max(0.0)
+            };
+            // A hard partner holds out longer: it forgets more slowly and
+            // needs more before it gives up (a long struggle).
+            let (threshold, memory) = match env.importance {
+                Importance::Hard => (
+                    t.concession_threshold * t.hard_concession_factor,
+                    t.disagreement_time * t.hard_concession_factor,
+                ),
+                _ => (t.concession_threshold, t.disagreement_time),
+            };
+            // Each earlier change of mind makes the next one harder.
+            let threshold = threshold * f64::from(1 + self.concessions);
+            self.disagreement += dt * (drive - self.disagreement / memory);
+            if self.disagreement > threshold {
+                self.concede(env.goals, now.time, g, seen, pulse, phase);
+            }
+        }
+    }
+
+    /// Gives up the own goal `g` at `time` and adopts the goal the other
+    /// wants.
+    pub(super) fn concede(
+        &mut self,
+        goals: Goals,
+        time: f64,
+        g: usize,
+        seen: &Percept,
+        pulse: &mut PulseState,
+        phase: &mut PhaseState,
+    ) {
+        let felt = -seen.applied;
+        self.conceded_at = Some(time);
+        self.first_concession.get_or_insert(time);
+        self.concessions += 1;
+        self.exclude_until = time + EXCLUDE_TIME;
+        self.in_conflict = false;
+        pulse.start = None;
+        // Adopt the goal the other wants. A dyad in a conflict
+        // moves between the two goals, so the other's lies on
+        // the far side of the motion from the own: toward the
+        // own goal's direction mirrored about the direction of
+        // travel. Standing still, the felt force is all there
+        // is to go by.
+        let to_own = goals.pos(g) - seen.centre;
+        let speed = seen.velocity.norm();
+        let dir = if speed > COMING_SPEED && to_own.norm() > 1e-6 {
+            let m = seen.velocity / speed;
+            let o = to_own.normalize();
+            // Halfway between the travel and the mirror image:
+            // a dyad already heading for the other's goal has
+            // its own goal far off, and the mirror alone would
+            // overshoot to a goal beyond.
+            m + (m * (2.0 * m.dot(&o)) - o)
+        } else {
+            seen.velocity + felt / 3.0
+        };
+        self.inferred = self.infer(goals, dir, seen.centre, time);
+        self.perceived = dir;
+        phase.on_concession();
+    }
+
+    /// Hard partner: stiffen and pulse when its effort stays high.
+    pub(super) fn pulse_trigger(
+        &mut self,
+        env: &Env,
+        now: &Now,
+        effort: f64,
+        pulse: &mut PulseState,
+    ) {
+        let t = env.t;
+        let dt = now.dt;
+        let time = now.time;
+        if env.importance == Importance::Hard && self.conceded_at.is_none() {
+            if effort > t.pulse_trigger_force {
+                self.effort_timer += dt;
+                self.calm_timer = 0.0;
+            } else {
+                self.effort_timer = 0.0;
+                self.calm_timer += dt;
+                if self.calm_timer > 1.0 {
+                    self.in_conflict = false;
+                }
+            }
+            if self.effort_timer >= t.pulse_trigger_time {
+                self.in_conflict = true;
+                if pulse.start.is_none() && time >= pulse.next && t.pulse_amplitude > 0.0 {
+                    pulse.start = Some(time);
+                }
+            }
+        }
+    }
+
+    /// A stall: the dyad stands still although the partner holds a
+    /// goal, and nobody pushes; or it follows and the dyad does not
+    /// head where it believes. Past its patience a partner that
+    /// follows (a follower, or one that conceded) takes the lead
+    /// toward the goal it believes in: a second round, not a frozen
+    /// tray (ties between two who both gave in break this way too:
+    /// the less patient one leads).
+    pub(super) fn stall(&mut self, env: &Env, now: &Now, seen: &Percept, effort: f64) {
+        let t = env.t;
+        let dt = now.dt;
+        // A following partner whose dyad does not head where it believes
+        // (two who both gave in follow each other round in circles) is
+        // in a stall as much as one whose dyad stands still.
+        let following = self.following();
+        let heading_there = self.current_goal().is_some_and(|g| {
+            seen.velocity.norm() > COMING_SPEED
+                && env.goals.cosine_to(g, seen.velocity, seen.centre) > COMING_COSINE
+        });
+        let still = seen.velocity.norm() < STALL_SPEED
+            && !self.in_conflict
+            && effort < t.opposition_deadband;
+        if (still || (following && !heading_there)) && self.current_goal().is_some() {
+            self.stall_timer += dt;
+        } else {
+            self.stall_timer = 0.0;
+        }
+        if self.stall_timer > self.patience && self.following() {
+            if let Some(g) = self.inferred {
+                self.own_goal = Some(g);
+                self.conceded_at = None;
+                self.a_own = (self.a_own + self.a_inf).min(1.0);
+                self.a_inf = 0.0;
+                self.disagreement = 0.0;
+                self.stuck_timer = 0.0;
+                self.stall_timer = 0.0;
+            }
+        }
+    }
+
+    /// Direction perception (followers and conceded partners).
+    pub(super) fn perceive_direction(&mut self, env: &Env, now: &Now, seen: &Percept) {
+        let t = env.t;
+        let dt = now.dt;
+        let time = now.time;
+        let felt = -seen.applied;
+        if self.following() {
+            let signal = seen.velocity / 0.5 + felt / 5.0;
+            self.perceived += (signal - self.perceived) * (dt / t.perception_time);
+            if self.perceived.norm() > 0.4 {
+                let cand = self.infer(env.goals, self.perceived, seen.centre, time);
+                match (self.inferred, cand) {
+                    (None, c) => self.inferred = c,
+                    (Some(cur), Some(c)) if c != cur => {
+                        let margin = env.goals.cosine_to(c, self.perceived, seen.centre)
+                            - env.goals.cosine_to(cur, self.perceived, seen.centre);
+                        if margin > 0.05 {
+                            self.inferred = Some(c);
+                            self.confident_timer = 0.0;
+                        }
+                    }
+                    _ => {}
+                }
+                self.confident_timer += dt;
+            } else {
+                self.confident_timer = 0.0;
+            }
+        }
+    }
+
+    /// Own-goal and assist weights.
+    pub(super) fn weights(&mut self, t: &PartnerTraits, now: &Now) {
+        let dt = now.dt;
+        let time = now.time;
+        if let Some(tc) = self.conceded_at {
+            self.a_own = (1.0 - (time - tc) / t.concession_ramp).max(0.0);
+        }
+        if self.conceded_at.is_none() && self.own_goal.is_some() && self.a_own < 1.0 {
+            // Resuming a lead after a stall: the own drive builds up again.
+            self.a_own = (self.a_own + dt / t.concession_ramp).min(1.0);
+        }
+        if self.following() {
+            // A conceding partner has chosen the goal it adopts and assists
+            // toward it at once; a follower assists once confident of where
+            // the dyad is heading.
+            let target = match (self.inferred, self.conceded_at) {
+                (Some(_), Some(_)) => t.follower_assist * (1.0 - self.a_own),
+                (Some(_), None) if self.confident_timer > 0.3 => {
+                    t.follower_assist * (1.0 - self.a_own)
+                }
+                _ => 0.0,
+            };
+            self.a_inf += (target - self.a_inf) * (dt / 0.3);
+        }
+    }
+}
+
+/// The decision stage of one step, on the percept `seen` a reaction delay
+/// old.
+pub(super) fn decide(
+    d: &mut DecisionState,
+    pulse: &mut PulseState,
+    phase: &mut PhaseState,
+    env: &Env,
+    now: &Now,
+    seen: &Percept,
+) {
+    d.agreement(env.t, env.goals, seen);
+    let effort = d.effort(env.goals, seen);
+    if now.moving && phase.phase != Phase::Release {
+        d.disagree(env, now, seen, effort, pulse, phase);
+        d.pulse_trigger(env, now, effort, pulse);
+        d.stall(env, now, seen, effort);
+        d.perceive_direction(env, now, seen);
+    }
+    d.weights(env.t, now);
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::Vector3;
+
+    use super::super::testkit;
+    use super::*;
+
+    /// Unit vector from the origin (the tray centre of these tests) toward
+    /// goal `g` (0-based) of the test context.
+    fn toward(g: usize) -> Vector2<f64> {
+        let p = testkit::ctx().goals[g];
+        Vector2::new(p[0], p[1]).normalize()
+    }
+
+    fn percept(applied: Vector2<f64>, velocity: Vector2<f64>) -> Percept {
+        Percept {
+            applied,
+            velocity,
+            centre: Vector2::zeros(),
+        }
+    }
+
+    /// Runs the decision stage from `t0` for `secs` on a constant percept;
+    /// returns the time of the first step at which `stop` held, if any.
+    #[allow(clippy::too_many_arguments)]
+    fn run(
+        d: &mut DecisionState,
+        pulse: &mut PulseState,
+        phase: &mut PhaseState,
+        importance: Importance,
+        seen: &Percept,
+        t0: f64,
+        secs: f64,
+        stop: impl Fn(&DecisionState, &PulseState) -> bool,
+    ) -> Option<f64> {
+        let traits = PartnerTraits::default();
+        let ctx = testkit::ctx();
+        let timing = testkit::timing();
+        let env = testkit::env(&traits, &ctx, importance, &timing);
+        let steps = (secs / ctx.dt).round() as usize;
+        for i in 0..steps {
+            let time = t0 + i as f64 * ctx.dt;
+            let s = testkit::sensation(time, Vector3::new(0.0, -0.33, 0.9), Vector3::zeros());
+            let now = testkit::now(&timing, &ctx, &s);
+            decide(d, pulse, phase, &env, &now, seen);
+            if stop(d, pulse) {
+                return Some(time);
+            }
+        }
+        None
+    }
+
+    #[test]
+    fn soft_partner_concedes_to_a_sustained_opposing_force_and_adopts_the_other_goal() {
+        // Own goal g1; standing still, the partner pushes 8 N toward g1's
+        // side while the other pulls toward g3: it feels 8 N toward g3.
+        let mut d = DecisionState::new(Some(0), false, 1.0);
+        let (mut pulse, mut phase) = (PulseState::new(), PhaseState::new());
+        phase.phase = Phase::Navigate;
+        let seen = percept(-8.0 * toward(2), Vector2::zeros());
+        let tc = run(
+            &mut d,
+            &mut pulse,
+            &mut phase,
+            Importance::Soft,
+            &seen,
+            1.0,
+            5.0,
+            |d, _| d.conceded_at.is_some(),
+        )
+        .expect("a soft partner opposed by 8 N concedes");
+        // Drive 8 N - 2 N deadband (growing with the urgency) into a
+        // 1.5 s leaky integral against a 4 N s threshold: 0.715 s.
+        assert!(tc > 1.7 && tc < 1.73, "conceded at {tc}");
+        assert_eq!(d.first_concession, Some(tc));
+        assert_eq!(d.concessions, 1);
+        assert!(d.disagreement > 4.0);
+        // It adopts the goal the felt force points to, not its own.
+        assert_eq!(d.inferred, Some(2));
+        assert_eq!(d.current_goal(), Some(2));
+        // The concession sends a navigating partner back to negotiation.
+        assert_eq!(phase.phase, Phase::Negotiate);
+        // Over the concession ramp the own weight goes to 0 and the partner
+        // assists toward the adopted goal, where the dyad now goes.
+        let going = percept(-8.0 * toward(2), 0.3 * toward(2));
+        run(
+            &mut d,
+            &mut pulse,
+            &mut phase,
+            Importance::Soft,
+            &going,
+            tc + 0.001,
+            2.0,
+            |_, _| false,
+        );
+        assert_eq!(d.a_own, 0.0);
+        let assist = PartnerTraits::default().follower_assist;
+        assert!((d.a_inf - assist).abs() < 0.01, "a_inf {}", d.a_inf);
+        assert_eq!(d.walking_goal(), Some(2));
+    }
+
+    #[test]
+    fn a_hard_partner_concedes_later_than_a_soft_one() {
+        let seen = percept(-8.0 * toward(2), Vector2::zeros());
+        let concede = |importance| {
+            let mut d = DecisionState::new(Some(0), false, 1.0);
+            run(
+                &mut d,
+                &mut PulseState::new(),
+                &mut PhaseState::new(),
+                importance,
+                &seen,
+                1.0,
+                30.0,
+                |d, _| d.conceded_at.is_some(),
+            )
+        };
+        let soft = concede(Importance::Soft).unwrap();
+        let hard = concede(Importance::Hard).expect("urgency ends a hard stalemate too");
+        assert!(hard > soft + 2.0, "hard {hard} soft {soft}");
+    }
+
+    #[test]
+    fn urgency_grows_while_stuck_so_a_weak_opposition_ends_a_stalemate() {
+        // 1.9 N of effort, below the 2 N deadband: it counts only once
+        // the urgency has grown (after 3 s * (2/1.9 - 1) = 0.16 s stuck).
+        let mut d = DecisionState::new(Some(0), false, 1.0);
+        let (mut pulse, mut phase) = (PulseState::new(), PhaseState::new());
+        let seen = percept(-1.9 * toward(2), Vector2::zeros());
+        run(&mut d, &mut pulse, &mut phase, Importance::Soft, &seen, 1.0, 0.15, |_, _| false);
+        assert_eq!(d.disagreement, 0.0);
+        assert!((d.stuck_timer - 0.15).abs() < 1e-9, "{}", d.stuck_timer);
+        let tc = run(
+            &mut d,
+            &mut pulse,
+            &mut phase,
+            Importance::Soft,
+            &seen,
+            1.15,
+            20.0,
+            |d, _| d.conceded_at.is_some(),
+        )
+        .expect("urgency makes a weak endless opposition end the stalemate");
+        // 5.8 s after the opposition began (integrating the same model).
+        assert!(tc > 6.7 && tc < 6.9, "conceded at {tc}");
+        // The tray coming along toward the own goal resets the urgency and
+        // nothing counts as disagreement.
+        let mut d = DecisionState::new(Some(0), false, 1.0);
+        run(&mut d, &mut pulse, &mut phase, Importance::Soft, &seen, 1.0, 1.0, |_, _| false);
+        let before = d.disagreement;
+        assert!(before > 0.0 && d.stuck_timer > 0.99);
+        let coming = percept(-1.9 * toward(2), 0.3 * toward(0));
+        run(&mut d, &mut pulse, &mut phase, Importance::Soft, &coming, 2.0, 0.5, |_, _| false);
+        assert_eq!(d.stuck_timer, 0.0);
+        assert!(d.disagreement < before * 0.8, "{} vs {before}", d.disagreement);
+    }
+
+    #[test]
+    fn hard_partner_pulses_after_its_effort_stays_above_the_trigger() {
+        let t = PartnerTraits::default();
+        let mut d = DecisionState::new(Some(0), false, 1.0);
+        let (mut pulse, mut phase) = (PulseState::new(), PhaseState::new());
+        // 6 N of effort against the 4 N trigger.
+        let seen = percept(6.0 * toward(0), Vector2::zeros());
+        let start = run(
+            &mut d,
+            &mut pulse,
+            &mut phase,
+            Importance::Hard,
+            &seen,
+            1.0,
+            1.0,
+            |_, p| p.start.is_some(),
+        )
+        .expect("a hard partner pulses");
+        let held = start - 1.0 + 0.001;
+        assert!(
+            (held - t.pulse_trigger_time).abs() < 1.5e-3,
+            "pulse after {held} s of effort"
+        );
+        assert!(d.in_conflict);
+        assert_eq!(pulse.start, Some(start));
+        // A soft partner with the same effort never pulses.
+        let mut soft = DecisionState::new(Some(0), false, 1.0);
+        let mut soft_pulse = PulseState::new();
+        run(
+            &mut soft,
+            &mut soft_pulse,
+            &mut PhaseState::new(),
+            Importance::Soft,
+            &seen,
+            1.0,
+            0.6,
+            |_, _| false,
+        );
+        assert_eq!(soft_pulse.start, None);
+        assert!(!soft.in_conflict);
+        // Calm for a second ends the conflict.
+        let calm = percept(Vector2::zeros(), Vector2::zeros());
+        let end = run(
+            &mut d,
+            &mut pulse,
+            &mut phase,
+            Importance::Hard,
+            &calm,
+            2.0,
+            2.0,
+            |d, _| !d.in_conflict,
+        )
+        .expect("calm ends the conflict");
+        assert!(end > 2.99 && end < 3.01, "conflict ended at {end}");
+    }
+
+    #[test]
+    fn follower_infers_the_goal_from_the_motion_and_assists() {
+        let mut d = DecisionState::new(None, true, 1.0);
+        assert_eq!(d.a_own, 0.0);
+        let (mut pulse, mut phase) = (PulseState::new(), PhaseState::new());
+        // The tray moves at 0.4 m/s toward g3, nothing felt.
+        let seen = percept(Vector2::zeros(), 0.4 * toward(2));
+        let found = run(
+            &mut d,
+            &mut pulse,
+            &mut phase,
+            Importance::Follower,
+            &seen,
+            1.0,
+            2.0,
+            |d, _| d.inferred.is_some(),
+        )
+        .expect("a follower infers a goal");
+        // The perceived direction (time constant 0.3 s toward 0.8) passes
+        // 0.4 after 0.3 ln 2 = 0.21 s.
+        assert!(found > 1.18 && found < 1.23, "inferred at {found}");
+        assert_eq!(d.inferred, Some(2));
+        run(&mut d, &mut pulse, &mut phase, Importance::Follower, &seen, found, 3.0, |_, _| {
+            false
+        });
+        let assist = PartnerTraits::default().follower_assist;
+        assert!((d.a_inf - assist).abs() < 1e-3, "a_inf {}", d.a_inf);
+        assert_eq!(d.walking_goal(), Some(2));
+        // Heading where it believes: no stall, it keeps following.
+        assert_eq!(d.own_goal, None);
+        assert_eq!(d.stall_timer, 0.0);
+    }
+
+    #[test]
+    fn a_follower_in_a_stall_takes_the_lead_after_its_patience() {
+        let mut d = DecisionState::new(None, true, 0.8);
+        d.inferred = Some(1);
+        let (mut pulse, mut phase) = (PulseState::new(), PhaseState::new());
+        let still = percept(Vector2::zeros(), Vector2::zeros());
+        let led = run(
+            &mut d,
+            &mut pulse,
+            &mut phase,
+            Importance::Follower,
+            &still,
+            1.0,
+            2.0,
+            |d, _| d.own_goal.is_some(),
+        )
+        .expect("a follower in a stall takes the lead");
+        assert!(led > 1.79 && led < 1.81, "took the lead at {led}");
+        assert_eq!(d.own_goal, Some(1));
+        assert_eq!(d.stall_timer, 0.0);
+        // Its own drive then builds up over the concession ramp.
+        run(&mut d, &mut pulse, &mut phase, Importance::Follower, &still, led, 0.2, |_, _| false);
+        assert!(d.a_own > 0.4 && d.a_own < 0.5, "a_own {}", d.a_own);
+    }
+
+    #[test]
+    fn agreement_needs_motion_toward_the_walking_goal_and_calm() {
+        let t = PartnerTraits::default();
+        let goals = Goals(&[[1.84, -1.54], [2.4, 0.0], [1.84, 1.54]]);
+        let mut d = DecisionState::new(Some(1), false, 1.0);
+        d.agreement(&t, goals, &percept(Vector2::zeros(), Vector2::new(0.5, 0.0)));
+        assert!(d.agreeing);
+        // 20 degrees off: not an agreement (stricter than "coming").
+        let off = Vector2::new(20f64.to_radians().cos(), 20f64.to_radians().sin()) * 0.5;
+        d.agreement(&t, goals, &percept(Vector2::zeros(), off));
+        assert!(!d.agreeing);
+        // A disagreement still on its mind.
+        d.disagreement = t.concession_threshold * 0.3;
+        d.agreement(&t, goals, &percept(Vector2::zeros(), Vector2::new(0.5, 0.0)));
+        assert!(!d.agreeing);
+    }
+
+    #[test]
+    fn effort_counts_only_the_cross_part_while_making_progress() {
+        let goals = Goals(&[[1.84, -1.54], [2.4, 0.0], [1.84, 1.54]]);
+        let d = DecisionState::new(Some(1), false, 1.0);
+        let applied = Vector2::new(3.0, 4.0);
+        // Progressing toward g2 (+x): only the 4 N across counts.
+        let e = d.effort(goals, &percept(applied, Vector2::new(0.5, 0.0)));
+        assert!((e - 4.0).abs() < 1e-12, "{e}");
+        // Stuck: all of it.
+        let e = d.effort(goals, &percept(applied, Vector2::zeros()));
+        assert!((e - 5.0).abs() < 1e-12, "{e}");
+    }
+}
