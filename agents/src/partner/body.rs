@@ -470,7 +470,11 @@ mod tests {
         plan.v_d = Vector2::new(0.3, 0.5);
         b.keep_own_side(&mut plan, &t, h, u, true);
         // Further toward the other: no room, the along-axis part is gone.
-        assert!((plan.v_d - Vector2::new(0.3, 0.0)).norm() < 1e-12, "{}", plan.v_d);
+        assert!(
+            (plan.v_d - Vector2::new(0.3, 0.0)).norm() < 1e-12,
+            "{}",
+            plan.v_d
+        );
         assert_eq!(plan.v_c, Vector2::zeros());
         // Back toward the own side: all the room there is.
         let mut plan = Plan::new();
@@ -535,7 +539,11 @@ mod tests {
         b.walk(&mut plan, &env, &now, &d);
         // follow_gain (4 N - deadband), nothing walked toward a goal.
         let expect = traits.follow_gain * (4.0 - traits.follow_deadband);
-        assert!((plan.v_c - Vector2::new(expect, 0.0)).norm() < 1e-12, "{}", plan.v_c);
+        assert!(
+            (plan.v_c - Vector2::new(expect, 0.0)).norm() < 1e-12,
+            "{}",
+            plan.v_c
+        );
         assert_eq!(plan.v_d, Vector2::zeros());
         // Beyond the leading strength the body also yields.
         b.felt_now = Vector2::new(0.0, traits.leading_force + 2.0);
@@ -543,7 +551,11 @@ mod tests {
         b.walk(&mut plan, &env, &now, &d);
         let follow = traits.follow_gain * (traits.leading_force + 2.0 - traits.follow_deadband);
         let yield_ = traits.yield_gain * 2.0;
-        assert!((plan.v_c.y - (follow + yield_)).abs() < 1e-12, "{}", plan.v_c);
+        assert!(
+            (plan.v_c.y - (follow + yield_)).abs() < 1e-12,
+            "{}",
+            plan.v_c
+        );
     }
 
     #[test]
@@ -569,7 +581,10 @@ mod tests {
         // The minimum-jerk ramp from the move onset reaches the peak speed
         // after acceleration_time; the body lags behind it.
         assert!(speed_at.windows(2).all(|w| w[1] >= w[0]), "{speed_at:?}");
-        assert!((speed_at[3] - traits.peak_speed).abs() < 1e-9, "{speed_at:?}");
+        assert!(
+            (speed_at[3] - traits.peak_speed).abs() < 1e-9,
+            "{speed_at:?}"
+        );
         assert!(b.walk_vel.x > 0.95 * traits.peak_speed && b.walk_vel.x < traits.peak_speed);
         // Within the slowdown distance the command falls in proportion.
         let near = goal_velocity(&env, 1, Vector2::new(2.4 - 0.3, 0.0), 5.0);
@@ -584,7 +599,11 @@ mod tests {
             b.activate(false, true, dt);
         }
         // One time constant: 1 - 1/e of the way.
-        assert!((b.agree_w - (1.0 - (-1.0f64).exp())).abs() < 2e-3, "{}", b.agree_w);
+        assert!(
+            (b.agree_w - (1.0 - (-1.0f64).exp())).abs() < 2e-3,
+            "{}",
+            b.agree_w
+        );
         assert_eq!(b.release_w, 0.0);
         // Releasing takes over from agreeing.
         for _ in 0..2000 {

@@ -603,7 +603,16 @@ mod tests {
         let mut d = DecisionState::new(Some(0), false, 1.0);
         let (mut pulse, mut phase) = (PulseState::new(), PhaseState::new());
         let seen = percept(-1.9 * toward(2), Vector2::zeros());
-        run(&mut d, &mut pulse, &mut phase, Importance::Soft, &seen, 1.0, 0.15, |_, _| false);
+        run(
+            &mut d,
+            &mut pulse,
+            &mut phase,
+            Importance::Soft,
+            &seen,
+            1.0,
+            0.15,
+            |_, _| false,
+        );
         assert_eq!(d.disagreement, 0.0);
         assert!((d.stuck_timer - 0.15).abs() < 1e-9, "{}", d.stuck_timer);
         let tc = run(
@@ -614,7 +623,9 @@ mod tests {
             &seen,
             1.15,
             20.0,
-            |d, _| d.conceded_at.is_some(),
+            // (standing still past its patience, it takes the lead toward
+            // the adopted goal in the same step: `first_concession` stays)
+            |d, _| d.first_concession.is_some(),
         )
         .expect("urgency makes a weak endless opposition end the stalemate");
         // 5.8 s after the opposition began (integrating the same model).
@@ -622,13 +633,35 @@ mod tests {
         // The tray coming along toward the own goal resets the urgency and
         // nothing counts as disagreement.
         let mut d = DecisionState::new(Some(0), false, 1.0);
-        run(&mut d, &mut pulse, &mut phase, Importance::Soft, &seen, 1.0, 1.0, |_, _| false);
+        run(
+            &mut d,
+            &mut pulse,
+            &mut phase,
+            Importance::Soft,
+            &seen,
+            1.0,
+            1.0,
+            |_, _| false,
+        );
         let before = d.disagreement;
         assert!(before > 0.0 && d.stuck_timer > 0.99);
         let coming = percept(-1.9 * toward(2), 0.3 * toward(0));
-        run(&mut d, &mut pulse, &mut phase, Importance::Soft, &coming, 2.0, 0.5, |_, _| false);
+        run(
+            &mut d,
+            &mut pulse,
+            &mut phase,
+            Importance::Soft,
+            &coming,
+            2.0,
+            0.5,
+            |_, _| false,
+        );
         assert_eq!(d.stuck_timer, 0.0);
-        assert!(d.disagreement < before * 0.8, "{} vs {before}", d.disagreement);
+        assert!(
+            d.disagreement < before * 0.8,
+            "{} vs {before}",
+            d.disagreement
+        );
     }
 
     #[test]
@@ -709,9 +742,16 @@ mod tests {
         // 0.4 after 0.3 ln 2 = 0.21 s.
         assert!(found > 1.18 && found < 1.23, "inferred at {found}");
         assert_eq!(d.inferred, Some(2));
-        run(&mut d, &mut pulse, &mut phase, Importance::Follower, &seen, found, 3.0, |_, _| {
-            false
-        });
+        run(
+            &mut d,
+            &mut pulse,
+            &mut phase,
+            Importance::Follower,
+            &seen,
+            found,
+            3.0,
+            |_, _| false,
+        );
         let assist = PartnerTraits::default().follower_assist;
         assert!((d.a_inf - assist).abs() < 1e-3, "a_inf {}", d.a_inf);
         assert_eq!(d.walking_goal(), Some(2));
@@ -741,7 +781,16 @@ mod tests {
         assert_eq!(d.own_goal, Some(1));
         assert_eq!(d.stall_timer, 0.0);
         // Its own drive then builds up over the concession ramp.
-        run(&mut d, &mut pulse, &mut phase, Importance::Follower, &still, led, 0.2, |_, _| false);
+        run(
+            &mut d,
+            &mut pulse,
+            &mut phase,
+            Importance::Follower,
+            &still,
+            led,
+            0.2,
+            |_, _| false,
+        );
         assert!(d.a_own > 0.4 && d.a_own < 0.5, "a_own {}", d.a_own);
     }
 
@@ -750,7 +799,11 @@ mod tests {
         let t = PartnerTraits::default();
         let goals = Goals(&[[1.84, -1.54], [2.4, 0.0], [1.84, 1.54]]);
         let mut d = DecisionState::new(Some(1), false, 1.0);
-        d.agreement(&t, goals, &percept(Vector2::zeros(), Vector2::new(0.5, 0.0)));
+        d.agreement(
+            &t,
+            goals,
+            &percept(Vector2::zeros(), Vector2::new(0.5, 0.0)),
+        );
         assert!(d.agreeing);
         // 20 degrees off: not an agreement (stricter than "coming").
         let off = Vector2::new(20f64.to_radians().cos(), 20f64.to_radians().sin()) * 0.5;
@@ -758,7 +811,11 @@ mod tests {
         assert!(!d.agreeing);
         // A disagreement still on its mind.
         d.disagreement = t.concession_threshold * 0.3;
-        d.agreement(&t, goals, &percept(Vector2::zeros(), Vector2::new(0.5, 0.0)));
+        d.agreement(
+            &t,
+            goals,
+            &percept(Vector2::zeros(), Vector2::new(0.5, 0.0)),
+        );
         assert!(!d.agreeing);
     }
 

@@ -143,7 +143,8 @@ fn wrist_torque(
 ) -> Vector3<f64> {
     let axis = axis3.normalize();
     let tilt = tray_up.cross(&Vector3::z());
-    let tq = t.wrist_stiffness * tilt.dot(&axis) - t.wrist_damping * tray_angular_velocity.dot(&axis);
+    let tq =
+        t.wrist_stiffness * tilt.dot(&axis) - t.wrist_damping * tray_angular_velocity.dot(&axis);
     if acting {
         axis * tq
     } else {
@@ -165,7 +166,13 @@ impl HandState {
     }
 
     /// The stiffness stage: the scale follows its target over 0.2 s.
-    pub(super) fn update_stiffness(&mut self, env: &Env, now: &Now, d: &DecisionState, phase: Phase) {
+    pub(super) fn update_stiffness(
+        &mut self,
+        env: &Env,
+        now: &Now,
+        d: &DecisionState,
+        phase: Phase,
+    ) {
         let scale_target = stiffness_target(env.t, env.importance, now.acting, d, phase);
         self.stiffness_scale += (scale_target - self.stiffness_scale) * (now.dt / 0.2);
     }
@@ -274,7 +281,8 @@ mod tests {
         hard.in_conflict = true;
         // First order with 0.2 s: e^-1 of the way left after 0.2 s.
         let s1 = scale_after(Importance::Hard, &hard, Phase::Negotiate, 0.2);
-        let expect = t.conflict_stiffness_scale - (t.conflict_stiffness_scale - 1.0) * (-1.0f64).exp();
+        let expect =
+            t.conflict_stiffness_scale - (t.conflict_stiffness_scale - 1.0) * (-1.0f64).exp();
         assert!((s1 - expect).abs() < 1e-3, "{s1} vs {expect}");
         let s2 = scale_after(Importance::Hard, &hard, Phase::Negotiate, 2.0);
         assert!((s2 - t.conflict_stiffness_scale).abs() < 1e-4, "{s2}");
@@ -282,14 +290,20 @@ mod tests {
         let soft = DecisionState::new(Some(0), false, 1.0);
         let s3 = scale_after(Importance::Soft, &soft, Phase::Negotiate, 2.0);
         assert!((s3 - t.uncertainty_stiffness_scale).abs() < 1e-4, "{s3}");
-        assert_eq!(scale_after(Importance::Soft, &soft, Phase::Navigate, 2.0), 1.0);
+        assert_eq!(
+            scale_after(Importance::Soft, &soft, Phase::Navigate, 2.0),
+            1.0
+        );
         // A follower until it is confident of a goal.
         let mut follower = DecisionState::new(None, true, 1.0);
         let s4 = scale_after(Importance::Follower, &follower, Phase::Navigate, 2.0);
         assert!((s4 - t.uncertainty_stiffness_scale).abs() < 1e-4, "{s4}");
         follower.inferred = Some(1);
         follower.confident_timer = 0.5;
-        assert_eq!(scale_after(Importance::Follower, &follower, Phase::Navigate, 2.0), 1.0);
+        assert_eq!(
+            scale_after(Importance::Follower, &follower, Phase::Navigate, 2.0),
+            1.0
+        );
     }
 
     #[test]
@@ -313,13 +327,21 @@ mod tests {
         let (mut z, mut vz) = (0.9, 0.0);
         for i in 0..10_000 {
             let time = 2.0 + i as f64 * ctx.dt;
-            let s = testkit::sensation(time, Vector3::new(0.0, -0.33, z), Vector3::new(0.0, 0.0, vz));
+            let s = testkit::sensation(
+                time,
+                Vector3::new(0.0, -0.33, z),
+                Vector3::new(0.0, 0.0, vz),
+            );
             let now = testkit::now(&timing, &ctx, &s);
             let a = act(&mut hand, &mut pulse, &mut rng, &env, &now, &d, &target);
             vz += (a.force.z - m * g) / m * ctx.dt;
             z += vz * ctx.dt;
         }
-        assert!((hand.load_ff - m * g).abs() < 0.05, "learnt {} N", hand.load_ff);
+        assert!(
+            (hand.load_ff - m * g).abs() < 0.05,
+            "learnt {} N",
+            hand.load_ff
+        );
         assert!((z - 0.9).abs() < 2e-4, "hand {z}");
         assert!((hand.last_force.z - m * g).abs() < 0.05);
     }
@@ -373,13 +395,22 @@ mod tests {
         let up = Vector3::new(0.1f64.sin(), 0.0, 0.1f64.cos());
         let tq = wrist_torque(&t, Vector3::y(), up, Vector3::zeros(), true);
         // A restoring torque about -y, the wrist stiffness times the tilt.
-        assert!((tq.y + t.wrist_stiffness * 0.1f64.sin()).abs() < 1e-12, "{tq}");
+        assert!(
+            (tq.y + t.wrist_stiffness * 0.1f64.sin()).abs() < 1e-12,
+            "{tq}"
+        );
         assert_eq!(
             wrist_torque(&t, Vector3::y(), up, Vector3::zeros(), false),
             Vector3::zeros()
         );
         // Damping against the roll rate.
-        let tq = wrist_torque(&t, Vector3::y(), Vector3::z(), Vector3::new(0.0, 2.0, 0.0), true);
+        let tq = wrist_torque(
+            &t,
+            Vector3::y(),
+            Vector3::z(),
+            Vector3::new(0.0, 2.0, 0.0),
+            true,
+        );
         assert!((tq.y + 2.0 * t.wrist_damping).abs() < 1e-12, "{tq}");
     }
 }

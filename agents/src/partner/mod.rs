@@ -486,9 +486,9 @@ impl Partner {
             self.body.start(s.handle_position, &frame);
             self.perception.start(frame.centre);
         }
-        let seen = self
-            .perception
-            .sense(self.hand.last_interaction, s.handle_velocity, frame.centre);
+        let seen =
+            self.perception
+                .sense(self.hand.last_interaction, s.handle_velocity, frame.centre);
         self.timing.reacted = s.time >= self.timing.onset;
         let now = self.timing.now(s, frame, self.ctx.dt);
         let env = Env {
@@ -516,13 +516,8 @@ impl Partner {
             self.phase.phase,
             self.hand.last_interaction,
         );
-        let target = target::hand_target(
-            &mut self.target,
-            &mut self.gait,
-            &mut self.body,
-            &env,
-            &now,
-        );
+        let target =
+            target::hand_target(&mut self.target, &mut self.gait, &mut self.body, &env, &now);
         self.hand
             .update_stiffness(&env, &now, &self.decision, self.phase.phase);
         hand::act(
