@@ -219,17 +219,22 @@ impl BodyState {
         let t = env.t;
         let time = now.time;
         let centre = now.frame.centre;
+        // Setting the tray down ends the walk and the body's compliance
+        // with the same onset as every voluntary change of stance (`walk`
+        // falls with `release_w`): switched off within one step, a
+        // follower's compliant walk stopped dead and its damper jumped the
+        // handle force by up to 4.8 N in one sample.
+        let walk = 1.0 - self.release_w;
         if let Some(g) = d.own_goal.filter(|_| d.a_own > 0.0) {
-            plan.v_d += d.a_own * goal_velocity(env, g, centre, time);
+            plan.v_d += walk * d.a_own * goal_velocity(env, g, centre, time);
             plan.follow_w -= d.a_own;
         }
         if let Some(g) = d.inferred.filter(|_| d.a_inf > 0.0) {
-            plan.v_d += d.a_inf * goal_velocity(env, g, centre, time);
+            plan.v_d += walk * d.a_inf * goal_velocity(env, g, centre, time);
             plan.follow_w -= d.a_inf;
         }
         let felt_c = self.felt_now;
         let fm = felt_c.norm();
-        let walk = 1.0 - self.release_w;
         if plan.follow_w > 0.0 && fm > t.follow_deadband {
             plan.v_c +=
                 walk * plan.follow_w * t.follow_gain * (fm - t.follow_deadband) * felt_c / fm;
@@ -438,7 +443,7 @@ pub(super) fn update(
     if let Some(tc) = d.conceded_at {
         b.relax_for_concession(&mut plan, env, now, d.inferred, now.time - tc);
     }
-    if now.moving && !releasing {
+    if now.moving {
         b.walk(&mut plan, env, now, d);
     }
     if now.acting {

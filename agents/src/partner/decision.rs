@@ -405,7 +405,15 @@ impl DecisionState {
         if self.following() {
             let signal = seen.velocity / 0.5 + felt / 5.0;
             self.perceived += (signal - self.perceived) * (dt / t.perception_time);
-            if self.perceived.norm() > 0.4 {
+            // At the goal it believes in, a partner sees that it has
+            // arrived: the small motions of stopping there (an overshoot, a
+            // side-step) say nothing about another goal.
+            let arrived = self
+                .inferred
+                .is_some_and(|g| (env.goals.pos(g) - seen.centre).norm() < env.ctx.arrival_radius);
+            if arrived {
+                // The belief and its confidence stay as they are.
+            } else if self.perceived.norm() > 0.4 {
                 let cand = self.infer(env.goals, self.perceived, seen.centre, time);
                 match (self.inferred, cand) {
                     (None, c) => self.inferred = c,

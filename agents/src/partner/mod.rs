@@ -213,6 +213,14 @@ pub struct Partner {
     hand: HandState,
 }
 
+/// Shortest reaction to the beep (and to the lift cue), s: a voluntary arm
+/// response to an auditory cue needs a premotor time of about 0.1-0.15 s
+/// plus an electromechanical delay of 30-50 ms (lit: Botwinick & Thompson
+/// 1966), so a trial's draw is truncated there (it was 0.08 s, and 5 % of
+/// the partners reacted in under 0.15 s). The haptic delay of decisions
+/// keeps 0.08 s: responses to a felt perturbation come earlier.
+const REACTION_FLOOR: f64 = 0.15;
+
 /// When the partner's stages switch on: drawn per trial in [`Partner::new`].
 #[derive(Debug, Clone)]
 struct Timing {
@@ -355,8 +363,8 @@ impl Partner {
         let t = traits.clone();
         // The random draws, in this order (the recorded seeds reproduce a
         // trial only as long as it stays).
-        let onset_delay =
-            reaction_time(t.reaction_time, t.reaction_time_log_sigma, &mut rng).clamp(0.08, 0.8);
+        let onset_delay = reaction_time(t.reaction_time, t.reaction_time_log_sigma, &mut rng)
+            .clamp(REACTION_FLOOR, 0.8);
         let haptic_delay =
             reaction_time(t.reaction_time, t.reaction_time_log_sigma, &mut rng).clamp(0.08, 0.8);
         let delay_steps = (haptic_delay / ctx.dt).round() as usize;
@@ -377,7 +385,7 @@ impl Partner {
             Some(cue) => {
                 let lift_delay =
                     reaction_time(t.reaction_time, t.reaction_time_log_sigma, &mut rng)
-                        .clamp(0.08, 0.8);
+                        .clamp(REACTION_FLOOR, 0.8);
                 (cue + lift_delay, onset)
             }
             // Lift on the reaction to the beep, push part-way through it.
