@@ -302,6 +302,11 @@ impl DecisionState {
         self.exclude_until = time + EXCLUDE_TIME;
         self.in_conflict = false;
         pulse.start = None;
+        // A concession is a fresh decision: the patience with a stall starts
+        // anew (the stall timer also ran while the partner led against a
+        // still tray, and a partner conceding past its patience took the
+        // lead back toward the adopted goal in the same step).
+        self.stall_timer = 0.0;
         // Adopt the goal the other wants. A dyad in a conflict
         // moves between the two goals, so the other's lies on
         // the far side of the motion from the own: toward the
