@@ -32,12 +32,17 @@ use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
-use arrow_array::{Array, ArrayRef, Float64Array, RecordBatch, RecordBatchReader, UInt8Array};
+use arrow_array::{
+    Array, ArrayRef, Float64Array, LargeStringArray, RecordBatch, RecordBatchReader, StringArray,
+    UInt8Array,
+};
 use arrow_schema::{DataType, Field, Schema};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use parquet::arrow::ArrowWriter;
 use parquet::basic::{Compression, Encoding};
+use parquet::file::metadata::KeyValue;
 use parquet::file::properties::{EnabledStatistics, WriterProperties};
+use parquet::schema::types::ColumnPath;
 
 use crate::{
     DatasetManifest, Error, GroundTruth, HandleSignals, Importance, Label, Phase, Recording,
@@ -53,11 +58,43 @@ pub const TRIALS_DIR: &str = "trials";
 /// crate version) so that the bytes do not change with a dependency bump.
 const CREATED_BY: &str = "comanip recording dataset format 1";
 
-/// Names of the tray columns, in file order (an optional group: all or none).
+/// Name of the trial-id column: every row holds the trial's id, so a glob
+/// over `trials/*.parquet` keeps which trial a row came from.
+pub const TRIAL_COLUMN: &str = "trial";
+
+/// Names of the tray pose columns (motion capture), in file order: an
+/// optional group (all null when the rig has no tray pose).
+pub const TRAY_POSE_COLUMNS: [&str; 7] = [
+    "tray_x", "tray_y", "tray_z", "tray_qw", "tray_qx", "tray_qy", "tray_qz",
+];
+
+/// Names of the tray IMU columns, in file order: an optional group (all null
+/// when the rig has no IMU; needs the pose group).
+pub const IMU_COLUMNS: [&str; 6] = ["imu_ax", "imu_ay", "imu_az", "imu_wx", "imu_wy", "imu_wz"];
+
+/// Names of the tray columns, in file order: the pose group, then the IMU
+/// group.
 pub const TRAY_COLUMNS: [&str; 13] = [
     "tray_x", "tray_y", "tray_z", "tray_qw", "tray_qx", "tray_qy", "tray_qz", "imu_ax", "imu_ay",
     "imu_az", "imu_wx", "imu_wy", "imu_wz",
 ];
+
+/// Names of the ground-truth columns (simulator only), in file order: an
+/// optional group (all null without ground truth).
+pub const TRUTH_COLUMNS: [&str; 4] = [
+    "truth_intent1",
+    "truth_phase1",
+    "truth_intent2",
+    "truth_phase2",
+];
+
+/// Key of the Parquet key-value metadata holding the trial's manifest entry
+/// (JSON), so that one trial file describes itself.
+pub const META_KEY_TRIAL: &str = "comanip.trial";
+/// Key of the Parquet key-value metadata holding the dataset format version.
+pub const META_KEY_FORMAT: &str = "comanip.format_version";
+/// Key of the Parquet key-value metadata holding the sample rate, Hz.
+pub const META_KEY_RATE: &str = "comanip.sample_rate_hz";
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 
@@ -74,9 +111,11 @@ pub fn handle_columns(k: usize) -> [String; 9] {
     out
 }
 
-/// All column names of a trial file, in file order: `t`, partner 1's and
-/// partner 2's handle columns, the tray group when `tray`, and
+/// The signal column names that carry data, in file order: `t`, partner 1's
+/// and partner 2's handle columns, the tray group when `tray`, and
 /// `truth_intent1 truth_phase1 truth_intent2 truth_phase2` when `truth`.
+/// (A file holds every column of [`file_columns`]; the groups not carried
+/// are all null.)
 #[must_use]
 pub fn column_names(tray: bool, truth: bool) -> Vec<String> {
     let mut v = vec!["t".to_string()];
@@ -87,31 +126,56 @@ pub fn column_names(tray: bool, truth: bool) -> Vec<String> {
         v.extend(TRAY_COLUMNS.iter().map(|s| s.to_string()));
     }
     if truth {
-        for k in 1..=2 {
-            v.push(format!("truth_intent{k}"));
-            v.push(format!("truth_phase{k}"));
-        }
+        v.extend(TRUTH_COLUMNS.iter().map(|s| s.to_string()));
     }
     v
 }
 
-/// The Parquet writer properties: snappy, no dictionary for the float
-/// signals (noisy floats do not repeat), byte-stream-split for float64
-/// (groups the exponent bytes, which snappy then compresses), page-level
-/// statistics, one row group per trial, a fixed `created_by`.
-fn writer_properties() -> WriterProperties {
-    WriterProperties::builder()
+/// Every column of a trial file, in file order: `trial`, `t`, the handle
+/// columns of partners 1 and 2, the tray pose, the IMU and the truth
+/// columns. Simulated and imported files have exactly these 37 columns with
+/// the same types, so any reader can stack them.
+#[must_use]
+pub fn file_columns() -> Vec<String> {
+    let mut v = vec![TRIAL_COLUMN.to_string()];
+    v.extend(column_names(true, true));
+    v
+}
+
+/// The Parquet writer properties (see `docs/dataset-format.md`): snappy;
+/// float64 columns `BYTE_STREAM_SPLIT` without dictionary (noisy floats do
+/// not repeat; the split groups the exponent bytes, which snappy then
+/// compresses); the trial id and the truth codes dictionary-encoded
+/// (`RLE_DICTIONARY`, fallback `PLAIN`: every maintained reader decodes
+/// them, where `BYTE_STREAM_SPLIT` on integers needs pyarrow >= 16); chunk
+/// and page statistics with the column index (query engines skip files and
+/// pages by them); one row group per trial; a fixed `created_by`; the
+/// trial's manifest entry as key-value metadata.
+fn writer_properties(kv: Vec<KeyValue>, extra: &[String]) -> WriterProperties {
+    let mut b = WriterProperties::builder()
         .set_created_by(CREATED_BY.to_string())
         .set_compression(Compression::SNAPPY)
         .set_dictionary_enabled(false)
-        .set_encoding(Encoding::BYTE_STREAM_SPLIT)
-        .set_statistics_enabled(EnabledStatistics::Chunk)
+        .set_encoding(Encoding::PLAIN)
+        .set_statistics_enabled(EnabledStatistics::Page)
         .set_max_row_group_row_count(None)
-        .build()
+        .set_key_value_metadata(Some(kv));
+    for name in file_columns().into_iter().chain(extra.iter().cloned()) {
+        let col = ColumnPath::from(name.as_str());
+        b = if name == TRIAL_COLUMN || name.starts_with("truth_") {
+            b.set_column_dictionary_enabled(col, true)
+        } else {
+            b.set_column_encoding(col, Encoding::BYTE_STREAM_SPLIT)
+        };
+    }
+    b.build()
 }
 
 /// Checks that a trial id can be a file stem on every platform.
-fn check_trial_id(id: &str) -> std::result::Result<(), String> {
+///
+/// # Errors
+/// What is wrong with the id.
+pub fn check_trial_id(id: &str) -> std::result::Result<(), String> {
     if id.is_empty() {
         return Err("trial id is empty".into());
     }
@@ -136,12 +200,6 @@ fn check_trial_id(id: &str) -> std::result::Result<(), String> {
 fn check_trial_meta(t: &TrialMeta) -> std::result::Result<(), (String, String)> {
     let bad = |field: String, message: String| Err((field, message));
     let n = t.goals.len();
-    if n == 0 {
-        return bad(
-            "goals".into(),
-            "empty; a trial needs the goals of its environment".into(),
-        );
-    }
     for (j, g) in t.goals.iter().enumerate() {
         if !g.position.iter().all(|v| v.is_finite()) {
             return bad(
@@ -172,6 +230,12 @@ fn check_trial_meta(t: &TrialMeta) -> std::result::Result<(), (String, String)> 
                 return bad(
                     field,
                     format!("a {imp} partner needs a goal (1 to {n}), found none"),
+                );
+            }
+            (_, Some(g)) if n == 0 => {
+                return bad(
+                    field,
+                    format!("goal {g}, but the trial lists no goals (`goals` is empty)"),
                 );
             }
             (_, Some(g)) if g == 0 || g > n => {
@@ -228,8 +292,11 @@ fn check_lengths(rec: &Recording, truth: Option<&GroundTruth>) -> std::result::R
     if let Some(tr) = &rec.tray {
         check("tray.position".into(), tr.position.len());
         check("tray.orientation".into(), tr.orientation.len());
-        check("tray.imu_accel".into(), tr.imu_accel.len());
-        check("tray.imu_gyro".into(), tr.imu_gyro.len());
+        // A rig without an IMU leaves both IMU series empty.
+        if !(tr.imu_accel.is_empty() && tr.imu_gyro.is_empty()) {
+            check("tray.imu_accel".into(), tr.imu_accel.len());
+            check("tray.imu_gyro".into(), tr.imu_gyro.len());
+        }
     }
     if let Some(t) = truth {
         for k in 0..2 {
@@ -251,13 +318,38 @@ fn f64_col<const N: usize>(rows: &[[f64; N]], i: usize) -> ArrayRef {
     Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| r[i])))
 }
 
-/// Builds the Arrow record batch of one trial (columns as [`column_names`]).
+/// The Arrow schema of every trial file ([`file_columns`]): `trial` (utf8),
+/// `t` and the handle columns (float64) never null; the tray pose, IMU
+/// (float64) and truth (uint8) groups nullable, all null when not carried.
+#[must_use]
+pub fn file_schema() -> Schema {
+    let fields: Vec<Field> = file_columns()
+        .iter()
+        .map(|n| {
+            if n == TRIAL_COLUMN {
+                Field::new(n, DataType::Utf8, false)
+            } else if n.starts_with("truth_") {
+                Field::new(n, DataType::UInt8, true)
+            } else {
+                let optional = n.starts_with("tray_") || n.starts_with("imu_");
+                Field::new(n, DataType::Float64, optional)
+            }
+        })
+        .collect();
+    Schema::new(fields)
+}
+
+/// Builds the Arrow record batch of one trial (columns as [`file_columns`]).
 fn to_batch(
     rec: &Recording,
     truth: Option<&GroundTruth>,
 ) -> std::result::Result<RecordBatch, String> {
-    let names = column_names(rec.tray.is_some(), truth.is_some());
-    let mut cols: Vec<ArrayRef> = Vec::with_capacity(names.len());
+    let n = rec.len();
+    let null_f64 = || -> ArrayRef { Arc::new(Float64Array::new_null(n)) };
+    let mut cols: Vec<ArrayRef> = Vec::with_capacity(37);
+    cols.push(Arc::new(StringArray::from_iter_values(
+        std::iter::repeat_n(rec.trial_id.as_str(), n),
+    )));
     cols.push(Arc::new(Float64Array::from(rec.time.clone())));
     for h in &rec.handles {
         for sig in [&h.force, &h.position, &h.velocity] {
@@ -266,35 +358,77 @@ fn to_batch(
             }
         }
     }
-    if let Some(tr) = &rec.tray {
-        for i in 0..3 {
-            cols.push(f64_col(&tr.position[..], i));
+    match &rec.tray {
+        Some(tr) => {
+            for i in 0..3 {
+                cols.push(f64_col(&tr.position[..], i));
+            }
+            for i in 0..4 {
+                cols.push(f64_col(&tr.orientation[..], i));
+            }
         }
-        for i in 0..4 {
-            cols.push(f64_col(&tr.orientation[..], i));
-        }
-        for i in 0..3 {
-            cols.push(f64_col(&tr.imu_accel[..], i));
-        }
-        for i in 0..3 {
-            cols.push(f64_col(&tr.imu_gyro[..], i));
-        }
+        None => cols.extend((0..TRAY_POSE_COLUMNS.len()).map(|_| null_f64())),
     }
-    if let Some(t) = truth {
-        for k in 0..2 {
-            cols.push(Arc::new(UInt8Array::from_iter_values(
-                t.intent[k].iter().map(|l| l.0),
-            )));
-            cols.push(Arc::new(UInt8Array::from_iter_values(
-                t.phase[k].iter().map(|p| p.code()),
-            )));
+    match &rec.tray {
+        Some(tr) if !tr.imu_accel.is_empty() => {
+            for i in 0..3 {
+                cols.push(f64_col(&tr.imu_accel[..], i));
+            }
+            for i in 0..3 {
+                cols.push(f64_col(&tr.imu_gyro[..], i));
+            }
         }
+        _ => cols.extend((0..IMU_COLUMNS.len()).map(|_| null_f64())),
     }
-    let fields: Vec<Field> = names
-        .iter()
-        .zip(&cols)
-        .map(|(n, c)| Field::new(n, c.data_type().clone(), false))
-        .collect();
+    match truth {
+        Some(t) => {
+            for k in 0..2 {
+                cols.push(Arc::new(UInt8Array::from_iter_values(
+                    t.intent[k].iter().map(|l| l.0),
+                )));
+                cols.push(Arc::new(UInt8Array::from_iter_values(
+                    t.phase[k].iter().map(|p| p.code()),
+                )));
+            }
+        }
+        None => cols.extend(
+            (0..TRUTH_COLUMNS.len()).map(|_| -> ArrayRef { Arc::new(UInt8Array::new_null(n)) }),
+        ),
+    }
+    RecordBatch::try_new(Arc::new(file_schema()), cols).map_err(|e| e.to_string())
+}
+
+/// Prefix of the extra columns (`[[extra]]` of an import).
+pub const EXTRA_PREFIX: &str = "x_";
+
+/// `batch` with the `extra` series appended as float64 columns `x_<name>`.
+fn with_extra(
+    batch: RecordBatch,
+    extra: &[(String, Vec<f64>)],
+) -> std::result::Result<RecordBatch, String> {
+    let schema = batch.schema();
+    let mut fields: Vec<Field> = schema.fields().iter().map(|f| f.as_ref().clone()).collect();
+    let mut cols = batch.columns().to_vec();
+    for (name, values) in extra {
+        if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+            return Err(format!(
+                "extra column name `{name}`: expected ASCII letters, digits and `_`"
+            ));
+        }
+        let col = format!("{EXTRA_PREFIX}{name}");
+        if fields.iter().any(|f| f.name() == &col) {
+            return Err(format!("extra column `{col}` given twice"));
+        }
+        if values.len() != batch.num_rows() {
+            return Err(format!(
+                "extra column `{col}` has {} values, the recording {} samples",
+                values.len(),
+                batch.num_rows()
+            ));
+        }
+        fields.push(Field::new(&col, DataType::Float64, false));
+        cols.push(Arc::new(Float64Array::from(values.clone())));
+    }
     RecordBatch::try_new(Arc::new(Schema::new(fields)), cols).map_err(|e| e.to_string())
 }
 
@@ -305,6 +439,9 @@ fn check_finite(batch: &RecordBatch) -> std::result::Result<(), String> {
         let Some(a) = col.as_any().downcast_ref::<Float64Array>() else {
             continue;
         };
+        if a.null_count() > 0 {
+            continue; // a group not carried: all null
+        }
         if let Some(r) = a.values().iter().position(|v| !v.is_finite()) {
             return Err(format!(
                 "column `{}`: row {r} is {} (every sample must be a finite number)",
@@ -427,6 +564,22 @@ impl DatasetWriter {
         recording: &Recording,
         truth: Option<&GroundTruth>,
     ) -> Result<()> {
+        self.write_trial_with_extra(meta, recording, truth, &[])
+    }
+
+    /// [`write_trial`](Self::write_trial) with further float64 columns
+    /// after the standard ones: `(name, values)` is written as column
+    /// `x_<name>` (a torque, a marker: what the rig logs beyond the
+    /// format). Names are ASCII letters, digits and `_`, unique; each series
+    /// has the recording's length and finite values. Read them back with
+    /// [`Dataset::load_extra`].
+    pub fn write_trial_with_extra(
+        &self,
+        meta: &TrialMeta,
+        recording: &Recording,
+        truth: Option<&GroundTruth>,
+        extra: &[(String, Vec<f64>)],
+    ) -> Result<()> {
         let path = self
             .tmp
             .join(TRIALS_DIR)
@@ -467,14 +620,31 @@ impl DatasetWriter {
                 return Err(fail("written twice (trial ids must be unique)".into()));
             }
         }
-        let batch = to_batch(recording, truth).map_err(&fail)?;
+        let mut batch = to_batch(recording, truth).map_err(&fail)?;
+        if !extra.is_empty() {
+            batch = with_extra(batch, extra).map_err(&fail)?;
+        }
         check_finite(&batch).map_err(&fail)?;
+        let meta_json = serde_json::to_string(meta)
+            .map_err(|e| fail(format!("cannot serialise the trial metadata: {e}")))?;
+        let kv = vec![
+            KeyValue::new(META_KEY_FORMAT.to_string(), FORMAT_VERSION.to_string()),
+            KeyValue::new(
+                META_KEY_RATE.to_string(),
+                format!("{:?}", recording.sample_rate_hz),
+            ),
+            KeyValue::new(META_KEY_TRIAL.to_string(), meta_json),
+        ];
         let file = fs::File::create(&path).map_err(|e| Error::io(&path, e))?;
         let pq = |e: parquet::errors::ParquetError| fail(format!("writing Parquet: {e}"));
+        let extra_cols: Vec<String> = extra
+            .iter()
+            .map(|(n, _)| format!("{EXTRA_PREFIX}{n}"))
+            .collect();
         let mut writer = ArrowWriter::try_new(
             BufWriter::new(file),
             batch.schema(),
-            Some(writer_properties()),
+            Some(writer_properties(kv, &extra_cols)),
         )
         .map_err(pq)?;
         writer.write(&batch).map_err(pq)?;
@@ -762,6 +932,30 @@ impl Dataset {
         }
     }
 
+    /// The extra columns (`x_<name>`, float64) of trial `index`, as
+    /// `(name, values)` in file order; none for a file without them.
+    pub fn load_extra(&self, index: usize) -> Result<Vec<(String, Vec<f64>)>> {
+        let meta = self.manifest.trials.get(index).ok_or_else(|| {
+            Error::format(
+                self.dir.join(MANIFEST_FILE),
+                format!("trial index {index} out of range ({} trials)", self.len()),
+            )
+        })?;
+        let path = self.trial_path(index);
+        let batch = read_batch(&path, meta.n_samples)?;
+        let cols = Columns {
+            path: &path,
+            batch: &batch,
+        };
+        let mut out = Vec::new();
+        for f in batch.schema().fields() {
+            if let Some(name) = f.name().strip_prefix(EXTRA_PREFIX) {
+                out.push((name.to_string(), cols.f64(f.name())?.to_vec()));
+            }
+        }
+        Ok(out)
+    }
+
     /// Loads trial `index` (position in [`trials`](Self::trials)): its
     /// recording and, when the file has them, the ground-truth columns.
     ///
@@ -808,10 +1002,6 @@ struct Columns<'a> {
 }
 
 impl Columns<'_> {
-    fn has(&self, name: &str) -> bool {
-        self.batch.schema().index_of(name).is_ok()
-    }
-
     fn get(&self, name: &str, expected: &DataType) -> Result<&ArrayRef> {
         let i = self.batch.schema().index_of(name).map_err(|_| {
             Error::format(self.path, format!("missing column `{name}` ({expected})"))
@@ -854,6 +1044,90 @@ impl Columns<'_> {
             ));
         }
         Ok(v)
+    }
+
+    /// Whether an optional group of columns is carried: `Ok(true)` when
+    /// every column is there without a null, `Ok(false)` when every column
+    /// is missing or all null (not recorded), an error naming the column
+    /// that breaks the rule otherwise (`what` names the group).
+    fn group(&self, names: &[&str], what: &str) -> Result<bool> {
+        let state = |n: &str| -> Option<(usize, usize)> {
+            let i = self.batch.schema().index_of(n).ok()?;
+            let c = self.batch.column(i);
+            Some((c.null_count(), c.len()))
+        };
+        let absent = |n: &&str| match state(*n) {
+            None => true,
+            // an empty file has no row to carry the group
+            Some((nulls, len)) => nulls == len,
+        };
+        if names.iter().all(absent) {
+            return Ok(false);
+        }
+        for &n in names {
+            match state(n) {
+                None => {
+                    return Err(Error::format(
+                        self.path,
+                        format!(
+                            "missing column `{n}` (float64) while other {what} columns hold data \
+                             (the group is all there or all null)"
+                        ),
+                    ))
+                }
+                Some((nulls, len)) if nulls > 0 => {
+                    let c = self
+                        .batch
+                        .column(self.batch.schema().index_of(n).unwrap_or(0));
+                    let row = (0..len).find(|&r| c.is_null(r)).unwrap_or(0);
+                    return Err(Error::format(
+                        self.path,
+                        format!(
+                            "column `{n}`: null value at row {row} while the {what} columns hold data \
+                             (a group is all null when not recorded, never partly)"
+                        ),
+                    ));
+                }
+                Some(_) => {}
+            }
+        }
+        Ok(true)
+    }
+
+    /// Checks the optional `trial` column: when present (files written
+    /// before it was added lack it), every row holds `id`.
+    fn check_trial_column(&self, id: &str) -> Result<()> {
+        let Ok(i) = self.batch.schema().index_of(TRIAL_COLUMN) else {
+            return Ok(());
+        };
+        let col = self.batch.column(i);
+        let values: Box<dyn Iterator<Item = Option<&str>>> =
+            if let Some(a) = col.as_any().downcast_ref::<StringArray>() {
+                Box::new(a.iter())
+            } else if let Some(a) = col.as_any().downcast_ref::<LargeStringArray>() {
+                Box::new(a.iter())
+            } else {
+                return Err(Error::format(
+                    self.path,
+                    format!(
+                        "column `{TRIAL_COLUMN}`: expected utf8 (the trial id), found {}",
+                        col.data_type()
+                    ),
+                ));
+            };
+        for (r, v) in values.enumerate() {
+            if v != Some(id) {
+                return Err(Error::format(
+                    self.path,
+                    format!(
+                        "column `{TRIAL_COLUMN}`: row {r} holds {}, expected the trial id `{id}` \
+                         (from the manifest)",
+                        v.map_or("null".to_string(), |v| format!("`{v}`"))
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     fn u8(&self, name: &str) -> Result<&[u8]> {
@@ -928,6 +1202,13 @@ fn read_trial(
     sample_rate_hz: f64,
     manifest: &ManifestField<'_>,
 ) -> Result<(Recording, Option<GroundTruth>)> {
+    let batch = read_batch(path, meta.n_samples)?;
+    finish_read(path, meta, sample_rate_hz, manifest, &batch)
+}
+
+/// Reads the one batch of a trial file that should hold `n_samples` rows;
+/// checks the row count and that column names are unique.
+fn read_batch(path: &Path, n_samples: usize) -> Result<RecordBatch> {
     let file = fs::File::open(path).map_err(|e| Error::io(path, e))?;
     let damaged = |e: parquet::errors::ParquetError| {
         Error::format(path, format!("damaged or not a Parquet file: {e}"))
@@ -936,7 +1217,7 @@ fn read_trial(
     // manifest says shows up as a row-count mismatch, never as a second batch.
     let mut reader = ParquetRecordBatchReaderBuilder::try_new(file)
         .map_err(damaged)?
-        .with_batch_size(meta.n_samples + 1)
+        .with_batch_size(n_samples + 1)
         .build()
         .map_err(damaged)?;
     let schema = reader.schema();
@@ -944,7 +1225,7 @@ fn read_trial(
         None => RecordBatch::new_empty(schema),
         Some(b) => b.map_err(|e| Error::format(path, format!("damaged Parquet data: {e}")))?,
     };
-    if batch.num_rows() != meta.n_samples {
+    if batch.num_rows() != n_samples {
         let mut rows = batch.num_rows();
         for b in reader {
             rows += b.map(|b| b.num_rows()).unwrap_or(0);
@@ -953,7 +1234,7 @@ fn read_trial(
             path,
             format!(
                 "has {rows} rows but the manifest says n_samples = {}",
-                meta.n_samples
+                n_samples
             ),
         ));
     }
@@ -970,10 +1251,19 @@ fn read_trial(
             ));
         }
     }
-    let cols = Columns {
-        path,
-        batch: &batch,
-    };
+    Ok(batch)
+}
+
+/// The signals of a trial from its batch, checked against the manifest.
+fn finish_read(
+    path: &Path,
+    meta: &TrialMeta,
+    sample_rate_hz: f64,
+    manifest: &ManifestField<'_>,
+    batch: &RecordBatch,
+) -> Result<(Recording, Option<GroundTruth>)> {
+    let cols = Columns { path, batch };
+
     let time = cols.f64("t")?.to_vec();
     if let Some(i) = time
         .windows(2)
@@ -998,29 +1288,42 @@ fn read_trial(
         h.position = cols.vec3([s[3], s[4], s[5]])?;
         h.velocity = cols.vec3([s[6], s[7], s[8]])?;
     }
-    let tray_present: Vec<&str> = TRAY_COLUMNS
-        .iter()
-        .copied()
-        .filter(|c| cols.has(c))
-        .collect();
-    let tray = if tray_present.is_empty() {
-        None
-    } else {
-        let t = TRAY_COLUMNS;
+    cols.check_trial_column(&meta.id)?;
+    let tray = if cols.group(&TRAY_POSE_COLUMNS, "tray pose")? {
+        let t = TRAY_POSE_COLUMNS;
         let (qw, qx, qy, qz) = (
             cols.f64(t[3])?,
             cols.f64(t[4])?,
             cols.f64(t[5])?,
             cols.f64(t[6])?,
         );
+        let imu = cols.group(&IMU_COLUMNS, "IMU")?;
+        let i = IMU_COLUMNS;
         Some(TraySignals {
             position: cols.vec3([t[0], t[1], t[2]])?,
             orientation: (0..qw.len())
                 .map(|i| [qw[i], qx[i], qy[i], qz[i]])
                 .collect(),
-            imu_accel: cols.vec3([t[7], t[8], t[9]])?,
-            imu_gyro: cols.vec3([t[10], t[11], t[12]])?,
+            imu_accel: if imu {
+                cols.vec3([i[0], i[1], i[2]])?
+            } else {
+                Vec::new()
+            },
+            imu_gyro: if imu {
+                cols.vec3([i[3], i[4], i[5]])?
+            } else {
+                Vec::new()
+            },
         })
+    } else {
+        if cols.group(&IMU_COLUMNS, "IMU")? {
+            return Err(Error::format(
+                path,
+                "the IMU columns hold data but the tray pose columns (tray_x ... tray_qz) do not; \
+                 the IMU group needs the pose group",
+            ));
+        }
+        None
     };
     let truth = if meta.has_truth {
         let n_goals = meta.goals.len();
@@ -1253,7 +1556,8 @@ mod tests {
     fn empty_recording_round_trips() {
         let tmp = tempfile::tempdir().unwrap();
         let dir = tmp.path().join("ds");
-        let (r, t) = sample("e", 0, true);
+        // (an empty file carries no optional group: no tray)
+        let (r, t) = sample("e", 0, false);
         write(&dir, &[(r.clone(), Some(t.clone()))]);
         let (b, bt) = Dataset::open(&dir).unwrap().load(0).unwrap();
         assert_eq!(b, r);
@@ -1537,9 +1841,9 @@ mod tests {
                 "200.000 Hz",
             ),
             (
-                "trials[0].goals",
+                "trials[0].partners[0].goal",
                 |v| v["trials"][0]["goals"] = json!([]),
-                "empty",
+                "lists no goals",
             ),
             (
                 "trials[0].goals",
@@ -1567,14 +1871,15 @@ mod tests {
         let tmp = tempfile::tempdir().unwrap();
         let dir = one_trial_dataset(tmp.path());
         let names = column_names(true, true);
-        for (c, name) in names
+        for (j, name) in names
             .iter()
             .enumerate()
             .filter(|(_, n)| !n.starts_with("truth"))
         {
-            let bad = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY][c % 3];
-            let row = 7 + c;
+            let bad = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY][j % 3];
+            let row = 7 + j;
             rewrite_with(&dir, |b| {
+                let c = b.schema().index_of(name).unwrap();
                 let mut cols = b.columns().to_vec();
                 let mut v = cols[c]
                     .as_any()
@@ -1620,7 +1925,7 @@ mod tests {
             RecordBatch::try_new(Arc::new(Schema::new(fields)), cols).unwrap()
         });
         let e = open_and_load_error(&dir);
-        assert!(e.contains("column `p1_y` appears twice"), "{e}");
+        assert!(e.contains("column `p1_x` appears twice"), "{e}");
     }
 
     #[test]
@@ -1638,6 +1943,123 @@ mod tests {
             .iter()
             .map(|f| f.name().clone())
             .collect();
-        assert_eq!(names, all);
+        assert_eq!(names, file_columns());
+        assert_eq!(names.len(), 37);
+        assert_eq!(&names[..2], ["trial", "t"]);
+    }
+
+    /// Reads the Parquet footer of trial `id` of `dir`.
+    fn footer(dir: &Path, id: &str) -> Arc<parquet::file::metadata::ParquetMetaData> {
+        let f = fs::File::open(dir.join(format!("trials/{id}.parquet"))).unwrap();
+        ParquetRecordBatchReaderBuilder::try_new(f)
+            .unwrap()
+            .metadata()
+            .clone()
+    }
+
+    #[test]
+    fn every_file_has_the_same_schema_whatever_it_carries() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("ds");
+        let (r1, t1) = sample("full", 50, true);
+        let (r2, _) = sample("bare", 40, false);
+        let (mut r3, _) = sample("pose", 30, true);
+        let tr = r3.tray.as_mut().unwrap();
+        tr.imu_accel.clear();
+        tr.imu_gyro.clear();
+        write(
+            &dir,
+            &[
+                (r1.clone(), Some(t1)),
+                (r2.clone(), None),
+                (r3.clone(), None),
+            ],
+        );
+        let schemas: Vec<_> = ["full", "bare", "pose"]
+            .iter()
+            .map(|id| {
+                let f = fs::File::open(dir.join(format!("trials/{id}.parquet"))).unwrap();
+                ParquetRecordBatchReaderBuilder::try_new(f)
+                    .unwrap()
+                    .schema()
+                    .fields()
+                    .iter()
+                    .map(|f| (f.name().clone(), f.data_type().clone(), f.is_nullable()))
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        assert_eq!(schemas[0], schemas[1]);
+        assert_eq!(schemas[0], schemas[2]);
+        let ds = Dataset::open(&dir).unwrap();
+        let (b2, _) = ds.load(1).unwrap();
+        assert!(b2.tray.is_none());
+        let (b3, _) = ds.load(2).unwrap();
+        let tr = b3.tray.unwrap();
+        assert!(tr.imu_accel.is_empty() && tr.imu_gyro.is_empty());
+        assert_eq!(tr.position, r3.tray.as_ref().unwrap().position);
+    }
+
+    #[test]
+    fn files_carry_the_trial_id_metadata_statistics_and_portable_encodings() {
+        use parquet::basic::Encoding as E;
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("ds");
+        let (r, t) = sample("t1", 120, true);
+        write(&dir, &[(r.clone(), Some(t))]);
+        let md = footer(&dir, "t1");
+        let kv = md.file_metadata().key_value_metadata().unwrap();
+        let get = |k: &str| {
+            kv.iter()
+                .find(|e| e.key == k)
+                .and_then(|e| e.value.clone())
+                .unwrap()
+        };
+        assert_eq!(get(META_KEY_FORMAT), "1");
+        assert_eq!(get(META_KEY_RATE), "200.0");
+        let m: TrialMeta = serde_json::from_str(&get(META_KEY_TRIAL)).unwrap();
+        assert_eq!(m, meta_for(&r, 0, true));
+        let rg = md.row_group(0);
+        assert_eq!(md.num_row_groups(), 1);
+        for c in rg.columns() {
+            let name = c.column_path().string();
+            let st = c
+                .statistics()
+                .unwrap_or_else(|| panic!("{name}: no statistics"));
+            assert!(st.min_bytes_opt().is_some(), "{name}: no min");
+            assert!(c.column_index_offset().is_some(), "{name}: no column index");
+            let enc: Vec<E> = c.encodings().collect();
+            if name == "trial" || name.starts_with("truth_") {
+                assert!(enc.contains(&E::RLE_DICTIONARY), "{name}: {enc:?}");
+                assert!(!enc.contains(&E::BYTE_STREAM_SPLIT), "{name}: {enc:?}");
+            } else {
+                assert!(enc.contains(&E::BYTE_STREAM_SPLIT), "{name}: {enc:?}");
+            }
+        }
+        // the trial column must match the manifest
+        rewrite_with(&dir, |b| {
+            let i = b.schema().index_of("trial").unwrap();
+            let mut cols = b.columns().to_vec();
+            let mut ids = vec!["t1"; b.num_rows()];
+            ids[5] = "t8";
+            cols[i] = Arc::new(StringArray::from(ids));
+            RecordBatch::try_new(b.schema(), cols).unwrap()
+        });
+        let e = open_and_load_error(&dir);
+        assert!(e.contains("column `trial`: row 5 holds `t8`"), "{e}");
+    }
+
+    #[test]
+    fn a_partly_null_group_is_refused() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = one_trial_dataset(tmp.path());
+        rewrite_with(&dir, |b| {
+            let i = b.schema().index_of("imu_ay").unwrap();
+            let mut cols = b.columns().to_vec();
+            let v: Vec<Option<f64>> = (0..b.num_rows()).map(|r| (r != 3).then_some(1.0)).collect();
+            cols[i] = Arc::new(Float64Array::from(v));
+            RecordBatch::try_new(b.schema(), cols).unwrap()
+        });
+        let e = open_and_load_error(&dir);
+        assert!(e.contains("column `imu_ay`: null value at row 3"), "{e}");
     }
 }

@@ -1,55 +1,63 @@
-//! Import of real recordings: one CSV per trial plus a mapping file (TOML)
-//! naming which column is which signal, the units, the sample rate, the goal
-//! positions and the beep time; resampled to the dataset rate.
+//! Import of real recordings: one CSV per trial, or several (one per
+//! sensor, `[[part]]`s of the mapping), plus a mapping file (TOML) naming
+//! which column is which signal, the units and frames, the rates, the goals,
+//! the beep and the per-trial metadata; resampled to the dataset rate.
 //!
 //! Real recordings become the same [`Recording`] + [`TrialMeta`] the
 //! simulator writes, so the recognizer runs the same way on both (paper
 //! section 3.1: handle force and velocity at 200 Hz from F/T sensors and
-//! motion capture). `docs/importing.md` documents the mapping file.
+//! motion capture). `docs/importing.md` documents the mapping file, with a
+//! worked example of a rig with two sensors on the object and no time
+//! column.
 //!
-//! Per CSV file ([`import_csv`]):
-//! 1. the needed columns are read (the `csv` crate); a missing column, text
-//!    or an empty field in a number column, NaN/inf, an empty file are
-//!    errors naming file, line and column;
-//! 2. time is converted to seconds from the first sample; it must increase
-//!    strictly, and a step longer than `[time] max_gap_periods` source
-//!    periods is a gap (error). The source rate is `[time] source_rate_hz`
-//!    or the median step;
-//! 3. signals are converted to SI and rotated into the world frame (z up);
-//! 4. when downsampling, every signal goes through the zero-phase
-//!    anti-alias FIR ([`filter::AntiAlias`]); then all are linearly
-//!    interpolated ([`filter::resample_linear`]) onto the uniform grid
-//!    `k / rate`, `k = 0, 1, ...` up to the last source time;
-//! 5. handle velocity, when the CSV has none, is derived from the resampled
-//!    positions at the dataset rate by the motion-capture filter the
-//!    simulator's rig uses ([`filter::mocap_velocity`]: zero-phase 2nd-order
-//!    Butterworth low-pass at 8 Hz, then central difference).
+//! Per trial ([`import_trial`]; [`group_files`] finds a trial's files), five
+//! steps, one function each in `steps`:
+//! 1. `read`: the needed columns of each file (the `csv` crate); missing
+//!    columns (all at once), text or an empty field in a number column,
+//!    NaN/inf, an empty file are errors naming file, line and column;
+//! 2. `time_axes`: each file's time in seconds, from its time column or
+//!    (none) row `i` at `i / source_rate_hz`; it must increase strictly, and
+//!    a step longer than `[time] max_gap_periods` source periods is a gap
+//!    (error). The trial spans the time every file covers;
+//! 3. `to_world`: signals to SI and into the world frame (z up): fixed
+//!    rotations (axes or matrix, then a yaw), the tray's orientation for
+//!    sensors fixed to the tray (interpolated onto the sensor's samples when
+//!    the pose is another file), handles at a fixed offset on the tray;
+//! 4. `resample`: when downsampling, every signal goes through the
+//!    zero-phase anti-alias FIR ([`filter::AntiAlias`]); then all are
+//!    linearly interpolated ([`filter::resample_linear`]) onto the uniform
+//!    grid `k / rate`, `k = 0, 1, ...` up to the end;
+//! 5. `velocities`: handle velocity, when the CSV has none, is derived from
+//!    the resampled positions at the dataset rate by the motion-capture
+//!    filter the simulator's rig uses ([`filter::mocap_velocity`], the one
+//!    implementation: zero-phase 2nd-order Butterworth low-pass at 8 Hz with
+//!    odd-reflection padding, then central difference).
 //!
-//! A batch ([`import_batch`], [`import_to_dataset`]) tries every file and
-//! reports **every** bad trial ([`Error::Batch`]); nothing is written when
+//! Then the checks of [`checks`] (warnings: a force sign against the
+//! format's convention, goals on one line through the start) and the beep.
+//!
+//! A batch ([`import_batch`], [`import_to_dataset`]) tries every trial and
+//! reports **every** bad one ([`Error::Batch`]); nothing is written when
 //! any fails unless `skip_bad` is set.
 //!
 //! The filters are written by hand (see [`filter`]): no well-kept crate
 //! offers these small zero-phase designs for `f64` series.
 
-pub mod filter;
+pub mod checks;
 pub mod mapping;
+/// The filters (the one implementation of the workspace, in [`crate::filter`]).
+pub use crate::filter;
+mod steps;
 mod table;
 pub mod units;
 
 use std::path::{Path, PathBuf};
 
-use nalgebra::{Matrix3, UnitQuaternion, Vector3};
-
 pub use filter::VelocityFilterParams;
-pub use mapping::{Beep, ForceFrame, Mapping, MappingFile, ResolvedMeta};
+pub use mapping::{Beep, ForceFrame, Mapping, MappingFile, QuatOrder, ResolvedMeta};
 
 use crate::dataset::DatasetWriter;
-use crate::{
-    DatasetManifest, Error, HandleSignals, Outcome, Recording, Result, TraySignals, TrialMeta,
-    FORMAT_VERSION,
-};
-use table::{BeepColumn, Wanted};
+use crate::{DatasetManifest, Error, Outcome, Recording, Result, TrialMeta, FORMAT_VERSION};
 
 /// One imported trial.
 #[derive(Debug, Clone, PartialEq)]
@@ -58,6 +66,22 @@ pub struct ImportedTrial {
     pub meta: TrialMeta,
     /// Its signals at the mapping's output rate.
     pub recording: Recording,
+    /// The `[[extra]]` columns at the output rate, as `(name, values)`; the
+    /// dataset stores them as `x_<name>`.
+    pub extra: Vec<(String, Vec<f64>)>,
+    /// What the checks of [`checks`] found (not errors).
+    pub warnings: Vec<String>,
+}
+
+/// The files of one trial: one CSV, or one per `[[part]]` of the mapping.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TrialFiles {
+    /// The file key: the CSV's stem, or with `[[part]]`s the stem without
+    /// the part's suffix. `[[trial]] file` names it; it is the trial id
+    /// unless `[[trial]] id` gives another.
+    pub key: String,
+    /// The files, in `[[part]]` order (one file without parts).
+    pub files: Vec<PathBuf>,
 }
 
 /// The trial id of a CSV path: its file stem, which must be a valid dataset
@@ -80,7 +104,7 @@ fn stem_of(path: &Path) -> Result<String> {
     if let Some(c) = bad {
         return Err(Error::format(
             path,
-            format!("the file stem `{stem}` is the trial id and may not contain `{c}` (allowed: ASCII letters, digits, `_`, `-`, `.`); rename the file"),
+            format!("the file stem `{stem}` is the trial id and may not contain `{c}` (allowed: ASCII letters, digits, `_`, `-`, `.`); rename the file, or give the trial an `id` in its [[trial]] entry"),
         ));
     }
     if stem.starts_with('.') {
@@ -92,347 +116,194 @@ fn stem_of(path: &Path) -> Result<String> {
     Ok(stem.to_string())
 }
 
-fn vec3_cols(key: &str, names: &[String; 3]) -> [Wanted; 3] {
-    let axes = ["x", "y", "z"];
-    std::array::from_fn(|i| Wanted {
-        key: format!("{key}[{i}] ({})", axes[i]),
-        name: names[i].clone(),
-    })
+/// Groups the CSV files `paths` into trials: one file per trial, or with
+/// `[[part]]`s the files `KEY<suffix>.csv` of every part. Returns the trials
+/// in the order their first file appears, and one line per file that fits
+/// no trial (a name that is not an id, a suffix of no part, a part given
+/// twice, a trial missing a part).
+#[must_use]
+pub fn group_files(mapping: &Mapping, paths: &[PathBuf]) -> (Vec<TrialFiles>, Vec<String>) {
+    let parts = &mapping.file.part;
+    let mut trials: Vec<TrialFiles> = Vec::new();
+    let mut failures = Vec::new();
+    for path in paths {
+        let stem = match stem_of(path) {
+            Ok(s) => s,
+            Err(e) => {
+                failures.push(e.to_string());
+                continue;
+            }
+        };
+        if parts.is_empty() {
+            if let Some(first) = trials.iter().find(|t| t.key == stem) {
+                failures.push(format!(
+                    "{}: trial id `{stem}` (the file stem) is already used by {}",
+                    path.display(),
+                    first.files[0].display()
+                ));
+                continue;
+            }
+            trials.push(TrialFiles {
+                key: stem,
+                files: vec![path.clone()],
+            });
+            continue;
+        }
+        let Some((p, key)) = parts.iter().enumerate().find_map(|(i, p)| {
+            stem.strip_suffix(p.suffix.as_str())
+                .filter(|k| !k.is_empty())
+                .map(|k| (i, k.to_string()))
+        }) else {
+            let s: Vec<String> = parts
+                .iter()
+                .map(|p| format!("`{}` ({})", p.suffix, p.name))
+                .collect();
+            failures.push(format!(
+                "{}: the file name ends in none of the [[part]] suffixes {}",
+                path.display(),
+                s.join(", ")
+            ));
+            continue;
+        };
+        let at = match trials.iter().position(|t| t.key == key) {
+            Some(i) => i,
+            None => {
+                trials.push(TrialFiles {
+                    key: key.clone(),
+                    files: vec![PathBuf::new(); parts.len()],
+                });
+                trials.len() - 1
+            }
+        };
+        let slot = &mut trials[at].files[p];
+        if slot.as_os_str().is_empty() {
+            *slot = path.clone();
+        } else {
+            failures.push(format!(
+                "{}: trial `{key}` already has its part `{}` from {}",
+                path.display(),
+                parts[p].name,
+                slot.display()
+            ));
+        }
+    }
+    trials.retain(|t| {
+        let missing: Vec<String> = t
+            .files
+            .iter()
+            .zip(parts)
+            .filter(|(f, _)| f.as_os_str().is_empty())
+            .map(|(_, p)| format!("`{}` ({}{}.csv)", p.name, t.key, p.suffix))
+            .collect();
+        if missing.is_empty() {
+            return true;
+        }
+        failures.push(format!(
+            "trial `{}`: missing part(s) {} (given: {})",
+            t.key,
+            missing.join(", "),
+            t.files
+                .iter()
+                .filter(|f| !f.as_os_str().is_empty())
+                .map(|f| f.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+        false
+    });
+    (trials, failures)
 }
 
-/// Reads one CSV file into a trial. `index` is the trial's interaction index
-/// unless its `[[trial]]` entry gives one.
+/// Reads one CSV file into a trial (a mapping without `[[part]]`s). `index`
+/// is the trial's interaction index unless its `[[trial]]` entry gives one.
 ///
 /// # Errors
 /// [`Error::Format`] naming the CSV file (or the mapping file, for its
 /// metadata), the line and the column; [`Error::Io`] if it cannot be read.
 pub fn import_csv(mapping: &Mapping, path: &Path, index: usize) -> Result<ImportedTrial> {
-    let stem = stem_of(path)?;
-    let meta = mapping
-        .trial_meta(&stem)
-        .map_err(|m| Error::format(&mapping.path, m))?;
-    let f = &mapping.file;
-
-    // -- the columns to read
-    let mut wanted = vec![Wanted {
-        key: "[time] column".into(),
-        name: f.time.column.clone(),
-    }];
-    let mut vel_col = [None; 2];
-    let mut base = [0usize; 2];
-    for (k, p) in f.partner.iter().enumerate() {
-        base[k] = wanted.len();
-        wanted.extend(vec3_cols(&format!("[[partner]] {} force", k + 1), &p.force));
-        wanted.extend(vec3_cols(
-            &format!("[[partner]] {} position", k + 1),
-            &p.position,
-        ));
-        if let Some(v) = &p.velocity {
-            vel_col[k] = Some(wanted.len());
-            wanted.extend(vec3_cols(&format!("[[partner]] {} velocity", k + 1), v));
-        }
-    }
-    let tray_base = f.tray.as_ref().map(|t| {
-        let b = wanted.len();
-        wanted.extend(vec3_cols("[tray] position", &t.position));
-        let q = ["w", "x", "y", "z"];
-        wanted.extend((0..4).map(|i| Wanted {
-            key: format!("[tray] orientation[{i}] ({})", q[i]),
-            name: t.orientation[i].clone(),
-        }));
-        wanted.extend(vec3_cols("[tray] imu_accel", &t.imu_accel));
-        wanted.extend(vec3_cols("[tray] imu_gyro", &t.imu_gyro));
-        b
-    });
-    let beep_col = match (&mapping.beep, meta.beep_time) {
-        (_, Some(_)) | (Beep::Fixed(_) | Beep::PerTrial, None) => None,
-        (Beep::Flag { column, threshold }, None) => Some(BeepColumn::Flag {
-            name: column.clone(),
-            threshold: *threshold,
-        }),
-        (Beep::Marker { column, marker }, None) => Some(BeepColumn::Marker {
-            name: column.clone(),
-            marker: marker.clone(),
-        }),
-    };
-    if meta.beep_time.is_none() && mapping.beep == Beep::PerTrial {
+    if !mapping.file.part.is_empty() {
         return Err(Error::format(
             &mapping.path,
-            format!("trial `{stem}` has no beep time: give `beep_time` in its [[trial]] entry, or a [beep] table"),
+            "this mapping has [[part]]s: a trial is several files; import them together \
+             (`comanip import` groups them by name)",
         ));
     }
+    let files = TrialFiles {
+        key: stem_of(path)?,
+        files: vec![path.to_path_buf()],
+    };
+    import_trial(mapping, &files, index)
+}
 
-    let table = table::read(
-        path,
-        f.csv.delimiter as u8,
-        f.csv.comment.map(|c| c as u8),
-        &wanted,
-        beep_col.as_ref(),
-    )?;
-    let n = table.lines.len();
-    if n < 3 {
-        return Err(Error::format(
-            path,
-            format!(
-                "only {n} data row(s) (to line {}); a trial needs at least 3",
-                table.lines[n - 1]
-            ),
-        ));
-    }
-
-    // -- time
-    let tf = f.time.unit.factor();
-    let t0 = table.cols[0][0];
-    let t: Vec<f64> = table.cols[0].iter().map(|&v| (v - t0) * tf).collect();
-    let tcol = &f.time.column;
-    for i in 1..n {
-        if t[i] <= t[i - 1] {
-            let what = if t[i] == t[i - 1] {
-                "repeats"
-            } else {
-                "goes backwards"
-            };
-            return Err(Error::format(
-                path,
-                format!(
-                    "line {}, column `{tcol}`: time {what} ({} at line {} then {} here)",
-                    table.lines[i],
-                    table.cols[0][i - 1],
-                    table.lines[i - 1],
-                    table.cols[0][i]
-                ),
-            ));
-        }
-    }
-    let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
-    steps.sort_by(f64::total_cmp);
-    let median = steps[steps.len() / 2];
-    let period = match f.time.source_rate_hz {
-        Some(fs) => {
-            let p = 1.0 / fs;
-            if ((median - p) / p).abs() > 0.05 {
-                return Err(Error::format(
-                    path,
-                    format!(
-                        "column `{tcol}`: the median time step is {median:.6} s ({:.3} Hz) but [time] source_rate_hz = {fs}",
-                        1.0 / median
-                    ),
-                ));
-            }
-            p
-        }
-        None => median,
-    };
-    let fs_src = 1.0 / period;
-    let max_gap = f.time.max_gap_periods;
-    for i in 1..n {
-        let dt = t[i] - t[i - 1];
-        if dt > max_gap * period {
-            return Err(Error::format(
-                path,
-                format!(
-                    "line {}, column `{tcol}`: gap of {dt:.6} s after line {} ({:.1} sample periods of {period:.6} s; [time] max_gap_periods = {max_gap})",
-                    table.lines[i],
-                    table.lines[i - 1],
-                    dt / period
-                ),
-            ));
-        }
-    }
-
-    // -- signals to SI, world frame
-    let col3 = |b: usize, factor: f64| -> Vec<Vector3<f64>> {
-        (0..n)
-            .map(|i| {
-                Vector3::new(table.cols[b][i], table.cols[b + 1][i], table.cols[b + 2][i]) * factor
-            })
-            .collect()
-    };
-    let frame = mapping.frame_rotation;
-    let trans = Vector3::from(mapping.frame_translation);
-    let tray_q: Option<Vec<UnitQuaternion<f64>>> = match tray_base {
-        Some(b) => {
-            let qf = mapping.frame_quaternion();
-            let mut out: Vec<UnitQuaternion<f64>> = Vec::with_capacity(n);
-            for i in 0..n {
-                let c = b + 3;
-                let raw = nalgebra::Quaternion::new(
-                    table.cols[c][i],
-                    table.cols[c + 1][i],
-                    table.cols[c + 2][i],
-                    table.cols[c + 3][i],
-                );
-                let norm = raw.norm();
-                if (norm - 1.0).abs() > 0.05 {
-                    return Err(Error::format(
-                        path,
-                        format!(
-                            "line {}, columns {} ([tray] orientation): quaternion has length {norm:.4}; expected a unit quaternion w, x, y, z",
-                            table.lines[i],
-                            f.tray.as_ref().map_or(String::new(), |t| t.orientation.join(", "))
-                        ),
-                    ));
-                }
-                let mut q = qf * UnitQuaternion::from_quaternion(raw);
-                if let Some(prev) = out.last() {
-                    if q.coords.dot(&prev.coords) < 0.0 {
-                        q = UnitQuaternion::new_unchecked(-q.into_inner());
-                    }
-                }
-                out.push(q);
-            }
-            Some(out)
-        }
-        None => None,
-    };
-    // All channels at the source rate; `slot` remembers where each group is.
-    let mut chans: Vec<Vec<f64>> = Vec::new();
-    let push3 = |chans: &mut Vec<Vec<f64>>, series: &[Vector3<f64>]| -> usize {
-        let at = chans.len();
-        for a in 0..3 {
-            chans.push(series.iter().map(|v| v[a]).collect());
-        }
-        at
-    };
-    let mut slots = [[0usize; 3]; 2]; // force, position, velocity (usize::MAX: derive)
-    for k in 0..2 {
-        let p = &f.partner[k];
-        let rf: Matrix3<f64> = mapping.force_rotation[k];
-        let force: Vec<Vector3<f64>> = col3(base[k], f.units.force.factor())
-            .into_iter()
-            .enumerate()
-            .map(|(i, v)| {
-                let v = rf * v;
-                match (&p.force_frame, &tray_q) {
-                    (ForceFrame::Tray, Some(q)) => q[i] * v,
-                    _ => v,
-                }
-            })
-            .collect();
-        let pos: Vec<Vector3<f64>> = col3(base[k] + 3, f.units.position.factor())
-            .into_iter()
-            .map(|v| frame * v + trans)
-            .collect();
-        slots[k][0] = push3(&mut chans, &force);
-        slots[k][1] = push3(&mut chans, &pos);
-        slots[k][2] = match vel_col[k] {
-            Some(b) => {
-                let vel: Vec<Vector3<f64>> = col3(b, f.units.velocity.factor())
-                    .into_iter()
-                    .map(|v| frame * v)
-                    .collect();
-                push3(&mut chans, &vel)
-            }
-            None => usize::MAX,
-        };
-    }
-    let mut tray_slot = None;
-    if let (Some(b), Some(q)) = (tray_base, &tray_q) {
-        let pos: Vec<Vector3<f64>> = col3(b, f.units.position.factor())
-            .into_iter()
-            .map(|v| frame * v + trans)
-            .collect();
-        let at = push3(&mut chans, &pos);
-        // nalgebra stores quaternion coords as [i, j, k, w]; we keep w, x, y, z
-        for c in [3usize, 0, 1, 2] {
-            chans.push(q.iter().map(|q| q.coords[c]).collect());
-        }
-        push3(&mut chans, &col3(b + 7, f.units.imu_accel.factor()));
-        push3(&mut chans, &col3(b + 10, f.units.imu_gyro.factor()));
-        tray_slot = Some(at);
-    }
-
-    // -- anti-alias and resample
-    let fs_out = f.output.sample_rate_hz;
-    if let Some(aa) = filter::AntiAlias::new(fs_src, fs_out * (1.0 + 1e-9)) {
-        for c in &mut chans {
-            *c = aa.apply(c);
-        }
-    }
-    let t_last = t[n - 1];
-    let n_out = (t_last * fs_out + 1e-9).floor() as usize + 1;
-    if n_out < 3 {
-        return Err(Error::format(
-            path,
-            format!(
-                "column `{tcol}`: the recording lasts {t_last} s, less than 3 output samples at {fs_out} Hz"
-            ),
-        ));
-    }
-    let grid: Vec<f64> = (0..n_out).map(|k| k as f64 / fs_out).collect();
-    let out: Vec<Vec<f64>> = chans
-        .iter()
-        .map(|c| filter::resample_linear(&t, c, &grid))
-        .collect();
-    let v3 = |c: usize| -> Vec<[f64; 3]> {
-        (0..n_out)
-            .map(|i| [out[c][i], out[c + 1][i], out[c + 2][i]])
-            .collect()
-    };
-    let mk_handle = |k: usize| {
-        let [fs, ps, vs] = slots[k];
-        let velocity = if vs == usize::MAX {
-            // the motion-capture velocity model, at the dataset rate as the
-            // simulator's rig derives it
-            let comps: Vec<Vec<f64>> = (0..3)
-                .map(|a| filter::mocap_velocity(&grid, &out[ps + a], fs_out, &f.velocity_filter))
-                .collect();
-            (0..n_out)
-                .map(|i| [comps[0][i], comps[1][i], comps[2][i]])
-                .collect()
-        } else {
-            v3(vs)
-        };
-        HandleSignals {
-            force: v3(fs),
-            position: v3(ps),
-            velocity,
-        }
-    };
-    let tray = tray_slot.map(|at| {
-        let orientation = (0..n_out)
-            .map(|i| {
-                let q = [
-                    out[at + 3][i],
-                    out[at + 4][i],
-                    out[at + 5][i],
-                    out[at + 6][i],
-                ];
-                let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
-                q.map(|v| v / norm)
-            })
-            .collect();
-        TraySignals {
-            position: v3(at),
-            orientation,
-            imu_accel: v3(at + 7),
-            imu_gyro: v3(at + 10),
-        }
-    });
+/// Imports one trial from its files, in the five steps of the
+/// [module docs](self) ([`steps`]), then checks it ([`checks`]).
+///
+/// # Errors
+/// As [`import_csv`].
+pub fn import_trial(mapping: &Mapping, files: &TrialFiles, index: usize) -> Result<ImportedTrial> {
+    let meta = mapping
+        .trial_meta(&files.key)
+        .map_err(|m| Error::format(&mapping.path, m))?;
+    let id = meta.id.clone().unwrap_or_else(|| files.key.clone());
+    let first = &files.files[0];
+    let plan = steps::Plan::new(mapping, &meta)?;
+    let tables = steps::read(mapping, &files.files, &plan)?;
+    let (clocks, t_end) = steps::time_axes(mapping, &files.files, &plan, &tables)?;
+    let (chans, slots) = steps::to_world(mapping, &files.files, &plan, &tables, &clocks)?;
+    let (grid, out) = steps::resample(mapping, first, &clocks, &chans, t_end)?;
+    let (handles, tray) = steps::velocities(mapping, &grid, &out, &slots);
+    let mut warnings = Vec::new();
 
     // -- beep
     let beep_time = match (meta.beep_time, &mapping.beep) {
         (Some(b), _) => b,
         (None, Beep::Fixed(b)) => *b,
         (None, Beep::Flag { .. } | Beep::Marker { .. }) => {
-            let row = table
+            let (p, _) = plan.beep.as_ref().expect("planned with the beep");
+            let row = tables[*p]
                 .beep_row
                 .expect("read() fails when the beep column has no beep");
-            t[row]
+            let b = clocks[*p].t[row];
+            if b < 0.0 {
+                return Err(Error::format(
+                    &files.files[*p],
+                    format!(
+                        "line {}: the beep is {:.3} s before the trial starts (every part has started)",
+                        tables[*p].lines[row],
+                        -b
+                    ),
+                ));
+            }
+            b
         }
-        (None, Beep::PerTrial) => unreachable!("checked above"),
+        (None, Beep::PerTrial) => {
+            warnings.push(format!(
+                "trial `{id}`: no beep ([beep] table or `beep_time`): the beep is taken at the \
+                 first sample (beep_time = 0)"
+            ));
+            0.0
+        }
     };
-    if beep_time > t_last {
+    if beep_time > t_end {
         return Err(Error::format(
-            path,
-            format!("the beep time {beep_time} s is after the end of the recording ({t_last:.3} s after its first sample)"),
+            first,
+            format!("the beep time {beep_time} s is after the end of the recording ({t_end:.3} s after its first sample)"),
         ));
     }
+    warnings.extend(checks::force_sign(&id, &handles));
+    warnings.extend(checks::opposite_goals(&id, &mapping.goals, &handles));
 
-    let handles = [mk_handle(0), mk_handle(1)];
+    let n_out = grid.len();
+    let extra = mapping
+        .file
+        .extra
+        .iter()
+        .zip(&slots.extra)
+        .map(|(x, &c)| (x.name.clone(), out[c].clone()))
+        .collect();
     let recording = Recording {
-        trial_id: stem.clone(),
-        sample_rate_hz: fs_out,
+        trial_id: id.clone(),
+        sample_rate_hz: mapping.file.output.sample_rate_hz,
         time: grid,
         beep_time,
         goals: mapping.goals.clone(),
@@ -440,7 +311,7 @@ pub fn import_csv(mapping: &Mapping, path: &Path, index: usize) -> Result<Import
         tray,
     };
     let meta = TrialMeta {
-        id: stem,
+        id,
         index: meta.index.unwrap_or(index),
         dyad: meta.dyad,
         partners: meta.partners,
@@ -454,7 +325,12 @@ pub fn import_csv(mapping: &Mapping, path: &Path, index: usize) -> Result<Import
         },
         has_truth: false,
     };
-    Ok(ImportedTrial { meta, recording })
+    Ok(ImportedTrial {
+        meta,
+        recording,
+        extra,
+        warnings,
+    })
 }
 
 /// What a batch import did.
@@ -482,33 +358,34 @@ where
     F: FnMut(ImportedTrial) -> Result<()>,
 {
     let mut report = BatchReport::default();
-    let mut seen: Vec<(String, &Path)> = Vec::new();
-    for (index, path) in paths.iter().enumerate() {
-        let stem = match stem_of(path) {
-            Ok(s) => s,
-            Err(e) => {
-                report.failures.push(e.to_string());
-                continue;
-            }
+    if mapping.goals.len() < 2 {
+        report.warnings.push(format!(
+            "{}: {} [[goal]] table(s): the recognizer needs at least two goals to tell apart \
+             (`stats` and `plot-trial` work without)",
+            mapping.path.display(),
+            mapping.goals.len()
+        ));
+    }
+    let (trials, failures) = group_files(mapping, paths);
+    report.failures = failures;
+    for (i, files) in trials.iter().enumerate() {
+        // The interaction index: the file's position on the command line
+        // (one file per trial), or the trial's position (several parts).
+        let index = if mapping.file.part.is_empty() {
+            paths.iter().position(|p| *p == files.files[0]).unwrap_or(i)
+        } else {
+            i
         };
-        if let Some((_, first)) = seen.iter().find(|(s, _)| *s == stem) {
-            report.failures.push(format!(
-                "{}: trial id `{stem}` (the file stem) is already used by {}",
-                path.display(),
-                first.display()
-            ));
-            continue;
-        }
-        seen.push((stem, path));
-        match import_csv(mapping, path, index) {
+        match import_trial(mapping, files, index) {
             Ok(trial) => {
                 report.imported.push(trial.meta.id.clone());
+                report.warnings.extend(trial.warnings.iter().cloned());
                 sink(trial)?;
             }
             Err(e) => {
                 let line = match &e {
-                    Error::Format { path: p, .. } if p != path => {
-                        format!("{} (trial {}): {e}", path.display(), index)
+                    Error::Format { path: p, .. } if !files.files.contains(p) => {
+                        format!("{} (trial {}): {e}", files.files[0].display(), index)
                     }
                     _ => e.to_string(),
                 };
@@ -516,10 +393,10 @@ where
             }
         }
     }
-    let stems: Vec<&str> = seen.iter().map(|(s, _)| s.as_str()).collect();
-    for s in mapping.unused_trial_entries(&stems) {
+    let keys: Vec<&str> = trials.iter().map(|t| t.key.as_str()).collect();
+    for s in mapping.unused_trial_entries(&keys) {
         report.warnings.push(format!(
-            "{}: [[trial]] file = `{s}` matches none of the CSV files imported",
+            "{}: [[trial]] file = `{s}` matches none of the trials imported",
             mapping.path.display()
         ));
     }
@@ -593,7 +470,7 @@ pub fn import_to_dataset(
     let writer = DatasetWriter::create(out, options.force)?;
     let mut trials = Vec::with_capacity(paths.len());
     let report = import_batch(mapping, paths, |t| {
-        writer.write_trial(&t.meta, &t.recording, None)?;
+        writer.write_trial_with_extra(&t.meta, &t.recording, None, &t.extra)?;
         trials.push(t.meta);
         Ok(())
     })?;

@@ -30,6 +30,7 @@ mod truth;
 
 pub mod atomic;
 pub mod dataset;
+pub mod filter;
 pub mod import;
 
 pub use error::{Error, Result};

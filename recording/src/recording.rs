@@ -48,9 +48,10 @@ pub struct TraySignals {
     /// Tray orientation as a unit quaternion `[w, x, y, z]` (body to world).
     pub orientation: Vec<[f64; 4]>,
     /// IMU linear acceleration (specific force: includes the reaction to
-    /// gravity, so +9.81 on z at rest), tray body frame, m/s².
+    /// gravity, so +9.81 on z at rest), tray body frame, m/s². Empty (and
+    /// `imu_gyro` too) when the rig tracks the tray's pose without an IMU.
     pub imu_accel: Vec<[f64; 3]>,
-    /// IMU angular velocity, tray body frame, rad/s.
+    /// IMU angular velocity, tray body frame, rad/s (empty without an IMU).
     pub imu_gyro: Vec<[f64; 3]>,
 }
 
@@ -64,7 +65,8 @@ pub struct Recording {
     /// Sample rate, Hz (200 in the paper).
     pub sample_rate_hz: f64,
     /// Sample times, seconds from the start of the recording, strictly
-    /// increasing with a constant step `1 / sample_rate_hz`.
+    /// increasing with a constant step `1 / sample_rate_hz`: simulated and
+    /// imported recordings hold exactly `k as f64 / sample_rate_hz`.
     pub time: Vec<f64>,
     /// Time of the start beep, seconds on the same clock as [`Recording::time`].
     pub beep_time: f64,

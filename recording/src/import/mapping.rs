@@ -42,8 +42,10 @@ impl Default for CsvOptions {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TimeSpec {
-    /// Name of the time column.
-    pub column: String,
+    /// Name of the time column. Without one, the rows are taken at the known
+    /// `source_rate_hz`: the time of row `i` (from 0) is `i / source_rate_hz`.
+    #[serde(default)]
+    pub column: Option<String>,
     /// Unit of the time column (`s`, `ms`, `us` or seconds per unit).
     #[serde(default)]
     pub unit: Unit<Time>,
@@ -58,6 +60,70 @@ pub struct TimeSpec {
 
 fn default_max_gap() -> f64 {
     3.0
+}
+
+impl Default for TimeSpec {
+    fn default() -> Self {
+        Self {
+            column: None,
+            unit: Unit::default(),
+            source_rate_hz: None,
+            max_gap_periods: default_max_gap(),
+        }
+    }
+}
+
+/// `[[part]]`: one file of a trial recorded as several CSV files (e.g. one
+/// per sensor). The file of part `P` of trial `ID` is `ID<suffix>.csv`;
+/// columns of a part are named `P:column` in the mapping. Parts are joined on
+/// time: each part's own time column, or (none has one) row `i` at
+/// `i / source_rate_hz` of that part. The trial spans the time all parts
+/// cover.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PartSpec {
+    /// The part's name, used as the prefix `name:` of its columns.
+    pub name: String,
+    /// The file name ending (before `.csv`) of this part, e.g. `_ft1`.
+    pub suffix: String,
+    /// The part's time column (default `[time] column`).
+    #[serde(default)]
+    pub column: Option<String>,
+    /// The part's sample rate, Hz (default `[time] source_rate_hz`).
+    #[serde(default)]
+    pub source_rate_hz: Option<f64>,
+}
+
+/// The order of the four quaternion columns of `[tray] orientation`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum QuatOrder {
+    /// `w, x, y, z` (scalar first; the dataset format's order).
+    #[default]
+    Wxyz,
+    /// `x, y, z, w` (scalar last, as ROS, Unity, scipy and many mocap
+    /// exports write it).
+    Xyzw,
+}
+
+/// `[[extra]]`: a further column kept in the dataset (a torque, a marker, a
+/// sensor temperature): written as float64 column `x_<name>`, multiplied by
+/// `scale`, resampled like every signal, never rotated.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExtraSpec {
+    /// Name in the dataset (ASCII letters, digits, `_`); the column is
+    /// `x_<name>`.
+    pub name: String,
+    /// The CSV column (`part:column` with `[[part]]`s).
+    pub column: String,
+    /// Factor applied to the values (default 1).
+    #[serde(default = "one")]
+    pub scale: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 /// `[output]`: the dataset rate.
@@ -95,7 +161,8 @@ pub struct UnitsSpec {
 
 /// A fixed frame change: either `axes` (each world axis x, y, z as a signed
 /// source axis, e.g. `["x", "-z", "y"]`) or `rotation` (a 3×3 matrix, rows
-/// world x, y, z, `world = rotation · source`), never both.
+/// world x, y, z, `world = rotation · source`, orthonormal to 1e-6), never
+/// both; then a turn of `yaw_deg` about the world's z (up) axis.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FrameSpec {
@@ -105,6 +172,11 @@ pub struct FrameSpec {
     /// Rotation matrix (rows = world axes in source coordinates).
     #[serde(default)]
     pub rotation: Option<[[f64; 3]; 3]>,
+    /// A turn about the world's up axis after `axes`/`rotation`, degrees,
+    /// counter-clockwise seen from above (how a lab usually states the
+    /// heading of its capture frame).
+    #[serde(default)]
+    pub yaw_deg: Option<f64>,
     /// Added to positions after rotation, metres, world frame (only in the
     /// top-level `[frame]`).
     #[serde(default)]
@@ -132,8 +204,15 @@ pub enum ForceFrame {
 pub struct PartnerColumns {
     /// Force x, y, z columns (force applied by the partner on the tray).
     pub force: [String; 3],
-    /// Handle position x, y, z columns.
-    pub position: [String; 3],
+    /// Handle position x, y, z columns (or `handle_offset`).
+    #[serde(default)]
+    pub position: Option<[String; 3]>,
+    /// The handle's position in the tray's body frame, metres (instead of
+    /// `position` columns, for a rig that tracks only the object): the
+    /// handle is at `tray position + orientation · handle_offset`. Needs
+    /// `[tray]`.
+    #[serde(default)]
+    pub handle_offset: Option<[f64; 3]>,
     /// Handle velocity x, y, z columns; derived from positions when absent.
     #[serde(default)]
     pub velocity: Option<[String; 3]>,
@@ -148,20 +227,31 @@ pub struct PartnerColumns {
     /// Same as `force_axes`, as a matrix.
     #[serde(default)]
     pub force_rotation: Option<[[f64; 3]; 3]>,
+    /// A turn of the sensor about its frame's z axis, degrees, after
+    /// `force_axes`/`force_rotation`.
+    #[serde(default)]
+    pub force_yaw_deg: Option<f64>,
 }
 
-/// `[tray]`: the tray pose and IMU columns (all four groups, or no `[tray]`).
+/// `[tray]`: the tray pose (required in the table) and the IMU columns
+/// (optional, both groups or neither).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrayColumns {
     /// Tray centre x, y, z.
     pub position: [String; 3],
-    /// Orientation quaternion w, x, y, z (body to source frame).
+    /// Orientation quaternion columns (body to source frame), in
+    /// `orientation_order`.
     pub orientation: [String; 4],
+    /// The order of the `orientation` columns (default `wxyz`).
+    #[serde(default)]
+    pub orientation_order: QuatOrder,
     /// IMU acceleration x, y, z (tray body frame, specific force).
-    pub imu_accel: [String; 3],
+    #[serde(default)]
+    pub imu_accel: Option<[String; 3]>,
     /// IMU angular velocity x, y, z (tray body frame).
-    pub imu_gyro: [String; 3],
+    #[serde(default)]
+    pub imu_gyro: Option<[String; 3]>,
 }
 
 /// `[beep]`: where the start beep is: a fixed `time` (seconds after the
@@ -228,6 +318,10 @@ pub struct TrialDefaults {
 pub struct TrialEntry {
     /// CSV file stem (file name without `.csv`), also the trial id.
     pub file: Spanned<String>,
+    /// The trial id in the dataset (default: the file stem, or with
+    /// `[[part]]`s the stem without the part's suffix).
+    #[serde(default)]
+    pub id: Option<String>,
     /// Interaction index in the study (default: position in the import).
     #[serde(default)]
     pub index: Option<usize>,
@@ -257,7 +351,11 @@ pub struct MappingFile {
     #[serde(default)]
     pub csv: CsvOptions,
     /// `[time]`.
+    #[serde(default)]
     pub time: TimeSpec,
+    /// `[[part]]`: the files of one trial (none: one CSV per trial).
+    #[serde(default)]
+    pub part: Vec<PartSpec>,
     /// `[output]`.
     #[serde(default)]
     pub output: OutputSpec,
@@ -278,8 +376,13 @@ pub struct MappingFile {
     /// `[beep]`.
     #[serde(default)]
     pub beep: Option<BeepSpec>,
-    /// `[[goal]]`, at least two.
+    /// `[[goal]]` (none for a recording without goals: a handover, free
+    /// carrying).
+    #[serde(default)]
     pub goal: Vec<GoalSpec>,
+    /// `[[extra]]`: further columns kept as `x_<name>`.
+    #[serde(default)]
+    pub extra: Vec<ExtraSpec>,
     /// `[defaults]`.
     #[serde(default)]
     pub defaults: TrialDefaults,
@@ -291,7 +394,8 @@ pub struct MappingFile {
 /// The beep source, checked.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Beep {
-    /// No `[beep]`: every trial must give `beep_time`.
+    /// No `[beep]`: a trial's `beep_time`, else none (the beep is taken at
+    /// the first sample, with a warning).
     PerTrial,
     /// A fixed time, seconds after the first sample.
     Fixed(f64),
@@ -404,7 +508,102 @@ fn frame_matrix(
     Ok(Some(m))
 }
 
+/// A turn of `yaw_deg` degrees about z (identity when absent).
+fn yaw_matrix(yaw_deg: Option<f64>, key: &str) -> std::result::Result<Matrix3<f64>, String> {
+    match yaw_deg {
+        None => Ok(Matrix3::identity()),
+        Some(y) if y.is_finite() => {
+            Ok(*Rotation3::from_axis_angle(&nalgebra::Vector3::z_axis(), y.to_radians()).matrix())
+        }
+        Some(y) => Err(format!(
+            "`{key}` = {y}: expected a finite number of degrees"
+        )),
+    }
+}
+
+/// Checks `[time]` and the `[[part]]`s: every part has a time axis (a
+/// column or a rate), all parts are joined the same way (all on a time
+/// column, or all on row index and rate), names and suffixes are unique.
+fn check_parts(file: &MappingFile) -> std::result::Result<(), String> {
+    let t = &file.time;
+    if file.part.is_empty() {
+        if t.column.is_none() && t.source_rate_hz.is_none() {
+            return Err(
+                "[time]: give `column` (the time column) or, for rows at a known rate, \
+                 `source_rate_hz` (row i is at i / source_rate_hz)"
+                    .into(),
+            );
+        }
+        return Ok(());
+    }
+    let mut with_column = 0;
+    for (i, p) in file.part.iter().enumerate() {
+        let key = format!("[[part]] {} (`{}`)", i + 1, p.name);
+        if p.name.is_empty() || p.name.contains(':') {
+            return Err(format!("{key}: name must be non-empty and without `:`"));
+        }
+        if p.suffix.is_empty() {
+            return Err(format!(
+                "{key}: suffix is empty (the file of part P of trial ID is ID<suffix>.csv)"
+            ));
+        }
+        for q in &file.part[..i] {
+            if q.name == p.name {
+                return Err(format!("{key}: name `{}` is used twice", p.name));
+            }
+            if q.suffix == p.suffix
+                || q.suffix.ends_with(&p.suffix)
+                || p.suffix.ends_with(&q.suffix)
+            {
+                return Err(format!(
+                    "{key}: suffix `{}` cannot be told from part `{}`'s `{}`",
+                    p.suffix, q.name, q.suffix
+                ));
+            }
+        }
+        if p.column.as_ref().is_some_and(|c| c.trim().is_empty()) {
+            return Err(format!("{key}: column is empty"));
+        }
+        if let Some(r) = p.source_rate_hz {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(format!(
+                    "{key}: source_rate_hz = {r}: expected a positive number of Hz"
+                ));
+            }
+        }
+        let column = p.column.is_some() || t.column.is_some();
+        if !column && p.source_rate_hz.or(t.source_rate_hz).is_none() {
+            return Err(format!(
+                "{key}: no time axis: give `column` or `source_rate_hz` (here or in [time])"
+            ));
+        }
+        with_column += usize::from(column);
+    }
+    if with_column != 0 && with_column != file.part.len() {
+        return Err(
+            "[[part]]: some parts have a time column and some do not; parts are joined on time \
+             (all with a time column on one clock) or on row index (all at known rates)"
+                .into(),
+        );
+    }
+    Ok(())
+}
+
 impl Mapping {
+    /// The time column and rate of part `part` (`None`: the single file of
+    /// a mapping without `[[part]]`s).
+    #[must_use]
+    pub fn part_time(&self, part: Option<usize>) -> (Option<&str>, Option<f64>) {
+        let t = &self.file.time;
+        match part.and_then(|i| self.file.part.get(i)) {
+            None => (t.column.as_deref(), t.source_rate_hz),
+            Some(p) => (
+                p.column.as_deref().or(t.column.as_deref()),
+                p.source_rate_hz.or(t.source_rate_hz),
+            ),
+        }
+    }
+
     /// Reads and checks the mapping file at `path`.
     ///
     /// # Errors
@@ -450,7 +649,12 @@ impl Mapping {
         if file.csv.comment.is_some_and(|c| c as u32 > 127) {
             return Err(bad("[csv] comment must be an ASCII character".into()));
         }
-        if file.time.column.trim().is_empty() {
+        if file
+            .time
+            .column
+            .as_ref()
+            .is_some_and(|c| c.trim().is_empty())
+        {
             return Err(bad("[time] column is empty".into()));
         }
         if let Some(r) = file.time.source_rate_hz {
@@ -466,6 +670,7 @@ impl Mapping {
                 file.time.max_gap_periods
             )));
         }
+        check_parts(&file).map_err(bad)?;
         let fs = file.output.sample_rate_hz;
         if !(fs.is_finite() && fs > 0.0) {
             return Err(bad(format!(
@@ -494,6 +699,7 @@ impl Mapping {
         )
         .map_err(bad)?
         .unwrap_or_else(Matrix3::identity);
+        let frame = yaw_matrix(file.frame.yaw_deg, "[frame] yaw_deg").map_err(bad)? * frame;
         let frame_rotation = Rotation3::from_matrix_unchecked(frame);
         let frame_translation = file.frame.translation.unwrap_or([0.0; 3]);
         if frame_translation.iter().any(|v| !v.is_finite()) {
@@ -509,11 +715,49 @@ impl Mapping {
                 true,
             )
             .map_err(bad)?;
+            let yaw = yaw_matrix(
+                p.force_yaw_deg,
+                &format!("[[partner]] {} force_yaw_deg", k + 1),
+            )
+            .map_err(bad)?;
             force_rotation[k] = match (fixed, p.force_frame) {
-                (Some(m), _) => m,
+                (Some(m), _) => yaw * m,
+                (None, ForceFrame::World) if p.force_yaw_deg.is_some() => yaw * frame,
                 (None, ForceFrame::World) => frame,
-                (None, ForceFrame::Tray) => Matrix3::identity(),
+                (None, ForceFrame::Tray) => yaw,
             };
+            match (&p.position, p.handle_offset) {
+                (Some(_), Some(_)) => {
+                    return Err(bad(format!(
+                        "[[partner]] {}: give `position` columns or a `handle_offset`, not both",
+                        k + 1
+                    )))
+                }
+                (None, None) => {
+                    return Err(bad(format!(
+                        "[[partner]] {}: missing `position` (the handle's x, y, z columns); \
+                         a rig that tracks only the tray gives `handle_offset = [x, y, z]` \
+                         (metres, tray body frame) instead",
+                        k + 1
+                    )))
+                }
+                (None, Some(o)) => {
+                    if o.iter().any(|v| !v.is_finite()) {
+                        return Err(bad(format!(
+                            "[[partner]] {} handle_offset has a non-finite entry",
+                            k + 1
+                        )));
+                    }
+                    if file.tray.is_none() {
+                        return Err(bad(format!(
+                            "[[partner]] {} handle_offset needs the tray pose: add a [tray] table \
+                             with `position` and `orientation`",
+                            k + 1
+                        )));
+                    }
+                }
+                (Some(_), None) => {}
+            }
             if p.force_frame == ForceFrame::Tray && file.tray.is_none() {
                 return Err(bad(format!(
                     "[[partner]] {} force_frame = \"tray\" needs the tray orientation: add a [tray] table",
@@ -521,11 +765,42 @@ impl Mapping {
                 )));
             }
         }
-        if file.goal.len() < 2 {
-            return Err(bad(format!(
-                "expected at least two [[goal]] tables, found {}",
-                file.goal.len()
-            )));
+        if let Some(t) = &file.tray {
+            if t.imu_accel.is_some() != t.imu_gyro.is_some() {
+                return Err(bad(
+                    "[tray]: give both `imu_accel` and `imu_gyro`, or neither (a rig without an IMU)"
+                        .into(),
+                ));
+            }
+        }
+        let mut extra_names: Vec<&str> = Vec::new();
+        for (i, x) in file.extra.iter().enumerate() {
+            if x.name.is_empty()
+                || !x
+                    .name
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '_')
+            {
+                return Err(bad(format!(
+                    "[[extra]] {}: name `{}`: expected ASCII letters, digits and `_` (the column is x_<name>)",
+                    i + 1,
+                    x.name
+                )));
+            }
+            if extra_names.contains(&x.name.as_str()) {
+                return Err(bad(format!(
+                    "[[extra]] {}: name `{}` is used twice",
+                    i + 1,
+                    x.name
+                )));
+            }
+            extra_names.push(&x.name);
+            if !x.scale.is_finite() {
+                return Err(bad(format!(
+                    "[[extra]] `{}`: scale = {} is not finite",
+                    x.name, x.scale
+                )));
+            }
         }
         let mut goals = Vec::with_capacity(file.goal.len());
         for (i, g) in file.goal.iter().enumerate() {
@@ -684,20 +959,39 @@ impl Mapping {
     pub fn trial_meta(&self, stem: &str) -> std::result::Result<ResolvedMeta, String> {
         let entry = self.trial_entry(stem);
         let d = &self.file.defaults;
+        if let Some(id) = entry.and_then(|e| e.id.as_deref()) {
+            crate::dataset::check_trial_id(id)
+                .map_err(|m| format!("[[trial]] file = `{stem}`: id: {m}"))?;
+        }
         let dyad = entry
             .and_then(|e| e.dyad.clone())
             .or_else(|| d.dyad.clone())
             .ok_or_else(|| {
                 format!("trial `{stem}` has no dyad: give `dyad` in its [[trial]] entry or in [defaults]")
             })?;
-        let partners_src = entry
+        let followers = [
+            PartnerMeta {
+                importance: Importance::Follower,
+                goal: None,
+            },
+            PartnerMeta {
+                importance: Importance::Follower,
+                goal: None,
+            },
+        ];
+        let partners_src = match entry
             .and_then(|e| e.partners.as_ref())
             .or(d.partners.as_ref())
-            .ok_or_else(|| {
-                format!(
+        {
+            Some(p) => p,
+            // without goals nobody can have one: both follow
+            None if self.goals.is_empty() => &followers,
+            None => {
+                return Err(format!(
                     "trial `{stem}` has no partner goal configuration: give `partners` in its [[trial]] entry or in [defaults]"
-                )
-            })?;
+                ))
+            }
+        };
         let mut partners = [GoalConfig {
             importance: Importance::Follower,
             goal: None,
@@ -738,6 +1032,7 @@ impl Mapping {
             None => None,
         };
         Ok(ResolvedMeta {
+            id: entry.and_then(|e| e.id.clone()),
             index: entry.and_then(|e| e.index),
             dyad,
             partners,
@@ -751,6 +1046,8 @@ impl Mapping {
 /// The metadata of one trial as the mapping gives it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ResolvedMeta {
+    /// `[[trial]] id`, if given (else the file key is the id).
+    pub id: Option<String>,
     /// `[[trial]] index`, if given.
     pub index: Option<usize>,
     /// Dyad identifier.

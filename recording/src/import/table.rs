@@ -98,10 +98,34 @@ pub(crate) fn read(
             "file is empty: expected a header line naming the columns, then data rows",
         ));
     }
-    let idx: Vec<usize> = wanted
-        .iter()
-        .map(|w| header_index(path, &header, &w.key, &w.name))
-        .collect::<Result<_>>()?;
+    // Every missing column at once (a rig's export usually misses several).
+    let mut idx = Vec::with_capacity(wanted.len());
+    let mut missing: Vec<String> = Vec::new();
+    for w in wanted {
+        match header_index(path, &header, &w.key, &w.name) {
+            Ok(i) => idx.push(i),
+            Err(_) if !header.iter().any(|h| h == w.name) => {
+                missing.push(format!("`{}` (mapping key `{}`)", w.name, w.key));
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    if !missing.is_empty() {
+        let have: Vec<&str> = header.iter().collect();
+        return Err(Error::format(
+            path,
+            format!(
+                "line 1 (header): {} missing: {}; the header has: {}",
+                if missing.len() == 1 {
+                    "1 column is".to_string()
+                } else {
+                    format!("{} columns are", missing.len())
+                },
+                missing.join(", "),
+                have.join(", ")
+            ),
+        ));
+    }
     let beep_idx = match beep {
         Some(BeepColumn::Flag { name, .. } | BeepColumn::Marker { name, .. }) => {
             Some(header_index(path, &header, "[beep] column", name)?)

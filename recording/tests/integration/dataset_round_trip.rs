@@ -131,7 +131,9 @@ proptest! {
         }).unwrap();
         let (back, back_truth) = Dataset::open(&dir).unwrap().load(0).unwrap();
         prop_assert_eq!(bits(&back), bits(&rec));
-        prop_assert_eq!(back.tray.is_some(), tray);
+        // A file without rows cannot say whether it carried the tray group
+        // (all null and empty look alike): no tray.
+        prop_assert_eq!(back.tray.is_some(), tray && n > 0);
         prop_assert_eq!(back_truth, truth);
     }
 

@@ -4,6 +4,7 @@
 
 mod dataset_round_trip;
 mod import_invariants;
+mod import_kth_style_rig;
 mod import_names_bad_files;
 mod import_resamples_known_signals;
 mod import_writes_a_dataset;

@@ -1,6 +1,11 @@
-//! The signal processing of the importer, written by hand (no well-kept Rust
-//! crate offers zero-phase filtering of short `f64` series with these exact,
-//! documented designs; each piece is a few lines and unit-tested here):
+//! The signal processing of the importer and of the simulator's
+//! motion-capture model, written by hand (no well-kept Rust crate offers
+//! zero-phase filtering of short `f64` series with these exact, documented
+//! designs; each piece is a few lines and unit-tested here). This is the one
+//! implementation of the mocap velocity filter in the workspace: `sim`'s
+//! sensor chain calls [`mocap_velocity`] on its noisy logged positions and
+//! the import calls it on resampled positions, so both paths give the same
+//! velocity for the same positions (tested in `sim`).
 //!
 //! - [`Butterworth2`]: a 2nd-order Butterworth low-pass (bilinear transform
 //!   with pre-warping), run causally ([`Butterworth2::filter`]) or forward and
@@ -25,8 +30,9 @@ use serde::{Deserialize, Serialize};
 /// `false` runs it causally, as an online pipeline must.
 ///
 /// The default (8 Hz, zero phase) is the simulator's motion-capture model
-/// (`sim::SensorNoise::velocity_cutoff_hz`, applied at the log rate), so
-/// imported and simulated velocities go through the same filter.
+/// (`sim::SensorNoise::velocity_cutoff_hz`, applied at the log rate): the
+/// simulator calls [`mocap_velocity`] with these parameters, so imported and
+/// simulated velocities go through the same filter, padding included.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct VelocityFilterParams {
