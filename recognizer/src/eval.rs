@@ -259,8 +259,55 @@ pub fn evaluate_windows<M: Classifier>(
         )));
     }
     let pred = pipe.predict_windows(ws);
-    let nc = pipe.n_classes();
-    let confusion = Confusion::from_pairs(&ws.y, &pred, nc);
+    score_predictions(
+        trials,
+        prep,
+        params,
+        pipe.n_classes(),
+        ws,
+        &pred,
+        |rec| pipe.predict_stream(rec),
+        pipe.n_train_windows as u64,
+    )
+}
+
+/// The metrics of predictions made by anything (comanip's models, or a
+/// lab's own recognizer through `comanip score`): `window_pred[i]` is the
+/// prediction for window `i` of `ws` (the test windows [`sample_windows`]
+/// draws with `params` over the test trials of `prep`), `stream(rec)` the
+/// raw per-sample predictions of both partners on a test trial (`None`
+/// before the first prediction), voted with `params.evaluation.vote_buffer`
+/// exactly as [`evaluate`] does. `n_classes` is 1 + the goal count.
+#[allow(clippy::too_many_arguments)]
+pub fn score_predictions<F>(
+    trials: &[Trial],
+    prep: &Prepared,
+    params: &crate::PipelineParams,
+    nc: usize,
+    ws: &crate::pipeline::WindowSet,
+    window_pred: &[Label],
+    stream: F,
+    n_train_windows: u64,
+) -> Result<Metrics>
+where
+    F: Fn(&recording::Recording) -> Result<[Vec<Option<Label>>; 2]>,
+{
+    let test = prep.positions(true);
+    if window_pred.len() != ws.len() {
+        return Err(Error::NotEnoughData(format!(
+            "{} window predictions for {} test windows",
+            window_pred.len(),
+            ws.len()
+        )));
+    }
+    if let Some(l) = window_pred.iter().chain(&ws.y).find(|l| l.class() >= nc) {
+        return Err(Error::ModelMismatch(format!(
+            "label {l} is beyond the {} goals of the data",
+            nc - 1
+        )));
+    }
+    let pred = window_pred;
+    let confusion = Confusion::from_pairs(&ws.y, pred, nc);
     let per_class: PerClass = (0..nc)
         .map(|c| (Label(c as u8).to_string(), confusion.class_scores(c)))
         .collect();
@@ -274,7 +321,18 @@ pub fn evaluate_windows<M: Classifier>(
     for &ti in &test {
         let trial = &trials[ti];
         let rec = &trial.recording;
-        let raw = pipe.predict_stream(rec)?;
+        let raw = stream(rec)?;
+        if raw.iter().any(|r| r.len() != rec.len()) {
+            return Err(Error::recording(
+                &trial.meta.id,
+                format!(
+                    "predictions of {} and {} samples for a recording of {}",
+                    raw[0].len(),
+                    raw[1].len(),
+                    rec.len()
+                ),
+            ));
+        }
         for inst in &prep.instances[ti] {
             counts.total += 1;
             counts.opposing += u64::from(inst.opposing);
@@ -341,7 +399,7 @@ pub fn evaluate_windows<M: Classifier>(
         negotiated_goal: Rate::new(nego.0, nego.1),
         delay_s,
         n_test_windows: ws.len() as u64,
-        n_train_windows: pipe.n_train_windows as u64,
+        n_train_windows,
         n_test_trials: test.len() as u64,
         test_instances: counts,
     })

@@ -659,6 +659,42 @@ where
     Reduced::fit(windows, goals.len(), params)?.fit_model(goals, sample_rate_hz, params, seed, fit)
 }
 
+/// Which interactions are scored: the seeded 85/15 split of training
+/// (`seeded`, the default: a model is evaluated on the interactions it was
+/// not trained on), or every interaction as a test interaction (`none`: for
+/// data the model never saw, e.g. one imported recording).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Split {
+    /// The seeded split by interaction (needs at least 2 trials).
+    #[default]
+    Seeded,
+    /// No split: all trials are test trials.
+    None,
+}
+
+impl std::str::FromStr for Split {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Split, String> {
+        match s {
+            "seeded" => Ok(Split::Seeded),
+            "none" => Ok(Split::None),
+            _ => Err(format!(
+                "split `{s}`: expected `seeded` (the model's 85/15 split) or `none` (every trial is a test trial)"
+            )),
+        }
+    }
+}
+
+impl std::fmt::Display for Split {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Split::Seeded => "seeded",
+            Split::None => "none",
+        })
+    }
+}
+
 /// Everything training produces besides the model: the split and the
 /// annotations, reused by evaluation.
 #[derive(Debug, Clone)]
@@ -678,7 +714,8 @@ impl Prepared {
         let n_goals = check_trials(trials)?;
         if trials.len() < 2 {
             return Err(Error::NotEnoughData(format!(
-                "{} trial(s); a train/test split needs at least 2",
+                "{} trial(s); a train/test split needs at least 2 \
+                 (to score every trial as a test trial, use --split none)",
                 trials.len()
             )));
         }
@@ -711,6 +748,20 @@ impl Prepared {
             is_test: vec![true; trials.len()],
             instances,
         })
+    }
+
+    /// [`Prepared::new`] for [`Split::Seeded`], [`Prepared::all_test`] for
+    /// [`Split::None`].
+    pub fn with_split(
+        trials: &[Trial],
+        params: &PipelineParams,
+        seed: u64,
+        split: Split,
+    ) -> Result<Prepared> {
+        match split {
+            Split::Seeded => Prepared::new(trials, params, seed),
+            Split::None => Prepared::all_test(trials, params),
+        }
     }
 
     /// Positions of the training (`false`) or test (`true`) trials.

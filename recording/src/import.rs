@@ -361,7 +361,7 @@ where
     if mapping.goals.len() < 2 {
         report.warnings.push(format!(
             "{}: {} [[goal]] table(s): the recognizer needs at least two goals to tell apart \
-             (`stats` and `plot-trial` work without)",
+             (`plot-trial` works without; `stats` needs goals too)",
             mapping.path.display(),
             mapping.goals.len()
         ));

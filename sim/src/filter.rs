@@ -5,8 +5,11 @@
 //! * [`Butterworth`]: an even-order Butterworth low-pass as a cascade of
 //!   biquads designed by the bilinear transform (RBJ cookbook form, one Q per
 //!   pole pair). Used causally as the anti-alias filter before decimation to
-//!   the log rate, and forward-backward ([`filtfilt`]) on motion-capture
-//!   positions before the central difference that gives velocity.
+//!   the log rate (1 kHz physics -> 200 Hz log).
+//!
+//! The motion-capture velocity filter (zero-phase Butterworth on positions,
+//! then central difference) is not here: the simulator and the import share
+//! the one implementation, `recording::filter::mocap_velocity`.
 //!
 //! All filters are linear and time-invariant: no clipping, no hidden
 //! nonlinearity.
@@ -117,40 +120,6 @@ impl Butterworth {
     }
 }
 
-/// Zero-phase filtering: `filter` forward, then backward, each pass started
-/// from the steady state of its first sample (in place).
-pub fn filtfilt(filter: &Butterworth, x: &mut [f64]) {
-    if x.is_empty() {
-        return;
-    }
-    let mut f = *filter;
-    f.settle(x[0]);
-    for v in x.iter_mut() {
-        *v = f.process(*v);
-    }
-    let mut f = *filter;
-    f.settle(x[x.len() - 1]);
-    for v in x.iter_mut().rev() {
-        *v = f.process(*v);
-    }
-}
-
-/// Central difference `(x[i+1] - x[i-1]) / (2 dt)`, one-sided at the ends.
-#[must_use]
-pub fn central_difference(x: &[f64], dt: f64) -> Vec<f64> {
-    let n = x.len();
-    let mut d = vec![0.0; n];
-    if n < 2 {
-        return d;
-    }
-    d[0] = (x[1] - x[0]) / dt;
-    d[n - 1] = (x[n - 1] - x[n - 2]) / dt;
-    for i in 1..n - 1 {
-        d[i] = (x[i + 1] - x[i - 1]) / (2.0 * dt);
-    }
-    d
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -200,28 +169,5 @@ mod tests {
                 assert!(g < 0.01, "{hz} Hz gain {g}");
             }
         }
-    }
-
-    #[test]
-    fn filtfilt_is_zero_phase_and_differentiates_a_ramp() {
-        let fs = 200.0;
-        let f = Butterworth::new(2, 8.0, fs);
-        let mut x: Vec<f64> = (0..400).map(|i| 0.5 * i as f64 / fs).collect();
-        filtfilt(&f, &mut x);
-        let v = central_difference(&x, 1.0 / fs);
-        // Away from the edges (start-up transients of a ramp), exact.
-        for vi in &v[80..320] {
-            assert!((vi - 0.5).abs() < 1e-3, "{vi}");
-        }
-        // A 1 Hz sine passes without delay.
-        let mut s: Vec<f64> = (0..800).map(|i| (2.0 * PI * i as f64 / fs).sin()).collect();
-        let orig = s.clone();
-        filtfilt(&f, &mut s);
-        let err = s[100..700]
-            .iter()
-            .zip(&orig[100..700])
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
-        assert!(err < 0.01, "{err}");
     }
 }

@@ -26,7 +26,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use recording::{GroundTruth, HandleSignals, Label, Outcome, Phase, Recording, TraySignals};
 
-use crate::filter::{central_difference, filtfilt, Butterworth};
+use crate::filter::Butterworth;
 use crate::rig::Rig;
 use crate::{derive_seed, Error, TrialOutput, TrialSpec};
 
@@ -275,7 +275,9 @@ fn finish(spec: &TrialSpec, log: RawLog) -> Result<(Recording, GroundTruth), Err
     let nz = &spec.noise;
     let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(spec.seed, "noise"));
     let mut normal = move || -> f64 { StandardNormal.sample(&mut rng) };
-    let time: Vec<f64> = (0..n).map(|i| i as f64 * ldt).collect();
+    // t_k = k / rate exactly (not k * (1 / rate), which is off by an ulp or
+    // two), as the import writes it: a join on `t` needs no rounding.
+    let time: Vec<f64> = (0..n).map(|i| i as f64 / rate).collect();
 
     // F/T sensors: tare residual and drift rate per axis (sensor = tray frame).
     let mut tare = [[0.0; 3]; 2];
@@ -295,7 +297,7 @@ fn finish(spec: &TrialSpec, log: RawLog) -> Result<(Recording, GroundTruth), Err
         h.force.reserve(n);
         h.position.reserve(n);
     }
-    let mut pos_ch: [Vec<f64>; 6] = Default::default();
+    let mut pos_ch: [Vec<f64>; 6] = Default::default(); // noisy mocap positions
     for (i, c) in log.channels.iter().enumerate() {
         let t = time[i];
         let q =
@@ -327,12 +329,18 @@ fn finish(spec: &TrialSpec, log: RawLog) -> Result<(Recording, GroundTruth), Err
         }));
     }
     // Velocity as the mocap pipeline derives it.
-    let vf = Butterworth::new(2, nz.velocity_cutoff_hz, rate);
-    let mut vel_ch: Vec<Vec<f64>> = Vec::with_capacity(6);
-    for ch in pos_ch.iter_mut() {
-        filtfilt(&vf, ch);
-        vel_ch.push(central_difference(ch, ldt));
-    }
+    // Velocity as the mocap pipeline derives it: the one implementation of
+    // the workspace (`recording::filter::mocap_velocity`, which the import
+    // uses too): zero-phase 2nd-order Butterworth with odd-reflection
+    // padding, then central difference on the time stamps.
+    let vf = recording::filter::VelocityFilterParams {
+        cutoff_hz: nz.velocity_cutoff_hz,
+        zero_phase: true,
+    };
+    let vel_ch: Vec<Vec<f64>> = pos_ch
+        .iter()
+        .map(|ch| recording::filter::mocap_velocity(&time, ch, rate, &vf))
+        .collect();
     for k in 0..2 {
         handles[k].velocity = (0..n)
             .map(|i| [vel_ch[3 * k][i], vel_ch[3 * k + 1][i], vel_ch[3 * k + 2][i]])

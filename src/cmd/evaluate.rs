@@ -1,11 +1,12 @@
 //! `comanip evaluate`: the paper's metrics (section 3.3) of a trained model
-//! on a dataset's test interactions, as a table and optionally as JSON.
+//! on a dataset's test interactions (`--split none`: on every interaction),
+//! as a table and optionally as JSON.
 
 use std::path::PathBuf;
 
 use anyhow::Context;
 use recognizer::eval::evaluate;
-use recognizer::pipeline::Prepared;
+use recognizer::pipeline::{Prepared, Split};
 use recognizer::ModelFile;
 
 /// Arguments of `comanip evaluate`.
@@ -17,6 +18,12 @@ pub struct Args {
     /// Model file written by `comanip train`.
     #[arg(long)]
     pub model: PathBuf,
+    /// Which trials are scored: `seeded` (the test interactions of the
+    /// model's own 85/15 split, for the dataset it was trained on) or
+    /// `none` (every trial, e.g. one imported recording the model never
+    /// saw).
+    #[arg(long, default_value = "seeded", value_name = "seeded|none")]
+    pub split: Split,
     /// Also write the metrics as JSON to this file.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -27,7 +34,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mf = ModelFile::load(&args.model)?;
     let pipe = mf.pipeline;
     let trials = super::train::load_trials(&args.data)?;
-    let prep = Prepared::new(&trials, &pipe.params, pipe.seed)?;
+    let prep = Prepared::with_split(&trials, &pipe.params, pipe.seed, args.split)?;
     let m = evaluate(&pipe, &trials, &prep)?;
     print!("{}", m.table());
     if let Some(path) = &args.json {

@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::Context;
-use recognizer::pipeline::{sample_windows, Prepared, Use};
+use recognizer::pipeline::{sample_windows, Prepared, Split, Use};
 
 /// Arguments of `comanip features`.
 #[derive(Debug, clap::Args)]
@@ -25,6 +25,10 @@ pub struct Args {
     /// Seed of the split and the sampling.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// `seeded` (85/15 split by interaction, rows marked train or test) or
+    /// `none` (every trial is a test trial: one recording can be exported).
+    #[arg(long, default_value = "seeded", value_name = "seeded|none")]
+    pub split: Split,
     /// CSV file to write.
     #[arg(long)]
     pub out: PathBuf,
@@ -34,7 +38,7 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let params = super::train::params_from(args.feature_set, args.window, "none", &args.labels)?;
     let trials = super::train::load_trials(&args.data)?;
-    let prep = Prepared::new(&trials, &params, args.seed)?;
+    let prep = Prepared::with_split(&trials, &params, args.seed, args.split)?;
     let names = params.features.feature_names(prep.n_goals);
     let mut s = String::from("trial,participant,split,label");
     for n in &names {
@@ -45,6 +49,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut n_rows = 0;
     for (test, usage, split) in [(false, Use::Train, "train"), (true, Use::Test, "test")] {
         let pos = prep.positions(test);
+        if pos.is_empty() {
+            continue; // --split none: no training trials
+        }
         let ws = sample_windows(&trials, &prep.instances, &pos, &params, args.seed, usage)?;
         for i in 0..ws.len() {
             let t = &trials[ws.trial[i] as usize];

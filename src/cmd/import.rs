@@ -26,7 +26,8 @@ pub struct Args {
     /// Import every `*.csv` file of this folder, sorted by name.
     #[arg(long, value_name = "DIR", conflicts_with = "csv")]
     pub csv_dir: Option<PathBuf>,
-    /// The CSV files, one per trial (the file stem is the trial id).
+    /// The CSV files: one per trial (the file stem is the trial id), or with
+    /// `[[part]]`s one per part (`<trial><suffix>.csv`).
     #[arg(value_name = "CSV", required_unless_present = "csv_dir")]
     pub csv: Vec<PathBuf>,
 }
@@ -62,10 +63,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     }
     let samples: usize = summary.manifest.trials.iter().map(|t| t.n_samples).sum();
+    // trials = the groups of files (one file each, or one per [[part]])
+    let (groups, ungrouped) = import::group_files(&mapping, &files);
     println!(
         "imported {} of {} trials ({} samples at {} Hz) into {} in {:.2} s",
         summary.manifest.trials.len(),
-        files.len(),
+        groups.len() + ungrouped.len(),
         samples,
         summary.manifest.sample_rate_hz,
         args.out.display(),

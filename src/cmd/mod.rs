@@ -7,6 +7,7 @@ pub mod features;
 pub mod import;
 pub mod plot_trial;
 pub mod reproduce;
+pub mod score;
 pub mod simulate;
 pub mod stats;
 pub mod stream;
@@ -35,6 +36,9 @@ enum Command {
     Evaluate(evaluate::Args),
     /// Export the sampled feature windows as CSV.
     Features(features::Args),
+    /// Score any recognizer's predictions (CSV trial,t,partner,label) with
+    /// the metrics of `evaluate`.
+    Score(score::Args),
     /// Run the online recognizer on samples read from stdin.
     Stream(stream::Args),
     /// Reproduce the paper's tables and figures on the synthetic study.
@@ -54,6 +58,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Train(a) => train::run(a),
         Command::Evaluate(a) => evaluate::run(a),
         Command::Features(a) => features::run(a),
+        Command::Score(a) => score::run(a),
         Command::Stream(a) => stream::run(a),
         Command::Reproduce(a) => reproduce::run(a),
         Command::Sweep(a) => sweep::run(a),
