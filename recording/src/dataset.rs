@@ -1056,7 +1056,7 @@ impl Columns<'_> {
             let c = self.batch.column(i);
             Some((c.null_count(), c.len()))
         };
-        let absent = |n: &&str| match state(*n) {
+        let absent = |n: &&str| match state(n) {
             None => true,
             // an empty file has no row to carry the group
             Some((nulls, len)) => nulls == len,

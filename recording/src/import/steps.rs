@@ -62,8 +62,8 @@ impl Plan {
         }
         let axes = ["x", "y", "z"];
         for (k, pc) in f.partner.iter().enumerate() {
-            for i in 0..3 {
-                let key = format!("[[partner]] {} force[{i}] ({})", k + 1, axes[i]);
+            for (i, ax) in axes.iter().enumerate() {
+                let key = format!("[[partner]] {} force[{i}] ({ax})", k + 1);
                 plan.force[k][i] = Some(plan.add(mapping, key, &pc.force[i])?);
             }
             if let Some(p) = &pc.position {
@@ -82,8 +82,8 @@ impl Plan {
                 QuatOrder::Xyzw => (["x", "y", "z", "w"], [3, 0, 1, 2]),
             };
             let mut cols = Vec::with_capacity(4);
-            for i in 0..4 {
-                let key = format!("[tray] orientation[{i}] ({})", names[i]);
+            for (i, name) in names.iter().enumerate() {
+                let key = format!("[tray] orientation[{i}] ({name})");
                 cols.push(plan.add(mapping, key, &t.orientation[i])?);
             }
             let q = order.map(|i| cols[i]);
@@ -578,7 +578,7 @@ pub(crate) fn resample(
 ) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
     let fs_out = mapping.file.output.sample_rate_hz;
     let samples = t_end * fs_out;
-    if !(samples < 1e9) {
+    if samples.is_nan() || samples >= 1e9 {
         return Err(Error::format(
             path,
             format!("the recording lasts {t_end} s: more than 10^9 samples at {fs_out} Hz"),

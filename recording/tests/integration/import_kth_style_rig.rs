@@ -100,9 +100,9 @@ fn the_kth_style_rig_imports_with_the_signals_it_was_made_from() {
     // velocity derived from the handle path: dx/dt = pi/4 sin(pi t / 2), away
     // from the filter's ends
     let v = &rec.handles[0].velocity;
-    for i in 60..340 {
-        let want = PI / 4.0 * (PI * rec.time[i] / 2.0).sin();
-        assert!((v[i][0] - want).abs() < 0.01, "{} vs {want}", v[i][0]);
+    for (vi, &t) in v.iter().zip(&rec.time).take(340).skip(60) {
+        let want = PI / 4.0 * (PI * t / 2.0).sin();
+        assert!((vi[0] - want).abs() < 0.01, "{} vs {want}", vi[0]);
     }
     // the torques are kept
     let names: Vec<&str> = t.extra.iter().map(|(n, _)| n.as_str()).collect();
