@@ -19,6 +19,7 @@
 //! renamed into place ([`io`]).
 #![warn(missing_docs)]
 
+pub mod beyond;
 mod error;
 pub mod findings;
 pub mod io;
@@ -34,6 +35,7 @@ pub mod sweep;
 pub mod table;
 pub mod tables;
 pub mod traces;
+pub mod transfer;
 pub mod trial_plot;
 
 pub use classifiers::{ModelKind, ModelParams};

@@ -7,6 +7,7 @@ use crate::plot::{write_confusions, write_figure, Figure};
 use crate::results::ResultSet;
 use crate::sweep::Sweep;
 use crate::table::Table;
+use crate::transfer::Transfer;
 use crate::tables::{self, Grid};
 use crate::{io, paper, Result};
 use std::path::Path;
@@ -36,6 +37,12 @@ pub struct Report {
     pub trace_figures: Vec<(String, Figure)>,
     /// Robustness sweeps.
     pub sweeps: Vec<Sweep>,
+    /// The transfer to held-out goal layouts, when run.
+    pub transfer: Option<Transfer>,
+    /// The recognizer per round of force exchange, when run.
+    pub rounds: Option<crate::beyond::Rounds>,
+    /// Intent strength, when run.
+    pub strength: Option<crate::beyond::Strength>,
 }
 
 fn section(md: &mut String, t: &Table, paper: Option<&Table>, dir: &Path) -> Result<()> {
@@ -125,6 +132,51 @@ impl Report {
                 md.push_str(&format!("![{0}]({0}.png)\n\n", s.stem()));
                 io::write_json(&dir.join(format!("{}_raw.json", s.stem())), s)?;
             }
+        }
+        if let Some(t) = &self.transfer {
+            md.push_str("## Beyond the paper: held-out goal layouts\n\n");
+            md.push_str(
+                "One model trained on the study above, tested on layouts it has never seen \
+                 (each simulated with its own seed: other people), beside models trained on \
+                 each layout itself. `refused`: `evaluate` refuses a model of sets 1-3 on \
+                 another goal count. `relative` is the layout-free recognizer \
+                 (`--feature-set relative`).\n\n",
+            );
+            t.table().write_files(dir, None)?;
+            md.push_str(&t.markdown());
+            md.push_str("\nFiles: [`transfer.csv`](transfer.csv), [`transfer.json`](transfer.json), [`transfer_raw.json`](transfer_raw.json)\n\n");
+            write_figure(dir, "transfer", &t.figure())?;
+            md.push_str("![transfer](transfer.png)\n\n");
+            io::write_json(&dir.join("transfer_raw.json"), t)?;
+        }
+        if let Some(r) = &self.rounds {
+            md.push_str("## Beyond the paper: later rounds of force exchange\n\n");
+            md.push_str(&format!(
+                "Every round of force exchange of each test instance, found by Algorithm 1 out \
+                 of every stall of the tray (speed below {} m/s for {} s away from the goals; \
+                 `recognizer::rounds`), scored on the voted per-sample stream against the \
+                 simulator's true intent. The models are trained on first rounds only, as the \
+                 paper's.\n\n",
+                r.params.stall_speed, r.params.stall_min_s
+            ));
+            section(&mut md, &r.table(), None, dir)?;
+            io::write_json(&dir.join("rounds_raw.json"), r)?;
+        }
+        if let Some(st) = &self.strength {
+            md.push_str("## Beyond the paper: intent strength\n\n");
+            md.push_str(&format!(
+                "Per test instance with an action phase: hard, soft or follower (the protocol's \
+                 importance, which the simulator records), recognized from the first seconds of \
+                 the action phase (`recognizer::strength`, {}). Known after: {} s (the shortest \
+                 horizon within 0.02 of the best macro-F1).\n\n",
+                st.model,
+                st.known_after_s().map_or("-".to_owned(), |h| h.to_string())
+            ));
+            section(&mut md, &st.table(), None, dir)?;
+            if let Some(c) = st.confusion_table(0.5) {
+                section(&mut md, &c, None, dir)?;
+            }
+            io::write_json(&dir.join("strength_raw.json"), st)?;
         }
         md.push_str("## All cells\n\nEvery cell's full metrics (the keys of `comanip evaluate --json`): [`cells.json`](cells.json).\n");
         io::write_json(&dir.join("cells.json"), &rs.cells)?;

@@ -34,6 +34,10 @@ pub struct ReproduceOptions {
     pub reference: Option<PathBuf>,
     /// Progress on stderr.
     pub progress: Progress,
+    /// Run the transfer to the held-out layouts (`crate::transfer`).
+    pub transfer: bool,
+    /// Cap on the interactions of each held-out layout (`--quick`: 100).
+    pub transfer_interactions: Option<usize>,
 }
 
 impl ReproduceOptions {
@@ -56,6 +60,8 @@ impl ReproduceOptions {
                 (study::GRASP_DRIFT_PARAM.to_owned(), levels),
             ],
             progress: Progress::new("reproduce"),
+            transfer: true,
+            transfer_interactions: None,
         }
     }
 }
@@ -195,6 +201,41 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report> {
         }
     }
 
+    // Transfer to held-out layouts.
+    let (transfer, transfer_models) = if opts.transfer {
+        let layouts = crate::transfer::held_out(opts.transfer_interactions)?;
+        let (t, models) =
+            crate::transfer::run_transfer(&loaded.name, &trials, &layouts, &mp, seed, p)?;
+        (Some(t), models)
+    } else {
+        (None, Vec::new())
+    };
+
+    // Later rounds, against the truth (AdaBoost fs1 and the layout-free model).
+    let mut round_models: Vec<(String, &Pipeline<AnyModel>)> = Vec::new();
+    if let Some(fs1) = pipes.first() {
+        round_models.push(("adaboost fs1".to_owned(), fs1));
+    }
+    if let Some(rel) = transfer_models.get(3) {
+        round_models.push(("adaboost relative".to_owned(), rel));
+    }
+    let rounds = if round_models.is_empty() {
+        None
+    } else {
+        p.say("later rounds: scoring per round against the truth");
+        Some(crate::beyond::rounds(&round_models, &trials, &test)?)
+    };
+
+    // Intent strength.
+    p.say("intent strength: hard / soft / follower at every horizon");
+    let strength = Some(crate::beyond::strength(
+        &trials,
+        &prep,
+        &mp,
+        crate::transfer::MODEL,
+        seed,
+    )?);
+
     let d = results.get(&CellKey::default_for("adaboost"));
     let notes = vec![
         format!(
@@ -228,6 +269,9 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report> {
         extra_tables: vec![agreement],
         trace_figures,
         sweeps,
+        transfer,
+        rounds,
+        strength,
     };
     p.say(format!("writing {}", opts.out.display()));
     report.write(&opts.out)?;

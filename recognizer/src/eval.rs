@@ -120,7 +120,9 @@ pub struct Rate {
 }
 
 impl Rate {
-    fn new(hits: u64, total: u64) -> Rate {
+    /// `hits / total` with its counts (0 when `total` is 0).
+    #[must_use]
+    pub fn new(hits: u64, total: u64) -> Rate {
         Rate {
             rate: if total > 0 {
                 hits as f64 / total as f64
@@ -173,6 +175,10 @@ pub struct Metrics {
     /// Test instances by flag: opposing, weak, reannotated, without action
     /// phase, unlabelled.
     pub test_instances: InstanceCounts,
+    /// Intent strength on the test instances, when the model has a
+    /// strength recognizer.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub strength: Option<crate::strength::StrengthMetrics>,
 }
 
 /// Counts of test instances by annotation outcome.
@@ -192,13 +198,14 @@ pub struct InstanceCounts {
     pub reannotated: u64,
 }
 
-/// Refuses a model of another goal count or sample rate than the data.
+/// Refuses a model of another goal count (feature sets 1-3; the
+/// layout-free recognizer takes any) or sample rate than the data.
 fn check_model_fits_data<M: Classifier>(
     pipe: &Pipeline<M>,
     trials: &[Trial],
     prep: &Prepared,
 ) -> Result<()> {
-    if prep.n_goals != pipe.n_goals() {
+    if !pipe.is_layout_free() && prep.n_goals != pipe.n_goals() {
         return Err(Error::ModelMismatch(format!(
             "the dataset has {} goals, the model was trained for {}; \
              evaluate it on a dataset of its own goal layout or train a model on this one",
@@ -244,11 +251,11 @@ pub fn evaluate_windows<M: Classifier>(
     check_model_fits_data(pipe, trials, prep)?;
     let params = &pipe.params;
     let test = prep.positions(true);
-    if ws.n_features != pipe.feature_names.len() {
+    let want = params.features.n_features(prep.n_goals);
+    if ws.n_features != want {
         return Err(Error::ModelMismatch(format!(
-            "test windows have {} features, the model takes {}",
+            "test windows have {} features, the model takes {want}",
             ws.n_features,
-            pipe.feature_names.len()
         )));
     }
     if ws.is_empty() {
@@ -259,7 +266,7 @@ pub fn evaluate_windows<M: Classifier>(
         )));
     }
     let pred = pipe.predict_windows(ws);
-    let nc = pipe.n_classes();
+    let nc = pipe.n_outputs(prep.n_goals);
     let confusion = Confusion::from_pairs(&ws.y, &pred, nc);
     let per_class: PerClass = (0..nc)
         .map(|c| (Label(c as u8).to_string(), confusion.class_scores(c)))
@@ -344,6 +351,15 @@ pub fn evaluate_windows<M: Classifier>(
         n_train_windows: pipe.n_train_windows as u64,
         n_test_trials: test.len() as u64,
         test_instances: counts,
+        strength: match &pipe.strength {
+            Some(st) => Some(crate::strength::evaluate_strength(
+                st,
+                trials,
+                prep,
+                &params.action_phase,
+            )?),
+            None => None,
+        },
     })
 }
 
@@ -424,6 +440,38 @@ impl Metrics {
             "test instances: {} (no action phase {}, unlabelled {}, opposing {}, weak {}, re-annotated {})",
             c.total, c.no_action_phase, c.unlabelled, c.opposing, c.weak, c.reannotated
         );
+        if let Some(st) = &self.strength {
+            let _ = writeln!(
+                s,
+                "\nintent strength (first {:.2} s of the action phase, {} test instances): macro-F1 {:.4}",
+                st.horizon_s, st.n, st.macro_f1
+            );
+            let _ = writeln!(
+                s,
+                "{:<9} {:>9} {:>9} {:>9} {:>8}",
+                "class", "precision", "recall", "f1", "support"
+            );
+            for l in &st.confusion.labels {
+                let c = &st.per_class[l];
+                let _ = writeln!(
+                    s,
+                    "{:<9} {:>9.4} {:>9.4} {:>9.4} {:>8}",
+                    l, c.precision, c.recall, c.f1, c.support
+                );
+            }
+            let _ = write!(s, "confusion (rows: true, columns: predicted)\n{:<9}", "");
+            for l in &st.confusion.labels {
+                let _ = write!(s, " {l:>8}");
+            }
+            let _ = writeln!(s);
+            for (l, row) in st.confusion.labels.iter().zip(&st.confusion.counts) {
+                let _ = write!(s, "{l:<9}");
+                for c in row {
+                    let _ = write!(s, " {c:>8}");
+                }
+                let _ = writeln!(s);
+            }
+        }
         s
     }
 }

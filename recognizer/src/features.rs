@@ -32,6 +32,30 @@
 //!
 //! Feature names are stable: `fs<set>.<signal>.<d0|d1>.<min|max|mean|std>`,
 //! e.g. `fs1.v_x.d0.mean`, `fs2.Fstr_g2.d1.std`.
+//!
+//! # The layout-free set (`relative`)
+//!
+//! Sets 1-3 have one column per goal, so a model is tied to the number of
+//! goals and, through the values of the projections on the *other* goals, to
+//! their spacing (issue 12: icmi23 → goals at ±60° drops FS2 from 0.66 to
+//! 0.36). The [`FeatureSet::Relative`] set describes each *candidate* goal
+//! `i` by the same [`RELATIVE_SIGNALS`] signals, whatever the layout:
+//!
+//! | signal | meaning |
+//! |---|---|
+//! | `v`, `F`, `Fsum`, `Fstr`, `P` | the projections of set 2 on goal i |
+//! | `v_lead`, `F_lead`, `Fsum_lead`, `P_lead` | the same minus the largest over the *other* goals (how much goal i beats its best rival) |
+//! | `speed`, `Fmag`, `Praw`, `Fstr_mag` | goal-free magnitudes (horizontal speed, force, raw power, stretch): what tells idle from acting |
+//! | `gap_cos` | cosine of the angle, seen from the handle, between goal i and its nearest other goal (how crowded the layout is around it) |
+//!
+//! A window of a layout with N goals has `RELATIVE_SIGNALS x N` base
+//! signals laid out candidate by candidate, so the `8 x 14` window features
+//! of candidate i are contiguous ([`FeatureSet::model_inputs`]); one shared
+//! scorer sees one candidate at a time (see [`crate::pipeline`]). The
+//! goal's angle from the dyad's heading is not a signal: the heading of a
+//! dyad at rest is not observable from the handles without a convention on
+//! which partner stands on which side, and the cosines of the goal with the
+//! velocity and the force are already in the projections.
 
 use serde::{Deserialize, Serialize};
 
@@ -52,6 +76,49 @@ pub enum FeatureSet {
     /// needs no sensing of the partner.
     #[serde(rename = "3")]
     Three,
+    /// Layout free (not in the paper): [`RELATIVE_SIGNALS`] signals per
+    /// candidate goal, scored one candidate at a time by a shared model, so
+    /// one model serves any number and placement of goals.
+    #[serde(rename = "relative")]
+    Relative,
+}
+
+/// Base signals per candidate goal of [`FeatureSet::Relative`].
+pub const RELATIVE_SIGNALS: usize = 14;
+
+/// Names of the [`FeatureSet::Relative`] signals of one candidate, in order.
+pub const RELATIVE_NAMES: [&str; RELATIVE_SIGNALS] = [
+    "v",
+    "F",
+    "Fsum",
+    "Fstr",
+    "P",
+    "v_lead",
+    "F_lead",
+    "Fsum_lead",
+    "P_lead",
+    "speed",
+    "Fmag",
+    "Praw",
+    "Fstr_mag",
+    "gap_cos",
+];
+
+impl std::str::FromStr for FeatureSet {
+    type Err = Error;
+    /// `1`, `2`, `3` or `relative`.
+    fn from_str(s: &str) -> Result<FeatureSet> {
+        match s.trim() {
+            "1" => Ok(FeatureSet::One),
+            "2" => Ok(FeatureSet::Two),
+            "3" => Ok(FeatureSet::Three),
+            "relative" | "rel" => Ok(FeatureSet::Relative),
+            other => Err(Error::param(
+                "feature-set",
+                format!("unknown feature set `{other}`; expected 1, 2, 3 or relative"),
+            )),
+        }
+    }
 }
 
 impl FeatureSet {
@@ -63,19 +130,28 @@ impl FeatureSet {
             3 => Ok(FeatureSet::Three),
             _ => Err(Error::param(
                 "feature-set",
-                format!("unknown feature set {n}; expected 1, 2 or 3"),
+                format!("unknown feature set {n}; expected 1, 2 or 3 (or `relative`)"),
             )),
         }
     }
 
-    /// The set's number (1, 2, 3).
+    /// The paper's number of the set (1, 2, 3); 0 for [`FeatureSet::Relative`],
+    /// which is not one of the paper's.
     #[must_use]
     pub fn number(self) -> u32 {
         match self {
             FeatureSet::One => 1,
             FeatureSet::Two => 2,
             FeatureSet::Three => 3,
+            FeatureSet::Relative => 0,
         }
+    }
+
+    /// `true` for the layout-free set: its model does not depend on the
+    /// number or placement of the goals.
+    #[must_use]
+    pub fn is_layout_free(self) -> bool {
+        self == FeatureSet::Relative
     }
 
     /// Number of base signals for `n_goals` goals.
@@ -85,6 +161,7 @@ impl FeatureSet {
             FeatureSet::One => 9 + 5 * n_goals,
             FeatureSet::Two => 5 * n_goals,
             FeatureSet::Three => 1 + 3 * n_goals,
+            FeatureSet::Relative => RELATIVE_SIGNALS * n_goals,
         }
     }
 
@@ -119,6 +196,13 @@ impl FeatureSet {
                     proj(&mut v, fam);
                 }
             }
+            FeatureSet::Relative => {
+                for i in 1..=n_goals {
+                    for s in RELATIVE_NAMES {
+                        v.push(format!("g{i}.{s}"));
+                    }
+                }
+            }
         }
         v
     }
@@ -126,7 +210,10 @@ impl FeatureSet {
 
 impl std::fmt::Display for FeatureSet {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}", self.number())
+        match self {
+            FeatureSet::Relative => f.write_str("relative"),
+            s => write!(f, "{}", s.number()),
+        }
     }
 }
 
@@ -181,16 +268,50 @@ impl FeatureParams {
     /// Stable feature names, in [`window_features`] order.
     #[must_use]
     pub fn feature_names(&self, n_goals: usize) -> Vec<String> {
-        let set = self.set.number();
+        let set = match self.set {
+            FeatureSet::Relative => "rel".to_string(),
+            s => format!("fs{}", s.number()),
+        };
         let mut out = Vec::with_capacity(self.n_features(n_goals));
         for s in self.set.signal_names(n_goals) {
             for d in ["d0", "d1"] {
                 for st in STATS {
-                    out.push(format!("fs{set}.{s}.{d}.{st}"));
+                    out.push(format!("{set}.{s}.{d}.{st}"));
                 }
             }
         }
         out
+    }
+
+    /// Number of inputs of the model: the window's features for sets 1-3,
+    /// one candidate's (`8 x RELATIVE_SIGNALS`, whatever `n_goals`) for the
+    /// layout-free set.
+    #[must_use]
+    pub fn model_inputs(&self, n_goals: usize) -> usize {
+        match self.set {
+            FeatureSet::Relative => 8 * RELATIVE_SIGNALS,
+            _ => self.n_features(n_goals),
+        }
+    }
+
+    /// Names of the model's inputs ([`Self::model_inputs`]): for the
+    /// layout-free set `rel.<signal>.<d0|d1>.<stat>` of one candidate.
+    #[must_use]
+    pub fn model_input_names(&self, n_goals: usize) -> Vec<String> {
+        match self.set {
+            FeatureSet::Relative => {
+                let mut out = Vec::with_capacity(8 * RELATIVE_SIGNALS);
+                for s in RELATIVE_NAMES {
+                    for d in ["d0", "d1"] {
+                        for st in STATS {
+                            out.push(format!("rel.{s}.{d}.{st}"));
+                        }
+                    }
+                }
+                out
+            }
+            _ => self.feature_names(n_goals),
+        }
     }
 }
 
@@ -204,6 +325,10 @@ pub fn base_signals(
     goals: &[[f64; 2]],
     out: &mut [f64],
 ) {
+    if set == FeatureSet::Relative {
+        relative_signals(k, s, goals, out);
+        return;
+    }
     let me = &s[k];
     let other = &s[1 - k];
     let f = me.force;
@@ -239,7 +364,82 @@ pub fn base_signals(
                 out[o + n + i] = fi;
                 out[o + 2 * n + i] = fi * vi;
             }
+            // Returned above through `relative_signals`.
+            FeatureSet::Relative => {}
         }
+    }
+}
+
+/// Most goals [`relative_signals`] handles without allocating (the
+/// recognizer refuses recordings with more than 62).
+const MAX_GOALS: usize = 64;
+
+/// Partner `k`'s [`FeatureSet::Relative`] signals: [`RELATIVE_SIGNALS`] per
+/// candidate goal, candidate after candidate (see the module docs).
+/// Allocation free for up to 64 goals; more are cut to 64 (the recognizer
+/// refuses recordings with more than 62 goals).
+#[inline]
+fn relative_signals(k: usize, s: &DyadSample, goals: &[[f64; 2]], out: &mut [f64]) {
+    const R: usize = RELATIVE_SIGNALS;
+    let me = &s[k];
+    let other = &s[1 - k];
+    let f = me.force;
+    let v = me.velocity;
+    let fsum = [f[0] + other.force[0], f[1] + other.force[1], 0.0];
+    let fstr = [f[0] - other.force[0], f[1] - other.force[1], 0.0];
+    let speed = v[0].hypot(v[1]);
+    let fmag = f[0].hypot(f[1]);
+    let praw = f[0] * v[0] + f[1] * v[1];
+    let fstr_mag = fstr[0].hypot(fstr[1]);
+    let n = goals.len().min(MAX_GOALS);
+    let mut units = [[0.0f64; 2]; MAX_GOALS];
+    // Best and second best of each projected family (v, F, Fsum, P), with
+    // the index of the best, for "max over the other goals" in O(N).
+    let mut best = [(f64::NEG_INFINITY, usize::MAX, f64::NEG_INFINITY); 4];
+    for (i, g) in goals.iter().take(n).enumerate() {
+        let u = goal_unit(&me.position, g);
+        units[i] = u;
+        let vi = proj(&v, &u);
+        let fi = proj(&f, &u);
+        let si = proj(&fsum, &u);
+        let pi = fi * vi;
+        let row = &mut out[R * i..R * (i + 1)];
+        row[0] = vi;
+        row[1] = fi;
+        row[2] = si;
+        row[3] = proj(&fstr, &u);
+        row[4] = pi;
+        for (b, x) in best.iter_mut().zip([vi, fi, si, pi]) {
+            if x > b.0 {
+                *b = (x, i, b.0);
+            } else if x > b.2 {
+                b.2 = x;
+            }
+        }
+    }
+    for i in 0..n {
+        let mut gap = -1.0f64;
+        for j in 0..n {
+            if j != i {
+                gap = gap.max(units[i][0] * units[j][0] + units[i][1] * units[j][1]);
+            }
+        }
+        let row = &mut out[R * i..R * (i + 1)];
+        for (c, b) in best.iter().enumerate() {
+            let src = [0, 1, 2, 4][c];
+            let rival = if b.1 == i { b.2 } else { b.0 };
+            // With a single goal there is no rival: the lead is the value.
+            let rival = if rival.is_finite() { rival } else { 0.0 };
+            row[5 + c] = row[src] - rival;
+        }
+        row[9] = speed;
+        row[10] = fmag;
+        row[11] = praw;
+        row[12] = fstr_mag;
+        row[13] = if n > 1 { gap } else { -1.0 };
+    }
+    for x in &mut out[R * n..] {
+        *x = 0.0;
     }
 }
 

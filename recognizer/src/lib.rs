@@ -6,6 +6,7 @@
 //! Trial (Recording + TrialMeta [+ GroundTruth])
 //!   ─► power        P_k, P_k^i                                (Eq. 1, 2)
 //!   ─► action_phase first push-pull exchange per partner      (Alg. 1)
+//!      rounds       every later round out of a stall (not in the paper)
 //!   ─► annotate     idle / goal, re-annotation, opposing, weak (3.1.2)
 //!   ─► sampling     uniform + half-normal window positions     (3.1.4)
 //!   ─► features     sets 1/2/3, d0+d1, min/max/mean/std        (Table 1)
@@ -13,6 +14,7 @@
 //!   ─► classifiers  AdaBoost.M2 | SVM | forest | MLP           (3.2)
 //!   ─► vote         majority over 25 predictions               (3.3)
 //!   ─► eval         confusion, P/R/F1, transitions, delay      (3.3)
+//!   strength        hard / soft / follower from the action phase (not in the paper)
 //! OnlineRecognizer: the same sliding-window code (window::WindowStream), no allocation
 //! ```
 //!
@@ -30,7 +32,9 @@ pub mod online;
 pub mod pipeline;
 pub mod power;
 pub mod reduce;
+pub mod rounds;
 pub mod sampling;
+pub mod strength;
 mod trial;
 pub mod vote;
 pub mod window;

@@ -40,6 +40,7 @@ use classifiers::Classifier;
 use recording::{Goal, Label};
 
 use crate::features::base_signals;
+use crate::strength::{StrengthAccumulator, STRENGTH_CLASSES};
 use crate::pipeline::{Pipeline, PredictScratch};
 use crate::power::DyadSample;
 use crate::vote::Voter;
@@ -51,6 +52,9 @@ struct PartnerState {
     feat: Vec<f64>,
     voter: Voter,
     last_raw: Option<Label>,
+    /// Intent strength: statistics since the voted intent first left idle.
+    acc: Option<StrengthAccumulator>,
+    strength: Option<usize>,
 }
 
 /// Streaming intent recognizer over a trained [`Pipeline`].
@@ -58,17 +62,26 @@ pub struct OnlineRecognizer<'a, M> {
     pipe: &'a Pipeline<M>,
     goals: Vec<[f64; 2]>,
     partners: [PartnerState; 2],
+    /// Samples of the strength horizon (0 without a strength model).
+    strength_n: usize,
     row: Vec<f64>,
     pscratch: PredictScratch,
 }
 
 impl<'a, M: Classifier> OnlineRecognizer<'a, M> {
     /// A recognizer for an environment with `goals` (the same count as the
-    /// pipeline was trained for; positions may differ). Samples must come at
-    /// the training sample rate ([`Pipeline::sample_rate_hz`]).
+    /// pipeline was trained for, positions may differ; any count from 1 to
+    /// 62 for the layout-free recognizer). Samples must come at the training
+    /// sample rate ([`Pipeline::sample_rate_hz`]).
     pub fn new(pipe: &'a Pipeline<M>, goals: &[Goal]) -> Result<Self> {
         let rate_hz = pipe.sample_rate_hz;
-        if goals.len() != pipe.n_goals() {
+        if pipe.is_layout_free() && !(1..=62).contains(&goals.len()) {
+            return Err(Error::param(
+                "goals",
+                format!("{} goals given, expected 1 ..= 62", goals.len()),
+            ));
+        }
+        if !pipe.is_layout_free() && goals.len() != pipe.n_goals() {
             return Err(Error::param(
                 "goals",
                 format!(
@@ -88,19 +101,24 @@ impl<'a, M: Classifier> OnlineRecognizer<'a, M> {
             .map_err(|m| Error::param("model", m))?;
         let fp = pipe.params.features;
         let s = fp.set.n_signals(goals.len());
-        let nc = pipe.n_classes();
+        let nc = pipe.n_outputs(goals.len());
         let mk = || -> Result<PartnerState> {
             Ok(PartnerState {
                 stream: WindowStream::new(s, fp.window, rate_hz)?,
                 feat: vec![0.0; fp.n_features(goals.len())],
                 voter: Voter::new(pipe.params.evaluation.vote_buffer, nc),
                 last_raw: None,
+                acc: None,
+                strength: None,
             })
         };
         Ok(OnlineRecognizer {
             pipe,
             goals: goals.iter().map(|g| g.position).collect(),
             partners: [mk()?, mk()?],
+            strength_n: pipe.strength.as_ref().map_or(0, |st| {
+                ((st.horizon_s * rate_hz).round() as usize).max(1)
+            }),
             row: vec![0.0; s],
             pscratch: pipe.scratch(),
         })
@@ -121,8 +139,34 @@ impl<'a, M: Classifier> OnlineRecognizer<'a, M> {
             } else {
                 out[k] = st.voter.current();
             }
+            // Intent strength: from the first non-idle voted intent, over
+            // the model's horizon, then fixed until `reset`.
+            if let Some(model) = &self.pipe.strength {
+                if st.acc.is_none() && st.strength.is_none() && !out[k].is_idle() {
+                    st.acc = Some(StrengthAccumulator::new());
+                }
+                if let Some(acc) = &mut st.acc {
+                    acc.push(k, sample, &self.goals);
+                    if acc.len() >= self.strength_n {
+                        st.strength = Some(model.classify(&acc.features()));
+                        st.acc = None;
+                    }
+                }
+            }
         }
         out
+    }
+
+    /// Each partner's intent strength (`hard`, `soft` or `follower`), once
+    /// known: the model's horizon after its voted intent first left idle
+    /// (see [`crate::strength`]). `None` before, or without a strength
+    /// model. Offline scoring starts the horizon at Algorithm 1's action
+    /// start instead, which the voted intent reaches a transition delay
+    /// later.
+    #[must_use]
+    pub fn strength(&self) -> [Option<&'static str>; 2] {
+        let f = |st: &PartnerState| st.strength.map(|c| STRENGTH_CLASSES[c]);
+        [f(&self.partners[0]), f(&self.partners[1])]
     }
 
     /// Partner `k`'s features of the current window (`None` until the
@@ -142,11 +186,13 @@ impl<'a, M: Classifier> OnlineRecognizer<'a, M> {
 
     /// Forgets all history (new trial).
     pub fn reset(&mut self) {
-        let nc = self.pipe.n_classes();
+        let nc = self.pipe.n_outputs(self.goals.len());
         for st in &mut self.partners {
             st.voter = Voter::new(self.pipe.params.evaluation.vote_buffer, nc);
             st.last_raw = None;
             st.stream.reset();
+            st.acc = None;
+            st.strength = None;
         }
     }
 }

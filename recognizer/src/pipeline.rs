@@ -6,6 +6,24 @@
 //!        ─► neighborhood sampling ─► features_at (WindowStream) ─► Scaler ─► Reducer
 //!        ─► TrainSet ─► fit ─► Pipeline
 //! ```
+//!
+//! # The layout-free recognizer
+//!
+//! With [`FeatureSet::Relative`] a window's features are one block of
+//! `8 x RELATIVE_SIGNALS` per candidate goal (see [`crate::features`]).
+//! Training expands every sampled window into one row per candidate, with
+//! one of three [`RELATIVE_CLASSES`]: `idle` (the window is idle, whatever
+//! the candidate), `target` (the window acts toward this candidate) and
+//! `other` (the window acts toward another goal). Scaler, reducer and
+//! classifier — any of the four kinds — are fitted on those rows, so they
+//! know nothing of the number or order of the goals. To classify a window
+//! the model scores each candidate; the window's *idle score* is the mean
+//! of the candidates' `idle` scores, goal i's score is candidate i's
+//! `target` score, and the prediction is the arg-max of `[idle score, goal
+//! scores]` (ties to the lower label). The `other` scores vote for no one:
+//! they only take mass away from a candidate. The same model therefore
+//! runs on 2, 3, 5 or 20 goals anywhere; `evaluate` and the online
+//! recognizer accept any goal count for it.
 
 use classifiers::{Classifier, TrainSet};
 use rand::seq::SliceRandom;
@@ -17,7 +35,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::action_phase::ActionPhaseParams;
 use crate::annotate::{annotate, window_label, AnnotationParams, Instance, LabelSource};
-use crate::features::{features_at, signal_matrix, FeatureParams};
+use crate::features::{features_at, signal_matrix, FeatureParams, FeatureSet};
 use crate::power::validate_recording;
 use crate::reduce::{ReduceSpec, Reducer, Scaler};
 use crate::sampling::{sample_instance, SamplingParams};
@@ -393,7 +411,15 @@ pub struct Pipeline<M> {
     pub sample_rate_hz: f64,
     /// Number of training windows.
     pub n_train_windows: usize,
+    /// The intent-strength recognizer ([`crate::strength`]), when trained.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub strength: Option<crate::strength::StrengthModel>,
 }
+
+/// The classes of the layout-free scorer (see the [module docs](self)):
+/// `idle`, `target` (the window acts toward this candidate), `other` (toward
+/// another goal).
+pub const RELATIVE_CLASSES: [&str; 3] = ["idle", "target", "other"];
 
 /// Reusable buffers for [`Pipeline::classify`].
 #[derive(Debug, Clone)]
@@ -410,10 +436,29 @@ impl<M: Classifier> Pipeline<M> {
         self.goals.len()
     }
 
-    /// Number of classes (idle + goals).
+    /// Number of classes (idle + goals) of the training layout.
     #[must_use]
     pub fn n_classes(&self) -> usize {
         self.goals.len() + 1
+    }
+
+    /// `true` when the model does not depend on the goal layout
+    /// ([`FeatureSet::Relative`]).
+    #[must_use]
+    pub fn is_layout_free(&self) -> bool {
+        self.params.features.set.is_layout_free()
+    }
+
+    /// Number of labels (idle + goals) the recognizer outputs on data with
+    /// `n_goals` goals: that many plus one for the layout-free recognizer,
+    /// the training layout's otherwise.
+    #[must_use]
+    pub fn n_outputs(&self, n_goals: usize) -> usize {
+        if self.is_layout_free() {
+            n_goals + 1
+        } else {
+            self.n_classes()
+        }
     }
 
     /// Buffers sized for this pipeline.
@@ -428,7 +473,7 @@ impl<M: Classifier> Pipeline<M> {
 
     /// Checks that scaler, reducer, model and names fit together.
     pub fn check_consistency(&self) -> std::result::Result<(), String> {
-        let d = self.params.features.n_features(self.n_goals());
+        let d = self.params.features.model_inputs(self.n_goals());
         if self.goals.is_empty() {
             return Err("no goals".into());
         }
@@ -452,6 +497,9 @@ impl<M: Classifier> Pipeline<M> {
                 self.sample_rate_hz
             ));
         }
+        if let Some(st) = &self.strength {
+            st.check()?;
+        }
         let k = self.reducer.out_dim();
         if self.model.n_features() != k {
             return Err(format!(
@@ -459,7 +507,16 @@ impl<M: Classifier> Pipeline<M> {
                 self.model.n_features()
             ));
         }
-        if self.model.n_classes() != self.n_classes() {
+        if self.is_layout_free() {
+            if self.model.n_classes() != RELATIVE_CLASSES.len() {
+                return Err(format!(
+                    "model has {} classes, the layout-free scorer has {} ({})",
+                    self.model.n_classes(),
+                    RELATIVE_CLASSES.len(),
+                    RELATIVE_CLASSES.join(", ")
+                ));
+            }
+        } else if self.model.n_classes() != self.n_classes() {
             return Err(format!(
                 "model has {} classes, expected {} (idle + {} goals)",
                 self.model.n_classes(),
@@ -479,10 +536,39 @@ impl<M: Classifier> Pipeline<M> {
 
     /// The intent of one window's features. Allocation free.
     pub fn classify(&self, features: &[f64], scratch: &mut PredictScratch) -> Label {
+        if self.is_layout_free() {
+            return self.classify_relative(features, scratch);
+        }
         self.scaler.apply(features, &mut scratch.scaled);
         self.reducer.apply(&scratch.scaled, &mut scratch.reduced);
         self.model.scores(&scratch.reduced, &mut scratch.scores);
         Label(classifiers::argmax(&scratch.scores) as u8)
+    }
+
+    /// The layout-free decision (see the [module docs](self)): `features`
+    /// holds one block of model inputs per candidate goal.
+    fn classify_relative(&self, features: &[f64], scratch: &mut PredictScratch) -> Label {
+        let d = self.scaler.mean.len();
+        let n = features.len() / d.max(1);
+        if n == 0 {
+            return Label::IDLE;
+        }
+        let mut idle = 0.0;
+        let mut best = (Label::IDLE, f64::NEG_INFINITY);
+        for (i, block) in features.chunks_exact(d).enumerate() {
+            self.scaler.apply(block, &mut scratch.scaled);
+            self.reducer.apply(&scratch.scaled, &mut scratch.reduced);
+            self.model.scores(&scratch.reduced, &mut scratch.scores);
+            idle += scratch.scores[0];
+            if scratch.scores[1] > best.1 {
+                best = (Label::goal(i + 1), scratch.scores[1]);
+            }
+        }
+        if idle / n as f64 >= best.1 {
+            Label::IDLE
+        } else {
+            best.0
+        }
     }
 
     /// Per-sample raw predictions of both partners over a whole recording
@@ -498,7 +584,7 @@ impl<M: Classifier> Pipeline<M> {
                 ),
             ));
         }
-        if rec.n_goals() != self.n_goals() {
+        if !self.is_layout_free() && rec.n_goals() != self.n_goals() {
             return Err(Error::recording(
                 &rec.trial_id,
                 format!(
@@ -509,10 +595,10 @@ impl<M: Classifier> Pipeline<M> {
             ));
         }
         let fp = self.params.features;
-        let s = fp.set.n_signals(self.n_goals());
+        let s = fp.set.n_signals(rec.n_goals());
         let mut stream = WindowStream::new(s, fp.window, self.sample_rate_hz)?;
         let mut ps = self.scratch();
-        let mut row = vec![0.0; fp.n_features(self.n_goals())];
+        let mut row = vec![0.0; fp.n_features(rec.n_goals())];
         let mut out: [Vec<Option<Label>>; 2] = [Vec::new(), Vec::new()];
         for (k, o) in out.iter_mut().enumerate() {
             // Sequential replay: the same state machine as the online
@@ -561,32 +647,47 @@ impl Reduced {
     /// `params` say.
     pub fn fit(windows: &WindowSet, n_goals: usize, params: &PipelineParams) -> Result<Reduced> {
         params.check()?;
-        let d = params.features.n_features(n_goals);
+        let full = params.features.n_features(n_goals);
         if windows.is_empty() {
             return Err(Error::NotEnoughData(
                 "no training windows were sampled".into(),
             ));
         }
-        if windows.n_features != d {
+        if windows.n_features != full {
             return Err(Error::param(
                 "features",
-                format!("windows have {} features, expected {d}", windows.n_features),
+                format!(
+                    "windows have {} features, expected {full}",
+                    windows.n_features
+                ),
             ));
         }
-        let n_classes = n_goals + 1;
-        let y: Vec<usize> = windows.y.iter().map(|l| l.class()).collect();
-        let scaler = Scaler::fit(&windows.x, d);
-        let mut xs = vec![0.0; windows.x.len()];
-        for (src, dst) in windows.x.chunks_exact(d).zip(xs.chunks_exact_mut(d)) {
+        let d = params.features.model_inputs(n_goals);
+        // Rows the model is fitted on: the windows themselves, or for the
+        // layout-free set one row per (window, candidate goal).
+        let (x, y, groups, n_classes) = if params.features.set == FeatureSet::Relative {
+            candidate_rows(windows, n_goals, d)
+        } else {
+            (
+                windows.x.clone(),
+                windows.y.iter().map(|l| l.class()).collect::<Vec<usize>>(),
+                windows.trial.clone(),
+                n_goals + 1,
+            )
+        };
+        let n_rows = y.len();
+        let scaler = Scaler::fit(&x, d);
+        let mut xs = vec![0.0; x.len()];
+        for (src, dst) in x.chunks_exact(d).zip(xs.chunks_exact_mut(d)) {
             scaler.apply(src, dst);
         }
+        drop(x);
         let reducer = Reducer::fit(params.reduce, &xs, d, &y, n_classes)?;
         let k = reducer.out_dim();
-        let mut xr = vec![0.0; windows.len() * k];
+        let mut xr = vec![0.0; n_rows * k];
         for (src, dst) in xs.chunks_exact(d).zip(xr.chunks_exact_mut(k)) {
             reducer.apply(src, dst);
         }
-        let groups: Vec<u32> = windows.trial.clone();
         let train_set = TrainSet::new(xr, k, y, n_classes, groups)?;
         Ok(Reduced {
             scaler,
@@ -628,7 +729,7 @@ impl Reduced {
         let model = fit(&self.train_set, &mut rng)?;
         let p = Pipeline {
             params: *params,
-            feature_names: params.features.feature_names(self.n_goals),
+            feature_names: params.features.model_input_names(self.n_goals),
             goals,
             scaler: self.scaler.clone(),
             reducer: self.reducer.clone(),
@@ -636,10 +737,40 @@ impl Reduced {
             seed,
             sample_rate_hz,
             n_train_windows: self.n_windows,
+            strength: None,
         };
         p.check_consistency().map_err(Error::NotEnoughData)?;
         Ok(p)
     }
+}
+
+/// The layout-free training rows: one per (window, candidate goal), the
+/// candidate's `d` features, labelled `idle` (0) for an idle window,
+/// `target` (1) for the candidate the window acts toward and `other` (2) for
+/// the rest; each row keeps its window's trial as its group.
+fn candidate_rows(
+    windows: &WindowSet,
+    n_goals: usize,
+    d: usize,
+) -> (Vec<f64>, Vec<usize>, Vec<u32>, usize) {
+    let n = windows.len() * n_goals;
+    let mut x = Vec::with_capacity(n * d);
+    let mut y = Vec::with_capacity(n);
+    let mut groups = Vec::with_capacity(n);
+    for w in 0..windows.len() {
+        let row = windows.row(w);
+        let label = windows.y[w];
+        for (i, block) in row.chunks_exact(d).enumerate() {
+            x.extend_from_slice(block);
+            y.push(match label.goal_index() {
+                None => 0,
+                Some(g) if g == i + 1 => 1,
+                Some(_) => 2,
+            });
+            groups.push(windows.trial[w]);
+        }
+    }
+    (x, y, groups, RELATIVE_CLASSES.len())
 }
 
 /// Fits scaler, reducer and classifier on a training window set

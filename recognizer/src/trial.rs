@@ -26,6 +26,8 @@ pub enum Purpose {
     SampleTest = 3,
     /// Classifier fitting.
     Fit = 4,
+    /// Fitting the intent-strength classifier.
+    Strength = 5,
 }
 
 /// A seed derived from (study/run seed, trial index, purpose) with the

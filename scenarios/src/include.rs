@@ -58,10 +58,16 @@ pub const BUILT_IN_PREFIX: &str = "builtin:";
 
 /// The built-in studies: `(file name, text)`, the files of
 /// `scenarios/studies/` embedded in the program.
-pub const BUILT_IN: [(&str, &str); 3] = [
+pub const BUILT_IN: [(&str, &str); 9] = [
     ("icmi23.toml", crate::study::ICMI23_TOML),
     ("quick.toml", crate::QUICK_TOML),
     ("five_goals.toml", crate::FIVE_GOALS_TOML),
+    ("heldout_narrow.toml", crate::HELD_OUT[0].1),
+    ("heldout_wide.toml", crate::HELD_OUT[1].1),
+    ("heldout_two.toml", crate::HELD_OUT[2].1),
+    ("heldout_four.toml", crate::HELD_OUT[3].1),
+    ("heldout_five.toml", crate::HELD_OUT[4].1),
+    ("heldout_rotated.toml", crate::HELD_OUT[5].1),
 ];
 
 /// The built-in study named `name` (`icmi23.toml` or `icmi23`).

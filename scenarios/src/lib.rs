@@ -11,7 +11,8 @@
 //! ```
 //!
 //! Built-in studies: [`study::ICMI23_TOML`] (the paper's, the default),
-//! `five_goals.toml` and `quick.toml` (a short study for tests), all in
+//! `five_goals.toml`, `quick.toml` (a short study for tests) and the
+//! held-out layouts of the transfer experiment ([`HELD_OUT`]), all in
 //! `scenarios/studies/`.
 #![warn(missing_docs)]
 
@@ -32,3 +33,21 @@ pub use study::{ConfigClass, ConfigurationWeights, GoalLayout, Study, Timing, Va
 pub const QUICK_TOML: &str = include_str!("../studies/quick.toml");
 /// The built-in `five_goals.toml` study.
 pub const FIVE_GOALS_TOML: &str = include_str!("../studies/five_goals.toml");
+
+/// The held-out layouts of the transfer experiment (`comanip reproduce`):
+/// `(name, text)` of `scenarios/studies/heldout_*.toml`, each the icmi23
+/// study with another goal layout (or start heading) and its own seed.
+pub const HELD_OUT: [(&str, &str); 6] = [
+    (
+        "heldout_narrow",
+        include_str!("../studies/heldout_narrow.toml"),
+    ),
+    ("heldout_wide", include_str!("../studies/heldout_wide.toml")),
+    ("heldout_two", include_str!("../studies/heldout_two.toml")),
+    ("heldout_four", include_str!("../studies/heldout_four.toml")),
+    ("heldout_five", include_str!("../studies/heldout_five.toml")),
+    (
+        "heldout_rotated",
+        include_str!("../studies/heldout_rotated.toml"),
+    ),
+];

@@ -12,7 +12,10 @@
 //! | `seed` | the study seed (0 ..= 2^63 - 1); every random draw derives from it |
 //! | `interactions` | number of interactions (trials) |
 //! | `dyads` | number of dyads; interactions are spread over them in blocks, a person's traits are fixed across its dyad's trials |
-//! | `[goals]` `distance`, `angles_deg` | goal layout: goals on a circle around the start, angle 0 straight ahead, positive to the left |
+//! | `[start]` `position`, `heading_deg` | optional: where the tray starts (m, world frame; default the origin) and which way the dyad faces (degrees from +x, positive to the left; default 0; within ±80°, see [`sim::MAX_HEADING_DEG`]) |
+//! | `[goals]` `distance`, `angles_deg` | goal layout: goals on a circle of `distance` around the start, angle 0 along the start heading, positive to the left, any direction (-180 ..= 180: goals behind the dyad make it turn) |
+//! | `[goals]` `positions` | or: goal positions in world coordinates, `[[x, y], ...]`, m |
+//! | `[goals]` `file` | or: a layout file (a room's goals): TOML with `positions = [[x, y], ...]` (and optional `name`, `description`), path relative to the study file's folder; read when the study is loaded, so the merged study (a manifest's) holds the positions |
 //! | `[timing]` `beep_time` (distribution), `max_duration`, `arrival_radius` | protocol timing |
 //! | `[protocol]` `lift` (`"before_beep"`, the paper's and the default, or `"after_beep"`), `preroll` | when the tray is lifted: see [`sim::Protocol`] |
 //! | `[configurations]` | weight of each goal-configuration class (see [`ConfigClass`]) |
@@ -62,15 +65,48 @@ pub const ICMI23_TOML: &str = include_str!("../studies/icmi23.toml");
 /// Largest seed a study accepts (TOML integers are signed 64-bit).
 pub const MAX_SEED: u64 = i64::MAX as u64;
 
-/// Goal layout: `angles_deg.len()` goals at `distance` from the start.
+/// Goal layout, in one of three forms: `angles_deg` at `distance` from the
+/// start (relative to the start heading), `positions` in world coordinates,
+/// or a layout `file` of positions. In a study with a `base`, write
+/// `goals = { positions = [...] }` inline to replace the base's angles (an
+/// inline table replaces the base's table whole; a `[goals]` table merges
+/// with it, and angles plus positions are refused).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GoalLayout {
-    /// Distance of every goal from the tray's start position, m (paper: 2.4).
+    /// Distance of every goal of `angles_deg` from the tray's start
+    /// position, m (paper: 2.4).
+    #[serde(default = "default_distance")]
     pub distance: f64,
-    /// Goal directions, degrees; 0 is straight ahead (+x), positive to the
-    /// left (paper: -40, 0, 40; goal `g_i` is the i-th angle).
+    /// Goal directions, degrees; 0 is straight ahead (the start heading),
+    /// positive to the left (paper: -40, 0, 40; goal `g_i` is the i-th angle).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub angles_deg: Vec<f64>,
+    /// Goal positions, world frame, m (instead of `angles_deg`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub positions: Vec<[f64; 2]>,
+    /// A layout file of positions (instead of `angles_deg`), relative to
+    /// the folder of the study file that names it. Replaced by its positions
+    /// when the study is loaded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+}
+
+fn default_distance() -> f64 {
+    2.4
+}
+
+/// A layout file: the goal positions of a room.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LayoutFile {
+    #[serde(default)]
+    #[allow(dead_code)]
+    name: String,
+    #[serde(default)]
+    #[allow(dead_code)]
+    description: String,
+    positions: Vec<[f64; 2]>,
 }
 
 /// Protocol timing.
@@ -199,6 +235,10 @@ pub struct Study {
     pub interactions: usize,
     /// Number of dyads.
     pub dyads: usize,
+    /// Where the tray starts and which way the dyad faces (default: the
+    /// origin, facing +x).
+    #[serde(default, skip_serializing_if = "sim::StartPose::is_default")]
+    pub start: sim::StartPose,
     /// Goal layout.
     pub goals: GoalLayout,
     /// Protocol timing.
@@ -225,6 +265,9 @@ pub struct Study {
     /// Where each key was read (file and line), to locate keys in messages.
     #[serde(skip)]
     keys: KeyIndex,
+    /// The layout file the goal positions were read from, for messages.
+    #[serde(skip)]
+    layout_file: Option<String>,
 }
 
 /// Names of the [`agents::PartnerTraits`] fields, with their default values.
@@ -276,8 +319,88 @@ impl Study {
         let (mut study, keys): (Study, KeyIndex) = include::resolve(&layers)?;
         study.origin = origin;
         study.keys = keys;
+        study.read_layout_file()?;
         study.validate()?;
         Ok(study)
+    }
+
+    /// Replaces `goals.file` by the positions it lists (see [`GoalLayout`]).
+    fn read_layout_file(&mut self) -> Result<()> {
+        let Some(name) = self.goals.file.clone() else {
+            return Ok(());
+        };
+        let defining = self
+            .keys
+            .find("goals.file")
+            .map_or_else(|| self.origin.clone(), |(f, _)| f.to_string());
+        if defining.starts_with('<') {
+            return Err(self.err(
+                "goals.file",
+                format!("`{name}`: a layout file can only be named in a study read from a file"),
+            ));
+        }
+        if !self.goals.angles_deg.is_empty() || !self.goals.positions.is_empty() {
+            return Err(self.err(
+                "goals.file",
+                "give the goals one way: `angles_deg`, `positions` or `file` (in a study with a \
+                 base, write `goals = { file = \"...\" }` inline to replace the base's goals)",
+            ));
+        }
+        let path = Path::new(&defining)
+            .parent()
+            .unwrap_or_else(|| Path::new(""))
+            .join(&name);
+        let text = std::fs::read_to_string(&path).map_err(|e| Error::Io {
+            path: path.clone(),
+            source: e,
+        })?;
+        let lf: LayoutFile = toml::from_str(&text).map_err(|e| Error::Study {
+            file: path.display().to_string(),
+            location: e
+                .span()
+                .map(|s| locate::line_col(&text, s.start)),
+            key: None,
+            message: format!(
+                "not a layout file ({}); expected `positions = [[x, y], ...]` in metres",
+                e.message()
+            ),
+        })?;
+        self.goals.positions = lf.positions;
+        self.goals.file = None;
+        self.layout_file = Some(path.display().to_string());
+        Ok(())
+    }
+
+    /// The goals of every trial, world frame: `angles_deg` at `distance`
+    /// around the start (relative to its heading), or `positions`.
+    #[must_use]
+    pub fn goal_list(&self) -> Vec<recording::Goal> {
+        let pts: Vec<[f64; 2]> = if self.goals.positions.is_empty() {
+            self.goals
+                .angles_deg
+                .iter()
+                .map(|&a| self.start.ahead(self.goals.distance, a))
+                .collect()
+        } else {
+            self.goals.positions.clone()
+        };
+        pts.into_iter()
+            .enumerate()
+            .map(|(i, position)| recording::Goal {
+                name: format!("g{}", i + 1),
+                position,
+            })
+            .collect()
+    }
+
+    /// Number of goals.
+    #[must_use]
+    pub fn n_goals(&self) -> usize {
+        if self.goals.positions.is_empty() {
+            self.goals.angles_deg.len()
+        } else {
+            self.goals.positions.len()
+        }
     }
 
     /// Where the study came from.
@@ -349,40 +472,7 @@ impl Study {
                 ),
             ));
         }
-        range(
-            "goals.distance",
-            self.goals.distance,
-            0.3,
-            20.0,
-            "0.3 ..= 20 m",
-        )?;
-        let n = self.goals.angles_deg.len();
-        if !(2..=20).contains(&n) {
-            return Err(self.err(
-                "goals.angles_deg",
-                format!("{n} goals: expected 2 ..= 20 angles"),
-            ));
-        }
-        for (i, &a) in self.goals.angles_deg.iter().enumerate() {
-            range(
-                &format!("goals.angles_deg[{i}]"),
-                a,
-                -90.0,
-                90.0,
-                "-90 ..= 90 degrees (goals ahead of the dyad)",
-            )?;
-        }
-        let mut sorted = self.goals.angles_deg.clone();
-        sorted.sort_by(f64::total_cmp);
-        if let Some(w) = sorted.windows(2).find(|w| w[1] - w[0] < 5.0) {
-            return Err(self.err(
-                "goals.angles_deg",
-                format!(
-                    "goals at {} and {} degrees are closer than 5 degrees",
-                    w[0], w[1]
-                ),
-            ));
-        }
+        self.check_goals()?;
         self.check_dist(
             "timing.beep_time",
             &self.timing.beep_time,
@@ -452,6 +542,103 @@ impl Study {
         // Finally the simulator's own check of a trial built from the study.
         if let Some(spec) = self.trial_specs(Some(1)).into_iter().next() {
             spec.validate().map_err(|e| self.sim_err("", e))?;
+        }
+        Ok(())
+    }
+
+    /// The goal layout's checks (see [`GoalLayout`]).
+    fn check_goals(&self) -> Result<()> {
+        let g = &self.goals;
+        let from = self
+            .layout_file
+            .as_ref()
+            .map(|f| format!(" (read from the layout file {f})"))
+            .unwrap_or_default();
+        match (g.angles_deg.is_empty(), g.positions.is_empty()) {
+            (false, false) => {
+                return Err(self.err(
+                    "goals",
+                    "give the goals one way: `angles_deg` (with `distance`), `positions` or \
+                     `file`, not both angles and positions (in a study with a base, write \
+                     `goals = { positions = [...] }` inline to replace the base's goals)",
+                ))
+            }
+            (true, true) => {
+                return Err(self.err(
+                    "goals",
+                    "no goals: expected `angles_deg` (with `distance`), `positions` or `file`",
+                ))
+            }
+            _ => {}
+        }
+        let n = self.n_goals();
+        let (key, what) = if g.positions.is_empty() {
+            ("goals.angles_deg", "angles")
+        } else {
+            ("goals.positions", "positions")
+        };
+        if !(2..=20).contains(&n) {
+            return Err(self.err(key, format!("{n} goals{from}: expected 2 ..= 20 {what}")));
+        }
+        if g.positions.is_empty() {
+            if !(g.distance.is_finite() && (0.3..=20.0).contains(&g.distance)) {
+                return Err(self.err(
+                    "goals.distance",
+                    format!("{} is out of range: expected 0.3 ..= 20 m", g.distance),
+                ));
+            }
+            for (i, &a) in g.angles_deg.iter().enumerate() {
+                if !(a.is_finite() && (-180.0..=180.0).contains(&a)) {
+                    return Err(self.err(
+                        &format!("goals.angles_deg[{i}]"),
+                        format!(
+                            "{a} is out of range: expected -180 ..= 180 degrees from the start \
+                             heading (0 ahead, positive to the left, ±180 behind)"
+                        ),
+                    ));
+                }
+            }
+            for i in 0..n {
+                for j in 0..i {
+                    let d = (g.angles_deg[i] - g.angles_deg[j]).rem_euclid(360.0);
+                    if d.min(360.0 - d) < 5.0 {
+                        return Err(self.err(
+                            "goals.angles_deg",
+                            format!(
+                                "goals at {} and {} degrees are closer than 5 degrees",
+                                g.angles_deg[j], g.angles_deg[i]
+                            ),
+                        ));
+                    }
+                }
+            }
+        } else {
+            let s0 = self.start.position;
+            for (i, p) in g.positions.iter().enumerate() {
+                let d = (p[0] - s0[0]).hypot(p[1] - s0[1]);
+                if !(d.is_finite() && (0.3..=20.0).contains(&d)) {
+                    return Err(self.err(
+                        &format!("goals.positions[{i}]"),
+                        format!(
+                            "{p:?}{from} is {d:.3} m from the start {s0:?}: expected 0.3 ..= 20 m"
+                        ),
+                    ));
+                }
+                for (j, q) in g.positions[..i].iter().enumerate() {
+                    let dq = (p[0] - q[0]).hypot(p[1] - q[1]);
+                    if dq < 2.0 * self.timing.arrival_radius {
+                        return Err(self.err(
+                            &format!("goals.positions[{i}]"),
+                            format!(
+                                "{p:?}{from} is {dq:.3} m from goal {} {q:?}: goals must be at \
+                                 least twice the arrival radius ({} m) apart",
+                                j + 1,
+                                2.0 * self.timing.arrival_radius
+                            ),
+                        ));
+                    }
+                }
+            }
         }
         Ok(())
     }
@@ -564,7 +751,7 @@ impl Study {
             Ok(w) => classes[w.sample(rng)].2,
             Err(_) => classes[0].2,
         };
-        let n = self.goals.angles_deg.len();
+        let n = self.n_goals();
         let g = rng.random_range(1..=n);
         let other = {
             let o = rng.random_range(1..n);
@@ -601,7 +788,7 @@ impl Study {
     #[must_use]
     pub fn trial_specs(&self, n: Option<usize>) -> Vec<sim::TrialSpec> {
         let n = n.unwrap_or(self.interactions).min(self.interactions);
-        let goals = sim::goals_at(self.goals.distance, &self.goals.angles_deg);
+        let goals = self.goal_list();
         let mut people: BTreeMap<usize, [agents::PartnerTraits; 2]> = BTreeMap::new();
         (0..n)
             .map(|i| {
@@ -632,6 +819,7 @@ impl Study {
                     grasp_drift_scale: self.variability.grasp_drift_scale,
                     gait_lock_probability: self.variability.gait_lock_probability,
                     protocol: self.protocol,
+                    start: self.start,
                     seed: sim::derive_seed(self.seed, &format!("trial{i}/sim")),
                 }
             })

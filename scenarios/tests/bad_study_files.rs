@@ -101,13 +101,80 @@ fn out_of_range_value_is_named_with_its_line() {
 
     let t = replace(
         "angles_deg = [-40.0, 0.0, 40.0]",
-        "angles_deg = [-40.0, 0.0, 140.0]",
+        "angles_deg = [-40.0, 0.0, 190.0]",
     );
     let e = err(&t);
     assert!(
-        e.contains("`goals.angles_deg[2]`") && e.contains("140"),
+        e.contains("`goals.angles_deg[2]`") && e.contains("190") && e.contains("-180 ..= 180"),
         "{e}"
     );
+    // Goals 4 degrees apart across the ±180 seam are too close.
+    let t = replace(
+        "angles_deg = [-40.0, 0.0, 40.0]",
+        "angles_deg = [-178.0, 0.0, 178.0]",
+    );
+    assert!(err(&t).contains("closer than 5 degrees"), "{}", err(&t));
+}
+
+#[test]
+fn bad_start_and_goal_positions_are_named() {
+    let t = replace(
+        "[goals]",
+        "[start]\nheading_deg = 135.0\n\n[goals]",
+    );
+    let e = err(&t);
+    assert!(e.contains("start.heading_deg") && e.contains("80"), "{e}");
+    let t = replace("[goals]", "[start]\nposition = [1.0]\n\n[goals]");
+    let e = err(&t);
+    assert!(e.contains("position"), "{e}");
+    // Angles and positions at once.
+    let t = replace(
+        "angles_deg = [-40.0, 0.0, 40.0]",
+        "angles_deg = [-40.0, 0.0, 40.0]\npositions = [[2.0, 0.0], [0.0, 2.0]]",
+    );
+    let e = err(&t);
+    assert!(e.contains("`goals`") && e.contains("one way"), "{e}");
+    // Positions too close to each other and to the start.
+    let t = replace(
+        "angles_deg = [-40.0, 0.0, 40.0]",
+        "positions = [[2.0, 0.0], [2.1, 0.0]]",
+    );
+    let e = err(&t);
+    assert!(e.contains("`goals.positions[1]`") && e.contains("apart"), "{e}");
+    let t = replace(
+        "angles_deg = [-40.0, 0.0, 40.0]",
+        "positions = [[0.1, 0.0], [2.1, 0.0]]",
+    );
+    let e = err(&t);
+    assert!(e.contains("`goals.positions[0]`") && e.contains("from the start"), "{e}");
+    // A layout file named in text that is not a file.
+    let t = replace(
+        "angles_deg = [-40.0, 0.0, 40.0]",
+        "file = \"room.toml\"",
+    );
+    let e = err(&t);
+    assert!(e.contains("goals.file") && e.contains("read from a file"), "{e}");
+}
+
+#[test]
+fn a_bad_layout_file_is_named_with_its_line() {
+    let d = tempfile::tempdir().unwrap();
+    std::fs::write(
+        d.path().join("lab.toml"),
+        "positions = [[2.0, 0.0],\n  [2.0, \"x\"]]\n",
+    )
+    .unwrap();
+    let study = d.path().join("s.toml");
+    std::fs::write(
+        &study,
+        replace("angles_deg = [-40.0, 0.0, 40.0]", "file = \"lab.toml\""),
+    )
+    .unwrap();
+    let e = Study::from_file(&study).unwrap_err().to_string();
+    assert!(e.contains("lab.toml:2:") && e.contains("not a layout file"), "{e}");
+    std::fs::remove_file(d.path().join("lab.toml")).unwrap();
+    let e = Study::from_file(&study).unwrap_err();
+    assert!(format!("{e:#}").contains("lab.toml"), "{e:#}");
 }
 
 #[test]

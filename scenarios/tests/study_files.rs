@@ -348,3 +348,65 @@ fn bases_chain() {
     let q = Study::from_toml(QUICK_TOML, "<built-in quick.toml>").unwrap();
     assert_eq!(q.traits, Study::default_study().traits);
 }
+
+#[test]
+fn held_out_layouts_load_from_disk_and_embedded_alike() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/studies/");
+    let mut counts = Vec::new();
+    for (name, text) in scenarios::HELD_OUT {
+        let e = Study::from_toml(text, name).unwrap();
+        let f = Study::from_file(format!("{dir}{name}.toml")).unwrap();
+        assert_eq!(e.to_toml().unwrap(), f.to_toml().unwrap(), "{name}");
+        assert_eq!(e.name, name);
+        assert_ne!(e.seed, Study::default_study().seed, "{name} has its own seed");
+        counts.push(e.n_goals());
+        // The merged study (a manifest's) reads back to the same trials.
+        let back = Study::from_toml(&e.to_toml().unwrap(), "manifest").unwrap();
+        assert_eq!(back.trial_specs(Some(3)), e.trial_specs(Some(3)), "{name}");
+    }
+    for n in [2, 3, 4, 5] {
+        assert!(counts.contains(&n), "{counts:?}");
+    }
+}
+
+#[test]
+fn a_start_heading_turns_the_goals_and_the_start() {
+    let text = "base = \"icmi23.toml\"\nname = \"turned\"\n[start]\nposition = [1.0, 2.0]\nheading_deg = 30.0\n";
+    let s = Study::from_toml(text, "turned.toml").unwrap();
+    let spec = &s.trial_specs(Some(1))[0];
+    assert_eq!(spec.start.heading_deg, 30.0);
+    assert_eq!(spec.start.position, [1.0, 2.0]);
+    // The middle goal lies 2.4 m along the heading from the start.
+    let g2 = spec.goals[1].position;
+    let h = 30f64.to_radians();
+    assert!((g2[0] - (1.0 + 2.4 * h.cos())).abs() < 1e-12);
+    assert!((g2[1] - (2.0 + 2.4 * h.sin())).abs() < 1e-12);
+    // g1 is 40 degrees right of the heading.
+    let g1 = spec.goals[0].position;
+    let a = (g1[1] - 2.0).atan2(g1[0] - 1.0).to_degrees();
+    assert!((a - (30.0 - 40.0)).abs() < 1e-9, "{a}");
+    // Round trip through the manifest's TOML keeps the start.
+    let back = Study::from_toml(&s.to_toml().unwrap(), "manifest").unwrap();
+    assert_eq!(back.trial_specs(Some(2)), s.trial_specs(Some(2)));
+    // The default study writes no [start] (its manifests keep their bytes).
+    assert!(!Study::default_study().to_toml().unwrap().contains("[start]"));
+}
+
+#[test]
+fn a_room_layout_file_gives_world_goals_behind_the_dyad() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/studies/");
+    let s = Study::from_file(format!("{dir}room.toml")).unwrap();
+    assert_eq!(s.n_goals(), 4);
+    let spec = &s.trial_specs(Some(1))[0];
+    assert_eq!(spec.goals[3].position, [-1.8, 1.9]);
+    assert_eq!(spec.start.heading_deg, 20.0);
+    // The merged study holds the positions, not the file name.
+    let toml = s.to_toml().unwrap();
+    assert!(toml.contains("positions") && !toml.contains("file ="), "{toml}");
+    let back = Study::from_toml(&toml, "manifest").unwrap();
+    assert_eq!(back.trial_specs(Some(2)), s.trial_specs(Some(2)));
+    // Goals in world coordinates, written inline over a base.
+    let text = "base = \"icmi23.toml\"\nname = \"w\"\ngoals = { positions = [[2.0, 1.0], [-2.0, 0.5]] }\n";
+    let w = Study::from_toml(text, "w.toml").unwrap();
+    assert_eq!(w.goal_list()[1].position, [-2.0, 0.5]);
+}

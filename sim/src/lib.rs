@@ -25,7 +25,9 @@ mod trial;
 
 pub use error::Error;
 pub use params::{RigParams, SensorNoise};
-pub use spec::{derive_seed, goals_at, paper_goals, LiftTiming, Protocol, TrialSpec};
+pub use spec::{
+    derive_seed, goals_at, paper_goals, LiftTiming, Protocol, StartPose, TrialSpec, MAX_HEADING_DEG,
+};
 pub use trial::run_trial;
 
 use recording::{GroundTruth, Outcome, Recording};

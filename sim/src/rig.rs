@@ -9,7 +9,7 @@
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 
-use crate::RigParams;
+use crate::{RigParams, StartPose};
 
 /// The kinematic state of the tray, world frame, `f64`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -64,23 +64,39 @@ pub struct Rig {
 
 impl Rig {
     /// Builds floor, table and tray; the tray rests centred on the table
-    /// (centre at the world origin in x, y), long axis along y.
+    /// at the start position, long axis across the heading (along y for the
+    /// default heading +x). Table and tray are turned by the heading about
+    /// the vertical; the floor is centred 1.5 m ahead of the start. For the
+    /// default start the bodies are built exactly as before start poses
+    /// existed (no rotation set), so the default study keeps its bytes.
     #[must_use]
-    pub fn new(p: &RigParams) -> Self {
+    pub fn new(p: &RigParams, start: &StartPose) -> Self {
         let mut world = PhysicsWorld {
             gravity: Vector::new(0.0, 0.0, -9.81),
             ..PhysicsWorld::default()
         };
         world.integration_parameters.dt = p.physics_dt as f32;
+        let [sx0, sy0] = start.position;
+        let [cx, cy] = start.forward();
+        let at = |ahead: f64, z: f32| {
+            Vector::new((sx0 + ahead * cx) as f32, (sy0 + ahead * cy) as f32, z)
+        };
+        let turned = |b: RigidBodyBuilder| {
+            if start.is_default() {
+                b
+            } else {
+                b.rotation(Vector::new(0.0, 0.0, start.heading_deg.to_radians() as f32))
+            }
+        };
         // Floor: a thick slab with its top at z = 0.
         world.insert(
-            RigidBodyBuilder::fixed().translation(Vector::new(1.5, 0.0, -0.5)),
+            turned(RigidBodyBuilder::fixed().translation(at(1.5, -0.5))),
             ColliderBuilder::cuboid(6.0, 6.0, 0.5).friction(p.friction as f32),
         );
         // Start table, its top at `table_height`.
         let th = p.table_height as f32;
         world.insert(
-            RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, 0.5 * th)),
+            turned(RigidBodyBuilder::fixed().translation(at(0.0, 0.5 * th))),
             ColliderBuilder::cuboid(
                 0.5 * p.table_size[0] as f32,
                 0.5 * p.table_size[1] as f32,
@@ -91,9 +107,11 @@ impl Rig {
         let [sx, sy, sz] = p.tray_size.map(|v| v as f32);
         let tray = world
             .insert(
-                RigidBodyBuilder::dynamic()
-                    .translation(Vector::new(0.0, 0.0, th + 0.5 * sz))
-                    .can_sleep(false),
+                turned(
+                    RigidBodyBuilder::dynamic()
+                        .translation(at(0.0, th + 0.5 * sz))
+                        .can_sleep(false),
+                ),
                 ColliderBuilder::cuboid(0.5 * sx, 0.5 * sy, 0.5 * sz)
                     .mass(p.tray_mass as f32)
                     .friction(p.friction as f32),

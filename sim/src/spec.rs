@@ -7,9 +7,10 @@ use crate::{Error, RigParams, SensorNoise};
 
 /// Everything needed to simulate one trial (interaction), deterministically.
 ///
-/// World frame: x forward (toward the middle goal), y left, z up; the tray
-/// starts centred at the origin on the table. See [`RigParams`] for the
-/// carrying configuration.
+/// World frame: z up; the tray starts centred at [`StartPose::position`] on
+/// the table, the dyad facing [`StartPose::heading_deg`] (by default the
+/// origin and +x, toward the middle goal of the paper's layout). See
+/// [`RigParams`] for the carrying configuration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrialSpec {
@@ -49,8 +50,57 @@ pub struct TrialSpec {
     /// The trial protocol (when the tray is lifted relative to the beep).
     #[serde(default)]
     pub protocol: Protocol,
+    /// Where the tray starts and which way the dyad faces (default: the
+    /// origin, facing +x).
+    #[serde(default)]
+    pub start: StartPose,
     /// The seed of every random draw of the trial.
     pub seed: u64,
+}
+
+/// Largest start heading the partner model supports, degrees (see
+/// [`TrialSpec::validate`]).
+pub const MAX_HEADING_DEG: f64 = 80.0;
+
+/// The start of a trial: the table, the tray on it and the dyad facing
+/// `heading_deg`. Table and tray are turned together about the vertical
+/// through `position`; the partners stand at the tray's ends, so they face
+/// the heading too.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StartPose {
+    /// Tray centre (and table centre), world frame, m.
+    pub position: [f64; 2],
+    /// Direction the dyad faces, degrees from +x, positive to the left
+    /// (counter-clockwise seen from above).
+    pub heading_deg: f64,
+}
+
+impl StartPose {
+    /// Heading as a unit vector `[cos, sin]`.
+    #[must_use]
+    pub fn forward(&self) -> [f64; 2] {
+        let r = self.heading_deg.to_radians();
+        [r.cos(), r.sin()]
+    }
+
+    /// The world point at `distance` m from the start, `angle_deg` from the
+    /// heading (positive to the left).
+    #[must_use]
+    pub fn ahead(&self, distance: f64, angle_deg: f64) -> [f64; 2] {
+        let r = (self.heading_deg + angle_deg).to_radians();
+        [
+            self.position[0] + distance * r.cos(),
+            self.position[1] + distance * r.sin(),
+        ]
+    }
+
+    /// `true` for the origin facing +x (the rig is then built exactly as
+    /// before start poses existed: same bytes).
+    #[must_use]
+    pub fn is_default(&self) -> bool {
+        *self == StartPose::default()
+    }
 }
 
 /// When the partners lift the tray, relative to the beep.
@@ -149,6 +199,7 @@ impl TrialSpec {
             grasp_drift_scale: 1.0,
             gait_lock_probability: default_gait_lock(),
             protocol: Protocol::default(),
+            start: StartPose::default(),
             seed,
         }
     }
@@ -165,6 +216,29 @@ impl TrialSpec {
                 format!(
                     "{} s: expected 0.5..=30 s (time to lift and settle before the recording)",
                     self.protocol.preroll
+                ),
+            );
+        }
+        let sp = &self.start;
+        if !(sp.position.iter().all(|v| v.is_finite() && v.abs() <= 1000.0)) {
+            return bad(
+                "start.position".into(),
+                format!("{:?}: expected finite metres within ±1000", sp.position),
+            );
+        }
+        // The partner model takes the +x side of the tray as the side it
+        // faces when it grasps (agents/src/partner.rs, `Partner::step`, first
+        // step, and the gait's fore-aft axis): a heading beyond ±90° would make
+        // both partners face backwards. Within ±80° the +x side is the
+        // heading's side with a margin against rounding.
+        if !(sp.heading_deg.is_finite() && sp.heading_deg.abs() <= MAX_HEADING_DEG) {
+            return bad(
+                "start.heading_deg".into(),
+                format!(
+                    "{}: expected degrees in -{MAX_HEADING_DEG} ..= {MAX_HEADING_DEG} (the partner \
+                     model faces the +x side of the tray when it grasps; goals may lie in any \
+                     direction from the start)",
+                    sp.heading_deg
                 ),
             );
         }

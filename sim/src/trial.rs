@@ -49,7 +49,7 @@ pub fn run_trial(spec: &TrialSpec) -> Result<TrialOutput, Error> {
     let rig_p = &spec.rig;
     let dt = rig_p.physics_dt;
     let dec = rig_p.decimation();
-    let mut rig = Rig::new(rig_p);
+    let mut rig = Rig::new(rig_p, &spec.start);
     let handles = rig.handle_points();
 
     let ctx = TrialContext {

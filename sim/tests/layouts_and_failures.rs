@@ -73,3 +73,86 @@ fn no_nan_in_any_output() {
     assert_eq!(out.truth.intent[0].len(), r.len());
     assert_eq!(out.truth.phase[1].len(), r.len());
 }
+
+/// The paper's layout turned with the start: same people, same seed, the
+/// start pose and the goals rotated by `heading` about `start`.
+fn turned(id: &str, partners: [recording::GoalConfig; 2], seed: u64, heading: f64) -> sim::TrialSpec {
+    let mut s = spec(id, partners, seed);
+    s.start = sim::StartPose {
+        position: [0.7, -0.4],
+        heading_deg: heading,
+    };
+    s.goals = [-40.0, 0.0, 40.0]
+        .iter()
+        .enumerate()
+        .map(|(i, &a)| recording::Goal {
+            name: format!("g{}", i + 1),
+            position: s.start.ahead(2.4, a),
+        })
+        .collect();
+    s
+}
+
+#[test]
+fn a_rotated_start_turns_the_whole_trial() {
+    let straight = run(&spec("straight", [hard(3), soft(3)], 810));
+    let out = run(&turned("turned", [hard(3), soft(3)], 810, 60.0));
+    assert_eq!(out.outcome.reached_goal, Some(3));
+    assert_eq!(straight.outcome.reached_goal, Some(3));
+    // The tray starts at the start position, long axis across the heading:
+    // partner 1's handle is on the right of the heading.
+    let (p0, p1) = (out.recording.handles[0].position[0], out.recording.handles[1].position[0]);
+    let mid = [0.5 * (p0[0] + p1[0]), 0.5 * (p0[1] + p1[1])];
+    assert!((mid[0] - 0.7).abs() < 0.01 && (mid[1] + 0.4).abs() < 0.01, "{mid:?}");
+    let h = 60f64.to_radians();
+    let right = [h.sin(), -h.cos()];
+    let side = (p0[0] - mid[0]) * right[0] + (p0[1] - mid[1]) * right[1];
+    assert!(side > 0.3, "partner 1 is {side} m to the right");
+    // Rotating the start and the goals together gives the same trial up to
+    // the float rounding of the rotated physics: the same goal, a similar
+    // duration and the same path relative to the start.
+    let (a, b) = (straight.recording.len() as f64, out.recording.len() as f64);
+    assert!((a - b).abs() / a < 0.1, "durations {a} and {b} samples");
+    let end = |o: &sim::TrialOutput| {
+        let r = &o.recording;
+        let n = r.len() - 1;
+        let (p, q) = (r.handles[0].position[n], r.handles[1].position[n]);
+        [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])]
+    };
+    let e = end(&out);
+    let rel = [e[0] - 0.7, e[1] + 0.4];
+    let back = [
+        rel[0] * h.cos() + rel[1] * h.sin(),
+        -rel[0] * h.sin() + rel[1] * h.cos(),
+    ];
+    let es = end(&straight);
+    assert!(
+        (back[0] - es[0]).hypot(back[1] - es[1]) < 0.25,
+        "end {back:?} (turned back) against {es:?}"
+    );
+}
+
+#[test]
+fn goals_behind_the_dyad_are_reached_after_a_turn() {
+    let mut s = turned("behind", [hard(2), follower()], 811, 30.0);
+    // g1 to the right, g2 behind, g3 to the left of the start heading.
+    s.goals = [-90.0, 180.0, 90.0]
+        .iter()
+        .enumerate()
+        .map(|(i, &a)| recording::Goal {
+            name: format!("g{}", i + 1),
+            position: s.start.ahead(2.4, a),
+        })
+        .collect();
+    s.max_duration = 30.0;
+    let out = run(&s);
+    assert_eq!(out.outcome.reached_goal, Some(2), "{:?}", out.outcome);
+}
+
+#[test]
+fn a_start_heading_beyond_the_partner_model_is_refused() {
+    let mut s = spec("far", [hard(2), soft(2)], 812);
+    s.start.heading_deg = 120.0;
+    let e = sim::run_trial(&s).unwrap_err().to_string();
+    assert!(e.contains("start.heading_deg") && e.contains("80"), "{e}");
+}

@@ -13,9 +13,10 @@ pub struct Args {
     /// Dataset directory.
     #[arg(long)]
     pub data: PathBuf,
-    /// Feature set: 1, 2 or 3.
-    #[arg(long, default_value_t = 1)]
-    pub feature_set: u32,
+    /// Feature set: 1, 2, 3 (the paper's) or relative (layout free: one
+    /// block of features per candidate goal).
+    #[arg(long, default_value = "1")]
+    pub feature_set: String,
     /// Window length in samples.
     #[arg(long, default_value_t = 60)]
     pub window: usize,
@@ -32,7 +33,7 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let params = super::train::params_from(args.feature_set, args.window, "none", &args.labels)?;
+    let params = super::train::params_from(&args.feature_set, args.window, "none", &args.labels)?;
     let trials = super::train::load_trials(&args.data)?;
     let prep = Prepared::new(&trials, &params, args.seed)?;
     let names = params.features.feature_names(prep.n_goals);

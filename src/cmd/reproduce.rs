@@ -30,6 +30,13 @@ pub struct Args {
     /// Skip the robustness sweeps.
     #[arg(long)]
     no_sweeps: bool,
+    /// Skip the transfer to the held-out goal layouts.
+    #[arg(long)]
+    no_transfer: bool,
+    /// Interactions per held-out layout of the transfer experiment (default:
+    /// each study's own, 300; 100 with --quick).
+    #[arg(long)]
+    transfer_interactions: Option<usize>,
 }
 
 /// Runs the command.
@@ -48,6 +55,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.no_sweeps {
         opts.sweeps.clear();
     }
+    opts.transfer = !args.no_transfer;
+    opts.transfer_interactions = args
+        .transfer_interactions
+        .or(args.quick.then_some(100));
     let start = std::time::Instant::now();
     let report =
         reproduce(&opts).with_context(|| format!("reproduce into {}", args.out.display()))?;

@@ -4,7 +4,9 @@
 //! `t` and, for partner 1 and 2, force `f<k>_x,f<k>_y,f<k>_z`, handle
 //! position `p<k>_x,...` and velocity `v<k>_x,...` (any order; other
 //! columns are ignored). Each partner's voted intent is printed when it
-//! changes (and once at the first sample): `t=1.235, partner=1, intent=g2`.
+//! changes (and once at the first sample): `t=1.235, partner=1, intent=g2`;
+//! with a model that has an intent-strength recognizer, each partner's
+//! strength once it is known: `t=1.735, partner=1, strength=hard`.
 
 use std::io::{BufRead, Write};
 use std::path::PathBuf;
@@ -93,6 +95,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let out = std::io::stdout();
     let mut out = out.lock();
     let mut last: [Option<recording::Label>; 2] = [None, None];
+    let mut told = [false; 2];
     let mut vals = vec![0.0f64; cols.len()];
     for (ln, line) in lines.enumerate() {
         let lineno = ln + 2;
@@ -154,6 +157,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     voted[k]
                 )?;
                 last[k] = Some(voted[k]);
+            }
+            if let (false, Some(st)) = (told[k], rec.strength()[k]) {
+                writeln!(
+                    out,
+                    "t={}, partner={}, strength={st}",
+                    vals[t_col],
+                    k + 1
+                )?;
+                told[k] = true;
             }
         }
     }

@@ -19,9 +19,11 @@ pub struct Args {
     /// Model family: adaboost, svm, forest or mlp.
     #[arg(long)]
     pub model: recognizer::classifiers::ModelKind,
-    /// Feature set of the paper's Table 1: 1, 2 or 3.
-    #[arg(long, default_value_t = 1)]
-    pub feature_set: u32,
+    /// Feature set: 1, 2 or 3 of the paper's Table 1, or relative (layout
+    /// free: the model scores each candidate goal with the same features, so
+    /// it runs on any number and placement of goals).
+    #[arg(long, default_value = "1")]
+    pub feature_set: String,
     /// Window length in samples (paper: 20, 40, 60, 80).
     #[arg(long, default_value_t = 60)]
     pub window: usize,
@@ -41,6 +43,11 @@ pub struct Args {
     /// the paper's choices.
     #[arg(long)]
     pub params: Option<PathBuf>,
+    /// Seconds from the action start over which the intent-strength
+    /// recognizer (hard / soft / follower, same model family) reads the
+    /// signals; 0 trains none.
+    #[arg(long, default_value_t = 0.5)]
+    pub strength_horizon: f64,
     /// Model file to write (JSON).
     #[arg(long)]
     pub out: PathBuf,
@@ -72,13 +79,13 @@ pub fn load_trials(dir: &Path) -> anyhow::Result<Vec<Trial>> {
 
 /// Pipeline parameters from the common command-line options.
 pub fn params_from(
-    feature_set: u32,
+    feature_set: &str,
     window: usize,
     reduce: &str,
     labels: &str,
 ) -> anyhow::Result<PipelineParams> {
     let mut p = PipelineParams::default();
-    p.features.set = FeatureSet::from_number(feature_set)?;
+    p.features.set = feature_set.parse::<FeatureSet>()?;
     p.features.window = window;
     p.reduce = reduce.parse::<ReduceSpec>()?;
     p.labels = labels.parse()?;
@@ -99,12 +106,27 @@ pub fn model_params(path: Option<&Path>) -> anyhow::Result<ModelParams> {
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let kind = args.model;
-    let params = params_from(args.feature_set, args.window, &args.reduce, &args.labels)?;
+    let params = params_from(&args.feature_set, args.window, &args.reduce, &args.labels)?;
     let mp = model_params(args.params.as_deref())?;
     let trials = load_trials(&args.data)?;
-    let (pipe, prep) = train(&trials, &params, args.seed, |ts, rng| {
+    let (mut pipe, prep) = train(&trials, &params, args.seed, |ts, rng| {
         Ok(recognizer::classifiers::fit(kind, &mp, ts, rng)?)
     })?;
+    anyhow::ensure!(
+        args.strength_horizon.is_finite() && args.strength_horizon >= 0.0,
+        "--strength-horizon: {} s, expected a number of seconds >= 0",
+        args.strength_horizon
+    );
+    if args.strength_horizon > 0.0 {
+        pipe.strength = Some(recognizer::strength::train_strength(
+            &trials,
+            &prep,
+            &params.action_phase,
+            args.strength_horizon,
+            args.seed,
+            |ts, rng| Ok(recognizer::classifiers::fit(kind, &mp, ts, rng)?),
+        )?);
+    }
     let n_test = prep.is_test.iter().filter(|&&t| t).count();
     ModelFile::new(pipe.clone(), mp)
         .save(&args.out)

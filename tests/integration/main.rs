@@ -7,6 +7,7 @@ mod bad_input_plot;
 mod bad_input_study;
 mod fuzz;
 mod import_cli;
+mod layout_free_cli;
 mod plot_trial;
 mod recognizer_cli_errors;
 mod recognizer_e2e;

@@ -4,5 +4,6 @@
 
 mod common;
 mod online_matches_offline;
+mod layout_free_model_transfers;
 mod pipeline_learns_synthetic_goals;
 mod rotation_invariance;
