@@ -46,16 +46,20 @@
 //! | `v`, `F`, `Fsum`, `Fstr`, `P` | the projections of set 2 on goal i |
 //! | `v_lead`, `F_lead`, `Fsum_lead`, `P_lead` | the same minus the largest over the *other* goals (how much goal i beats its best rival) |
 //! | `speed`, `Fmag`, `Praw`, `Fstr_mag` | goal-free magnitudes (horizontal speed, force, raw power, stretch): what tells idle from acting |
-//! | `gap_cos` | cosine of the angle, seen from the handle, between goal i and its nearest other goal (how crowded the layout is around it) |
 //!
 //! A window of a layout with N goals has `RELATIVE_SIGNALS x N` base
-//! signals laid out candidate by candidate, so the `8 x 14` window features
+//! signals laid out candidate by candidate, so the `8 x 13` window features
 //! of candidate i are contiguous ([`FeatureSet::model_inputs`]); one shared
 //! scorer sees one candidate at a time (see [`crate::pipeline`]). The
 //! goal's angle from the dyad's heading is not a signal: the heading of a
 //! dyad at rest is not observable from the handles without a convention on
 //! which partner stands on which side, and the cosines of the goal with the
-//! velocity and the force are already in the projections.
+//! velocity and the force are already in the projections. Nor is the
+//! goal's angle from the other goals (tried: the cosine to the nearest
+//! other goal): trained on one layout it is nearly constant, so the scaler
+//! blows up its values on any other layout — on the synthetic test trials
+//! a model with it scored macro-F1 0.002 on two goals 80° apart, its goal
+//! labels swapped.
 
 use serde::{Deserialize, Serialize};
 
@@ -84,7 +88,7 @@ pub enum FeatureSet {
 }
 
 /// Base signals per candidate goal of [`FeatureSet::Relative`].
-pub const RELATIVE_SIGNALS: usize = 14;
+pub const RELATIVE_SIGNALS: usize = 13;
 
 /// Names of the [`FeatureSet::Relative`] signals of one candidate, in order.
 pub const RELATIVE_NAMES: [&str; RELATIVE_SIGNALS] = [
@@ -101,7 +105,6 @@ pub const RELATIVE_NAMES: [&str; RELATIVE_SIGNALS] = [
     "Fmag",
     "Praw",
     "Fstr_mag",
-    "gap_cos",
 ];
 
 impl std::str::FromStr for FeatureSet {
@@ -392,13 +395,11 @@ fn relative_signals(k: usize, s: &DyadSample, goals: &[[f64; 2]], out: &mut [f64
     let praw = f[0] * v[0] + f[1] * v[1];
     let fstr_mag = fstr[0].hypot(fstr[1]);
     let n = goals.len().min(MAX_GOALS);
-    let mut units = [[0.0f64; 2]; MAX_GOALS];
     // Best and second best of each projected family (v, F, Fsum, P), with
     // the index of the best, for "max over the other goals" in O(N).
     let mut best = [(f64::NEG_INFINITY, usize::MAX, f64::NEG_INFINITY); 4];
     for (i, g) in goals.iter().take(n).enumerate() {
         let u = goal_unit(&me.position, g);
-        units[i] = u;
         let vi = proj(&v, &u);
         let fi = proj(&f, &u);
         let si = proj(&fsum, &u);
@@ -418,12 +419,6 @@ fn relative_signals(k: usize, s: &DyadSample, goals: &[[f64; 2]], out: &mut [f64
         }
     }
     for i in 0..n {
-        let mut gap = -1.0f64;
-        for j in 0..n {
-            if j != i {
-                gap = gap.max(units[i][0] * units[j][0] + units[i][1] * units[j][1]);
-            }
-        }
         let row = &mut out[R * i..R * (i + 1)];
         for (c, b) in best.iter().enumerate() {
             let src = [0, 1, 2, 4][c];
@@ -436,7 +431,6 @@ fn relative_signals(k: usize, s: &DyadSample, goals: &[[f64; 2]], out: &mut [f64
         row[10] = fmag;
         row[11] = praw;
         row[12] = fstr_mag;
-        row[13] = if n > 1 { gap } else { -1.0 };
     }
     for x in &mut out[R * n..] {
         *x = 0.0;

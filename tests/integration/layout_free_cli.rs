@@ -50,7 +50,7 @@ fn layout_free_model_runs_on_another_goal_count_and_paper_sets_refuse() {
         "--out",
         &rel,
     ]);
-    assert!(trained.contains("112 features"), "{trained}");
+    assert!(trained.contains("104 features"), "{trained}");
     ok(&[
         "train", "--data", &three, "--model", "adaboost", "--seed", "1", "--out", &fs1,
     ]);

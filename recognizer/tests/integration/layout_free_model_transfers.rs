@@ -27,6 +27,23 @@ fn layout(angles: &[f64], rot: f64) -> Vec<Goal> {
         .collect()
 }
 
+/// AdaBoost (the paper's best model): its stumps saturate, so a candidate
+/// that beats its rivals by more than any training candidate did still
+/// scores as a target. (The nearest-centroid fixture does not: a point far
+/// beyond the target centroid is far from it, and on two goals 80 degrees
+/// apart it swapped the goals.)
+fn adaboost(
+    ts: &recognizer::classifiers::TrainSet,
+    rng: &mut rand_chacha::ChaCha8Rng,
+) -> recognizer::Result<recognizer::classifiers::AnyModel> {
+    Ok(recognizer::classifiers::fit(
+        recognizer::classifiers::ModelKind::Adaboost,
+        &recognizer::classifiers::ModelParams::default(),
+        ts,
+        rng,
+    )?)
+}
+
 fn relative() -> PipelineParams {
     let mut p = PipelineParams::default();
     p.features.set = FeatureSet::Relative;
@@ -37,7 +54,7 @@ fn relative() -> PipelineParams {
 fn one_model_recognizes_other_goal_counts_spacings_and_headings() {
     let train_set = common::study(40, 21);
     let p = relative();
-    let (model, prep) = train(&train_set, &p, 4, common::NearestCentroid::fit).unwrap();
+    let (model, prep) = train(&train_set, &p, 4, adaboost).unwrap();
     assert_eq!(model.feature_names.len(), 8 * recognizer::features::RELATIVE_SIGNALS);
     let own = evaluate(&model, &train_set, &prep).unwrap();
     assert!(own.macro_f1_goals > 0.8, "in layout: {}", own.macro_f1_goals);
