@@ -191,7 +191,10 @@ impl Strength {
         )
         .digits(0);
         for (l, row) in labels.iter().zip(&m.confusion.counts) {
-            t.push(l.clone(), row.iter().map(|&c| Cell::Num(c as f64)).collect());
+            t.push(
+                l.clone(),
+                row.iter().map(|&c| Cell::Num(c as f64)).collect(),
+            );
         }
         Some(t)
     }

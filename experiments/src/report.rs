@@ -7,8 +7,8 @@ use crate::plot::{write_confusions, write_figure, Figure};
 use crate::results::ResultSet;
 use crate::sweep::Sweep;
 use crate::table::Table;
-use crate::transfer::Transfer;
 use crate::tables::{self, Grid};
+use crate::transfer::Transfer;
 use crate::{io, paper, Result};
 use std::path::Path;
 

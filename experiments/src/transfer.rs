@@ -171,7 +171,12 @@ pub fn run_transfer(
         .map(|r| train_one(trials, r, mp, seed))
         .collect::<Result<_>>()?;
     let mut rows = Vec::new();
-    let own = |name: &str, description: &str, data: &[Trial], layout_seed: u64, in_layout: [f64; 2]| -> Result<TransferRow> {
+    let own = |name: &str,
+               description: &str,
+               data: &[Trial],
+               layout_seed: u64,
+               in_layout: [f64; 2]|
+     -> Result<TransferRow> {
         let mut trained_on_default = Vec::new();
         let mut refused = Vec::new();
         for m in &models {
@@ -374,10 +379,16 @@ mod tests {
             rows: vec![row("a", Some(0.72), 0.75), row("b", None, 0.7)],
         };
         let tab = t.table();
-        assert_eq!(tab.get("a", "fs2 trained on icmi23"), Some(&Cell::Text("refused".into())));
+        assert_eq!(
+            tab.get("a", "fs2 trained on icmi23"),
+            Some(&Cell::Text("refused".into()))
+        );
         let gap = tab.value("a", "relative - fs2 in layout").unwrap();
         assert!((gap + 0.03).abs() < 1e-12, "{gap}");
-        assert_eq!(tab.get("b", "relative - fs2 in layout"), Some(&Cell::Missing));
+        assert_eq!(
+            tab.get("b", "relative - fs2 in layout"),
+            Some(&Cell::Missing)
+        );
         assert_eq!(t.figure().panels[0].series[3].points.len(), 1);
     }
 

@@ -40,9 +40,9 @@ use classifiers::Classifier;
 use recording::{Goal, Label};
 
 use crate::features::base_signals;
-use crate::strength::{StrengthAccumulator, STRENGTH_CLASSES};
 use crate::pipeline::{Pipeline, PredictScratch};
 use crate::power::DyadSample;
+use crate::strength::{StrengthAccumulator, STRENGTH_CLASSES};
 use crate::vote::Voter;
 use crate::window::WindowStream;
 use crate::{Error, Result};
@@ -116,9 +116,10 @@ impl<'a, M: Classifier> OnlineRecognizer<'a, M> {
             pipe,
             goals: goals.iter().map(|g| g.position).collect(),
             partners: [mk()?, mk()?],
-            strength_n: pipe.strength.as_ref().map_or(0, |st| {
-                ((st.horizon_s * rate_hz).round() as usize).max(1)
-            }),
+            strength_n: pipe
+                .strength
+                .as_ref()
+                .map_or(0, |st| ((st.horizon_s * rate_hz).round() as usize).max(1)),
             row: vec![0.0; s],
             pscratch: pipe.scratch(),
         })

@@ -297,9 +297,10 @@ pub fn evaluate_rounds<M: Classifier>(
     let (mut with_later, mut instances) = (0u64, 0u64);
     for &ti in which {
         let trial = &trials[ti];
-        let truth = trial.truth.as_ref().ok_or_else(|| {
-            Error::recording(&trial.meta.id, "scoring rounds needs ground truth")
-        })?;
+        let truth = trial
+            .truth
+            .as_ref()
+            .ok_or_else(|| Error::recording(&trial.meta.id, "scoring rounds needs ground truth"))?;
         if trial.recording.n_goals() != n_goals {
             return Err(Error::recording(
                 &trial.meta.id,
@@ -376,7 +377,8 @@ mod tests {
                 x += v / rate;
                 h[k].force.push([f, 0.0, 10.0]);
                 h[k].velocity.push([v, 0.0, 0.0]);
-                h[k].position.push([x, if k == 0 { -0.3 } else { 0.3 }, 0.8]);
+                h[k].position
+                    .push([x, if k == 0 { -0.3 } else { 0.3 }, 0.8]);
             }
         }
         Recording {
@@ -400,8 +402,16 @@ mod tests {
         let ap = ActionPhaseParams::default();
         let r = detect_rounds(&rec, &power, 0, &ap, &RoundParams::default());
         assert_eq!(r.len(), 2, "{r:?}");
-        assert!(r[0].t0 > 1.0 && r[0].t0 < 1.5 && r[0].tf <= 1.6, "{:?}", r[0]);
-        assert!(r[1].t0 > 6.5 && r[1].t0 < 7.0 && r[1].tf <= 7.3, "{:?}", r[1]);
+        assert!(
+            r[0].t0 > 1.0 && r[0].t0 < 1.5 && r[0].tf <= 1.6,
+            "{:?}",
+            r[0]
+        );
+        assert!(
+            r[1].t0 > 6.5 && r[1].t0 < 7.0 && r[1].tf <= 7.3,
+            "{:?}",
+            r[1]
+        );
         // With a single round allowed only the first is returned.
         let one = RoundParams {
             max_rounds: 1,
@@ -432,7 +442,10 @@ mod tests {
 
     #[test]
     fn majority_goal_ignores_idle_and_breaks_ties_low() {
-        assert_eq!(majority_goal(&[Label(0), Label(2), Label(2), Label(1)]), Some(Label(2)));
+        assert_eq!(
+            majority_goal(&[Label(0), Label(2), Label(2), Label(1)]),
+            Some(Label(2))
+        );
         assert_eq!(majority_goal(&[Label(3), Label(1)]), Some(Label(1)));
         assert_eq!(majority_goal(&[Label(0)]), None);
     }

@@ -350,11 +350,7 @@ where
 {
     use rand::SeedableRng;
     let set = strength_set(trials, &prep.positions(false), ap, horizon_s)?;
-    let mut rng = ChaCha8Rng::seed_from_u64(crate::derive_seed(
-        seed,
-        0,
-        crate::Purpose::Strength,
-    ));
+    let mut rng = ChaCha8Rng::seed_from_u64(crate::derive_seed(seed, 0, crate::Purpose::Strength));
     StrengthModel::fit(&set, horizon_s, &mut rng, fit)
 }
 
@@ -399,7 +395,10 @@ pub fn evaluate_strength(
 /// Macro-F1 over all three strength classes of a confusion.
 #[must_use]
 pub fn macro_f1(c: &Confusion) -> f64 {
-    (0..c.counts.len()).map(|i| c.class_scores(i).f1).sum::<f64>() / c.counts.len() as f64
+    (0..c.counts.len())
+        .map(|i| c.class_scores(i).f1)
+        .sum::<f64>()
+        / c.counts.len() as f64
 }
 
 #[cfg(test)]

@@ -356,9 +356,7 @@ impl Study {
         })?;
         let lf: LayoutFile = toml::from_str(&text).map_err(|e| Error::Study {
             file: path.display().to_string(),
-            location: e
-                .span()
-                .map(|s| locate::line_col(&text, s.start)),
+            location: e.span().map(|s| locate::line_col(&text, s.start)),
             key: None,
             message: format!(
                 "not a layout file ({}); expected `positions = [[x, y], ...]` in metres",

@@ -118,10 +118,7 @@ fn out_of_range_value_is_named_with_its_line() {
 
 #[test]
 fn bad_start_and_goal_positions_are_named() {
-    let t = replace(
-        "[goals]",
-        "[start]\nheading_deg = 135.0\n\n[goals]",
-    );
+    let t = replace("[goals]", "[start]\nheading_deg = 135.0\n\n[goals]");
     let e = err(&t);
     assert!(e.contains("start.heading_deg") && e.contains("80"), "{e}");
     let t = replace("[goals]", "[start]\nposition = [1.0]\n\n[goals]");
@@ -140,20 +137,26 @@ fn bad_start_and_goal_positions_are_named() {
         "positions = [[2.0, 0.0], [2.1, 0.0]]",
     );
     let e = err(&t);
-    assert!(e.contains("`goals.positions[1]`") && e.contains("apart"), "{e}");
+    assert!(
+        e.contains("`goals.positions[1]`") && e.contains("apart"),
+        "{e}"
+    );
     let t = replace(
         "angles_deg = [-40.0, 0.0, 40.0]",
         "positions = [[0.1, 0.0], [2.1, 0.0]]",
     );
     let e = err(&t);
-    assert!(e.contains("`goals.positions[0]`") && e.contains("from the start"), "{e}");
-    // A layout file named in text that is not a file.
-    let t = replace(
-        "angles_deg = [-40.0, 0.0, 40.0]",
-        "file = \"room.toml\"",
+    assert!(
+        e.contains("`goals.positions[0]`") && e.contains("from the start"),
+        "{e}"
     );
+    // A layout file named in text that is not a file.
+    let t = replace("angles_deg = [-40.0, 0.0, 40.0]", "file = \"room.toml\"");
     let e = err(&t);
-    assert!(e.contains("goals.file") && e.contains("read from a file"), "{e}");
+    assert!(
+        e.contains("goals.file") && e.contains("read from a file"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -171,7 +174,10 @@ fn a_bad_layout_file_is_named_with_its_line() {
     )
     .unwrap();
     let e = Study::from_file(&study).unwrap_err().to_string();
-    assert!(e.contains("lab.toml:2:") && e.contains("not a layout file"), "{e}");
+    assert!(
+        e.contains("lab.toml:2:") && e.contains("not a layout file"),
+        "{e}"
+    );
     std::fs::remove_file(d.path().join("lab.toml")).unwrap();
     let e = Study::from_file(&study).unwrap_err();
     assert!(format!("{e:#}").contains("lab.toml"), "{e:#}");

@@ -358,7 +358,11 @@ fn held_out_layouts_load_from_disk_and_embedded_alike() {
         let f = Study::from_file(format!("{dir}{name}.toml")).unwrap();
         assert_eq!(e.to_toml().unwrap(), f.to_toml().unwrap(), "{name}");
         assert_eq!(e.name, name);
-        assert_ne!(e.seed, Study::default_study().seed, "{name} has its own seed");
+        assert_ne!(
+            e.seed,
+            Study::default_study().seed,
+            "{name} has its own seed"
+        );
         counts.push(e.n_goals());
         // The merged study (a manifest's) reads back to the same trials.
         let back = Study::from_toml(&e.to_toml().unwrap(), "manifest").unwrap();
@@ -389,7 +393,10 @@ fn a_start_heading_turns_the_goals_and_the_start() {
     let back = Study::from_toml(&s.to_toml().unwrap(), "manifest").unwrap();
     assert_eq!(back.trial_specs(Some(2)), s.trial_specs(Some(2)));
     // The default study writes no [start] (its manifests keep their bytes).
-    assert!(!Study::default_study().to_toml().unwrap().contains("[start]"));
+    assert!(!Study::default_study()
+        .to_toml()
+        .unwrap()
+        .contains("[start]"));
 }
 
 #[test]
@@ -402,11 +409,15 @@ fn a_room_layout_file_gives_world_goals_behind_the_dyad() {
     assert_eq!(spec.start.heading_deg, 20.0);
     // The merged study holds the positions, not the file name.
     let toml = s.to_toml().unwrap();
-    assert!(toml.contains("positions") && !toml.contains("file ="), "{toml}");
+    assert!(
+        toml.contains("positions") && !toml.contains("file ="),
+        "{toml}"
+    );
     let back = Study::from_toml(&toml, "manifest").unwrap();
     assert_eq!(back.trial_specs(Some(2)), s.trial_specs(Some(2)));
     // Goals in world coordinates, written inline over a base.
-    let text = "base = \"icmi23.toml\"\nname = \"w\"\ngoals = { positions = [[2.0, 1.0], [-2.0, 0.5]] }\n";
+    let text =
+        "base = \"icmi23.toml\"\nname = \"w\"\ngoals = { positions = [[2.0, 1.0], [-2.0, 0.5]] }\n";
     let w = Study::from_toml(text, "w.toml").unwrap();
     assert_eq!(w.goal_list()[1].position, [-2.0, 0.5]);
 }

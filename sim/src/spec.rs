@@ -220,7 +220,11 @@ impl TrialSpec {
             );
         }
         let sp = &self.start;
-        if !(sp.position.iter().all(|v| v.is_finite() && v.abs() <= 1000.0)) {
+        if !(sp
+            .position
+            .iter()
+            .all(|v| v.is_finite() && v.abs() <= 1000.0))
+        {
             return bad(
                 "start.position".into(),
                 format!("{:?}: expected finite metres within ±1000", sp.position),

@@ -76,7 +76,12 @@ fn no_nan_in_any_output() {
 
 /// The paper's layout turned with the start: same people, same seed, the
 /// start pose and the goals rotated by `heading` about `start`.
-fn turned(id: &str, partners: [recording::GoalConfig; 2], seed: u64, heading: f64) -> sim::TrialSpec {
+fn turned(
+    id: &str,
+    partners: [recording::GoalConfig; 2],
+    seed: u64,
+    heading: f64,
+) -> sim::TrialSpec {
     let mut s = spec(id, partners, seed);
     s.start = sim::StartPose {
         position: [0.7, -0.4],
@@ -101,9 +106,15 @@ fn a_rotated_start_turns_the_whole_trial() {
     assert_eq!(straight.outcome.reached_goal, Some(3));
     // The tray starts at the start position, long axis across the heading:
     // partner 1's handle is on the right of the heading.
-    let (p0, p1) = (out.recording.handles[0].position[0], out.recording.handles[1].position[0]);
+    let (p0, p1) = (
+        out.recording.handles[0].position[0],
+        out.recording.handles[1].position[0],
+    );
     let mid = [0.5 * (p0[0] + p1[0]), 0.5 * (p0[1] + p1[1])];
-    assert!((mid[0] - 0.7).abs() < 0.01 && (mid[1] + 0.4).abs() < 0.01, "{mid:?}");
+    assert!(
+        (mid[0] - 0.7).abs() < 0.01 && (mid[1] + 0.4).abs() < 0.01,
+        "{mid:?}"
+    );
     let h = 60f64.to_radians();
     let right = [h.sin(), -h.cos()];
     let side = (p0[0] - mid[0]) * right[0] + (p0[1] - mid[1]) * right[1];

@@ -56,9 +56,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         opts.sweeps.clear();
     }
     opts.transfer = !args.no_transfer;
-    opts.transfer_interactions = args
-        .transfer_interactions
-        .or(args.quick.then_some(100));
+    opts.transfer_interactions = args.transfer_interactions.or(args.quick.then_some(100));
     let start = std::time::Instant::now();
     let report =
         reproduce(&opts).with_context(|| format!("reproduce into {}", args.out.display()))?;

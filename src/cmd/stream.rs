@@ -159,12 +159,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 last[k] = Some(voted[k]);
             }
             if let (false, Some(st)) = (told[k], rec.strength()[k]) {
-                writeln!(
-                    out,
-                    "t={}, partner={}, strength={st}",
-                    vals[t_col],
-                    k + 1
-                )?;
+                writeln!(out, "t={}, partner={}, strength={st}", vals[t_col], k + 1)?;
                 told[k] = true;
             }
         }

@@ -34,7 +34,13 @@ fn layout_free_model_runs_on_another_goal_count_and_paper_sets_refuse() {
     let five_study = format!("{STUDIES}heldout_five.toml");
     ok(&["simulate", "--trials", "80", "--seed", "5", "--out", &three]);
     ok(&[
-        "simulate", "--study", &five_study, "--trials", "40", "--out", &five,
+        "simulate",
+        "--study",
+        &five_study,
+        "--trials",
+        "40",
+        "--out",
+        &five,
     ]);
     let (rel, fs1, fs1_five) = (p("rel.json"), p("fs1.json"), p("fs1_five.json"));
     let trained = ok(&[
@@ -58,12 +64,20 @@ fn layout_free_model_runs_on_another_goal_count_and_paper_sets_refuse() {
         "train", "--data", &five, "--model", "adaboost", "--seed", "1", "--out", &fs1_five,
     ]);
     let json = p("m.json");
-    let table = ok(&["evaluate", "--data", &five, "--model", &rel, "--json", &json]);
-    assert!(table.contains("g5") && table.contains("intent strength"), "{table}");
+    let table = ok(&[
+        "evaluate", "--data", &five, "--model", &rel, "--json", &json,
+    ]);
+    assert!(
+        table.contains("g5") && table.contains("intent strength"),
+        "{table}"
+    );
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let f1 = m["macro_f1_goals"].as_f64().unwrap();
-    assert!(f1 > 0.3, "layout-free macro-F1 on five goals {f1} (chance 0.2)\n{table}");
+    assert!(
+        f1 > 0.3,
+        "layout-free macro-F1 on five goals {f1} (chance 0.2)\n{table}"
+    );
     assert_eq!(m["confusion"]["labels"].as_array().unwrap().len(), 6);
     // Feature set 1 refuses both directions, with an error and no panic.
     for (model, data, n_data, n_model) in [(&fs1, &five, 5, 3), (&fs1_five, &three, 3, 5)] {
@@ -94,18 +108,32 @@ fn layout_free_model_runs_on_another_goal_count_and_paper_sets_refuse() {
         input.push('\n');
     }
     let mut child = Command::new(env!("CARGO_BIN_EXE_comanip"))
-        .args(["stream", "--model", &rel, "--goals", "2,1;2.4,0;2,-1;0,2.4;0,-2.4"])
+        .args([
+            "stream",
+            "--model",
+            &rel,
+            "--goals",
+            "2,1;2.4,0;2,-1;0,2.4;0,-2.4",
+        ])
         .stdin(std::process::Stdio::piped())
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
     let o = child.wait_with_output().unwrap();
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(out.contains("partner=1, intent=idle"), "{out}");
-    assert!(out.contains("intent=g2"), "pushing along +x toward g2:\n{out}");
+    assert!(
+        out.contains("intent=g2"),
+        "pushing along +x toward g2:\n{out}"
+    );
 }
 
 #[test]
@@ -113,7 +141,15 @@ fn a_turned_study_with_a_goal_behind_simulates_and_stats_runs() {
     let dir = tempfile::tempdir().unwrap();
     let data = dir.path().join("room");
     let study = format!("{STUDIES}room.toml");
-    ok(&["simulate", "--study", &study, "--trials", "12", "--out", data.to_str().unwrap()]);
+    ok(&[
+        "simulate",
+        "--study",
+        &study,
+        "--trials",
+        "12",
+        "--out",
+        data.to_str().unwrap(),
+    ]);
     let ds = recording::dataset::Dataset::open(&data).unwrap();
     assert_eq!(ds.len(), 12);
     assert!(ds.trials().iter().all(|t| t.goals.len() == 4));
@@ -128,7 +164,10 @@ fn a_turned_study_with_a_goal_behind_simulates_and_stats_runs() {
         .iter()
         .filter(|t| t.partners.iter().any(|p| p.goal == Some(4)))
         .count();
-    assert!(to_four == 0 || behind > 0, "{to_four} trials toward g4, none reached it");
+    assert!(
+        to_four == 0 || behind > 0,
+        "{to_four} trials toward g4, none reached it"
+    );
     let o = comanip(&["stats", "--data", data.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = String::from_utf8_lossy(&o.stdout);

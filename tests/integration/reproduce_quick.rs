@@ -69,9 +69,15 @@ fn quick_reproduction_writes_tables_figures_and_reference() {
     }
     let transfer = std::fs::read_to_string(out.join("transfer.csv")).unwrap();
     for layout in ["quick", "heldout_two", "heldout_five", "heldout_rotated"] {
-        assert!(transfer.contains(layout), "transfer.csv lacks {layout}:\n{transfer}");
+        assert!(
+            transfer.contains(layout),
+            "transfer.csv lacks {layout}:\n{transfer}"
+        );
     }
-    assert!(transfer.contains("refused"), "fs1-3 refuse other goal counts:\n{transfer}");
+    assert!(
+        transfer.contains("refused"),
+        "fs1-3 refuse other goal counts:\n{transfer}"
+    );
     for f in ["fig3_reduction", "fig4_confusion", "transfer"] {
         for ext in ["png", "svg"] {
             assert!(out.join(format!("{f}.{ext}")).exists(), "{f}.{ext} missing");

@@ -55,14 +55,27 @@ fn one_model_recognizes_other_goal_counts_spacings_and_headings() {
     let train_set = common::study(40, 21);
     let p = relative();
     let (model, prep) = train(&train_set, &p, 4, adaboost).unwrap();
-    assert_eq!(model.feature_names.len(), 8 * recognizer::features::RELATIVE_SIGNALS);
+    assert_eq!(
+        model.feature_names.len(),
+        8 * recognizer::features::RELATIVE_SIGNALS
+    );
     let own = evaluate(&model, &train_set, &prep).unwrap();
-    assert!(own.macro_f1_goals > 0.8, "in layout: {}", own.macro_f1_goals);
+    assert!(
+        own.macro_f1_goals > 0.8,
+        "in layout: {}",
+        own.macro_f1_goals
+    );
     for (name, gs) in [
         ("2 goals 80 deg apart", layout(&[-40.0, 40.0], 0.0)),
-        ("5 goals 30 deg apart", layout(&[-60.0, -30.0, 0.0, 30.0, 60.0], 0.0)),
+        (
+            "5 goals 30 deg apart",
+            layout(&[-60.0, -30.0, 0.0, 30.0, 60.0], 0.0),
+        ),
         ("3 goals 60 deg apart", layout(&[-60.0, 0.0, 60.0], 0.0)),
-        ("icmi23 turned by 120 deg", layout(&[-40.0, 0.0, 40.0], 120.0)),
+        (
+            "icmi23 turned by 120 deg",
+            layout(&[-40.0, 0.0, 40.0], 120.0),
+        ),
     ] {
         let data = common::study_in(&gs, 30, 22);
         let prep = Prepared::all_test(&data, &model.params).unwrap();
@@ -103,7 +116,11 @@ fn online_layout_free_recognizer_matches_offline_on_another_layout() {
         let out = online.push(&dyad_sample(rec, i));
         for k in 0..2 {
             if offline[k][i].is_some() {
-                assert_eq!(online.last_raw()[k], offline[k][i], "sample {i} partner {k}");
+                assert_eq!(
+                    online.last_raw()[k],
+                    offline[k][i],
+                    "sample {i} partner {k}"
+                );
             }
             assert_eq!(out[k], voted[k][i], "sample {i} partner {k}");
         }
@@ -130,7 +147,9 @@ fn layout_free_model_file_round_trips() {
     .unwrap();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("rel.json");
-    recognizer::ModelFile::new(pipe.clone(), mp).save(&path).unwrap();
+    recognizer::ModelFile::new(pipe.clone(), mp)
+        .save(&path)
+        .unwrap();
     let back = recognizer::ModelFile::load(&path).unwrap().pipeline;
     assert_eq!(back.params.features.set, FeatureSet::Relative);
     let data = common::study_in(&layout(&[-50.0, 0.0, 50.0, 100.0], 0.0), 8, 42);

@@ -3,7 +3,7 @@
 //! whole dependency tree, so one binary links once).
 
 mod common;
-mod online_matches_offline;
 mod layout_free_model_transfers;
+mod online_matches_offline;
 mod pipeline_learns_synthetic_goals;
 mod rotation_invariance;
