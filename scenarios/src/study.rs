@@ -333,7 +333,7 @@ impl Study {
             .keys
             .find("goals.file")
             .map_or_else(|| self.origin.clone(), |(f, _)| f.to_string());
-        if defining.starts_with('<') {
+        if !Path::new(&defining).is_file() {
             return Err(self.err(
                 "goals.file",
                 format!("`{name}`: a layout file can only be named in a study read from a file"),
