@@ -14,7 +14,7 @@
 //! runs the very same [`WindowStream`] code over the same rows, so online
 //! and offline features are identical bit for bit, not merely close; scaler,
 //! reducer, classifier and voter are shared too, so the raw and voted labels
-//! are identical. `tests/online_matches_offline.rs` checks both, sample by
+//! are identical. `tests/integration/online_matches_offline.rs` checks both, sample by
 //! sample: every feature's bits against a fresh `features_at` replay, raw
 //! and voted labels against `predict_stream` + `vote_sequence`. (Chosen
 //! over "features to a tolerance, labels exactly": equal arithmetic makes

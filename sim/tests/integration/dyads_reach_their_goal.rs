@@ -1,8 +1,7 @@
 //! Same-goal dyads reach their goal; hard-vs-soft conflicts mostly end at the
 //! hard partner's goal. The reached goal is checked on the recorded tray
 //! position, not only on the outcome.
-mod common;
-use common::*;
+use super::common::*;
 
 fn tray_end_goal(out: &sim::TrialOutput, radius: f64) -> Option<usize> {
     let r = &out.recording;

@@ -1,5 +1,5 @@
 //! Runs a few dyads and prints what the recorded signals show (for tuning).
-//! `PROBE_N=4 cargo test -p sim --test probe -- --ignored --nocapture`
+//! `PROBE_N=4 cargo test -p sim --test integration probe -- --ignored --nocapture`
 use recording::{GoalConfig, Importance};
 use sim::{run_trial, TrialSpec};
 use std::time::Instant;

@@ -1,6 +1,5 @@
 //! Determinism: the same spec gives bit-identical output, on any thread.
-mod common;
-use common::*;
+use super::common::*;
 
 fn fingerprint(out: &sim::TrialOutput) -> Vec<u64> {
     let r = &out.recording;

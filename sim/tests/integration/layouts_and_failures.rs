@@ -1,7 +1,6 @@
 //! Goal count and layout are parameters; bad specs and exploding states are
 //! named errors, never NaNs or panics.
-mod common;
-use common::*;
+use super::common::*;
 use sim::Error;
 
 #[test]

@@ -1,7 +1,6 @@
 //! The vertical handle force has a spectral peak at the partner's step
 //! frequency while walking, and none at rest.
-mod common;
-use common::*;
+use super::common::*;
 
 fn peak_ratio(x: &[f64], fs: f64, f_step: f64) -> (f64, f64) {
     let spec = periodogram(x, fs, 6.0, 0.05);
@@ -47,7 +46,7 @@ fn step_frequency_peak_while_walking_not_at_rest() {
             // The cadence rises with walking speed as sqrt(v / v_ref)
             // (constant walk ratio): the expected peak at the median
             // walking speed of the handle.
-            let v_med = common::median(&speed[w0..w1]);
+            let v_med = super::common::median(&speed[w0..w1]);
             let f_step = f_step
                 * (v_med / s.traits[k].gait_reference_speed)
                     .clamp(0.4, 1.6)

@@ -1,7 +1,6 @@
 //! At rest after the lift each handle carries about half the tray's weight
 //! (2.1 kg x 9.81 / 2 = 10.3 N upward), measured on the recorded forces.
-mod common;
-use common::*;
+use super::common::*;
 
 #[test]
 fn two_followers_holding_still_share_the_weight() {

@@ -1,7 +1,6 @@
 //! No partner moves before the beep plus its reaction delay; reaction delays
 //! are about 0.25 s on average.
-mod common;
-use common::*;
+use super::common::*;
 
 #[test]
 fn the_tray_stays_put_until_a_partner_reacts() {

@@ -3,8 +3,7 @@
 //! section 3.1.1), measured on the recorded force and the mocap velocity:
 //! in most conflicts, and briefly (the arm stops resisting at the
 //! concession).
-mod common;
-use common::*;
+use super::common::*;
 
 #[test]
 fn the_conceding_partner_has_sustained_negative_power() {

@@ -1,7 +1,6 @@
 //! Hard-vs-hard dyads with different goals stretch (or compress) the tray
 //! above 5 N; same-goal dyads stay below 5 N (paper section 3.1.1).
-mod common;
-use common::*;
+use super::common::*;
 
 #[test]
 fn hard_vs_hard_conflicts_exceed_5_newtons() {
