@@ -1,4 +1,10 @@
 //! The error type of the sim crate.
+//!
+//! Convention (one per variant, as in the scenarios crate): a variant that
+//! wraps another error prints it in its own text and returns nothing from
+//! `source()`, so a chain printer (`anyhow`'s `{:#}`) shows every cause once.
+//! Every variant here prints its cause: the scenarios crate embeds this
+//! error's text in its own one-line messages.
 
 /// Errors of a simulated trial.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -11,16 +17,16 @@ pub enum Error {
         /// What is wrong and what was expected.
         message: String,
     },
-    /// A partner could not be built from its traits.
-    #[error("trial `{trial}`: partner {partner}: {source}")]
+    /// A partner could not be built from its traits. The agents' error is
+    /// printed here and not returned by `source()` (printed once).
+    #[error("trial `{trial}`: partner {partner}: {error}")]
     Partner {
         /// The trial id.
         trial: String,
         /// The partner, 1-based.
         partner: usize,
-        /// The underlying error.
-        #[source]
-        source: agents::Error,
+        /// The underlying error (in the text, not in `source()`).
+        error: agents::Error,
     },
     /// The simulated state became non-finite or exploded.
     #[error("trial `{trial}`: the simulation became unstable at t = {time:.3} s: {what}")]

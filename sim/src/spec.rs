@@ -210,7 +210,7 @@ impl TrialSpec {
             t.validate().map_err(|e| Error::Partner {
                 trial: self.id.clone(),
                 partner: k + 1,
-                source: e,
+                error: e,
             })?;
         }
         self.rig.validate()?;

@@ -72,7 +72,7 @@ pub fn run_trial(spec: &TrialSpec) -> Result<TrialOutput, Error> {
             Error::Partner {
                 trial: spec.id.clone(),
                 partner: k + 1,
-                source: e,
+                error: e,
             }
         })?;
         partners.push(p);

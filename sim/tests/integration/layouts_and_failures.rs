@@ -72,3 +72,33 @@ fn no_nan_in_any_output() {
     assert_eq!(out.truth.intent[0].len(), r.len());
     assert_eq!(out.truth.phase[1].len(), r.len());
 }
+
+/// The text a chain printer (`anyhow`'s `{:#}`, which `comanip` uses) shows:
+/// the error's own text, then each `source()` in turn, joined by ": ".
+fn chain_text(e: &dyn std::error::Error) -> String {
+    let mut text = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        text.push_str(": ");
+        text.push_str(&c.to_string());
+        cause = c.source();
+    }
+    text
+}
+
+#[test]
+fn a_partner_error_prints_its_cause_once() {
+    // Refused by the spec check and, past it, by the partner's constructor:
+    // both paths build `Error::Partner`.
+    let mut s = spec("once", [hard(1), soft(2)], 804);
+    s.traits[1].peak_speed = -1.0;
+    let e = sim::run_trial(&s).unwrap_err();
+    assert!(matches!(e, Error::Partner { partner: 2, .. }), "{e:?}");
+    let text = chain_text(&e);
+    assert_eq!(
+        text.matches("partner trait `peak_speed` = -1").count(),
+        1,
+        "{text}"
+    );
+    assert_eq!(text.matches("trial `once`").count(), 1, "{text}");
+}
