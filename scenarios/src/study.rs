@@ -666,6 +666,77 @@ impl Study {
         out
     }
 
+    /// The error for a name that is not a numeric study parameter.
+    fn unknown_param(&self, name: &str) -> Error {
+        Error::UnknownParam {
+            name: name.to_string(),
+            valid: self.param_names(),
+        }
+    }
+
+    /// The segments of a study parameter's dotted name ([`Study::param`],
+    /// [`Study::set_param`]), or the unknown-parameter error.
+    fn param_path(&self, name: &str) -> Result<Vec<Segment>> {
+        let segs = locate::split_path(name).ok_or_else(|| self.unknown_param(name))?;
+        if name != "timing.beep_time" && !self.param_names().iter().any(|n| n == name) {
+            return Err(self.unknown_param(name));
+        }
+        Ok(segs)
+    }
+
+    /// The value of a numeric study parameter, by the dotted name that
+    /// [`Study::set_param`] accepts (the one path syntax of study
+    /// parameters, [`locate::split_path`]): `noise.mocap_sigma`,
+    /// `noise.force_sigma[2]`, `noise.force_sigma` (an array whose elements
+    /// are all equal), `traits.peak_speed` (the partner model's default when
+    /// the study does not set it), `traits.peak_speed.normal[1]`, ... A
+    /// distribution (a trait or `timing.beep_time`) gives its centre
+    /// ([`Dist::center`]), the value a sweep's "trained at" marks. An unknown
+    /// name is the same error as for `set_param`.
+    pub fn param(&self, name: &str) -> Result<f64> {
+        let segs = self.param_path(name)?;
+        let unknown = || self.unknown_param(name);
+        let not_one =
+            |what: String| self.err(name, format!("{what}: expected a parameter with one value"));
+        if let [Segment::Key(t), Segment::Key(f)] = &segs[..] {
+            if t == "traits" {
+                if let Some(d) = self.traits.get(f) {
+                    return Ok(d.center());
+                }
+                if let Some(v) = trait_defaults().get(f).and_then(serde_json::Value::as_f64) {
+                    return Ok(v);
+                }
+            }
+        }
+        let mut root = toml::Value::try_from(self).map_err(|e| self.err(name, e.to_string()))?;
+        // The same walk as `set_param`'s (over a copy of the study).
+        let slot = &*walk_mut(&mut root, &segs).ok_or_else(unknown)?;
+        let number = |v: &toml::Value| match v {
+            toml::Value::Float(f) => Some(*f),
+            toml::Value::Integer(i) => Some(*i as f64),
+            _ => None,
+        };
+        match slot {
+            toml::Value::Array(a) => {
+                let values: Vec<f64> = a.iter().filter_map(number).collect();
+                match values.first() {
+                    Some(&v0) if values.len() == a.len() && values.iter().all(|&v| v == v0) => {
+                        Ok(v0)
+                    }
+                    _ => Err(not_one(format!(
+                        "an array of different values; name one element, e.g. `{name}[0]`"
+                    ))),
+                }
+            }
+            toml::Value::Table(_) => slot
+                .clone()
+                .try_into::<Dist>()
+                .map(|d| d.center())
+                .map_err(|_| not_one("a table".to_owned())),
+            v => number(v).ok_or_else(|| not_one(format!("a {}", v.type_str()))),
+        }
+    }
+
     /// Overrides a numeric study parameter by dotted name, for sweeps:
     /// `noise.mocap_sigma`, `timing.max_duration`, `noise.force_sigma`
     /// (an array name sets every element), `noise.force_sigma[2]`,
@@ -674,14 +745,8 @@ impl Study {
     /// validated afterwards; an unknown name is an error listing the valid
     /// ones. (The seed is set with [`Study::set_seed`].)
     pub fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
-        let unknown = || Error::UnknownParam {
-            name: name.to_string(),
-            valid: self.param_names(),
-        };
-        let segs = locate::split_path(name).ok_or_else(unknown)?;
-        if name != "timing.beep_time" && !self.param_names().iter().any(|n| n == name) {
-            return Err(unknown());
-        }
+        let segs = self.param_path(name)?;
+        let unknown = || self.unknown_param(name);
         let mut root = toml::Value::try_from(&*self).map_err(|e| self.err(name, e.to_string()))?;
         let is_trait = matches!(&segs[..], [Segment::Key(t), Segment::Key(f)] if t == "traits" && trait_defaults().contains_key(f));
         if is_trait {

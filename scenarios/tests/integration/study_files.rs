@@ -348,3 +348,46 @@ fn bases_chain() {
     let q = Study::from_toml(QUICK_TOML, "<built-in quick.toml>").unwrap();
     assert_eq!(q.traits, Study::default_study().traits);
 }
+
+#[test]
+fn param_reads_every_name_set_param_accepts() {
+    let s = Study::default_study();
+    assert_eq!(s.param("noise.mocap_sigma").unwrap(), 7.5e-5);
+    assert_eq!(s.param("noise.force_sigma[2]").unwrap(), 0.05);
+    // A distribution gives its centre; a trait the study leaves alone, the
+    // partner model's default.
+    assert_eq!(s.param("traits.peak_speed").unwrap(), 0.8);
+    assert_eq!(s.param("traits.stiffness_along.normal[0]").unwrap(), 300.0);
+    assert_eq!(s.param("timing.beep_time").unwrap(), 0.5 * (0.8 + 1.6));
+    assert_eq!(
+        s.param("traits.wrist_damping").unwrap(),
+        agents::PartnerTraits::default().wrist_damping
+    );
+    let e = s.param("noise.force_sigma").unwrap_err().to_string();
+    assert!(
+        e.contains("`noise.force_sigma`") && e.contains("name one element"),
+        "{e}"
+    );
+    let e = s.param("noise.mocap_sigm").unwrap_err().to_string();
+    assert!(
+        e.contains("unknown study parameter `noise.mocap_sigm`"),
+        "{e}"
+    );
+    // Every valid name reads as one number or says why not, and what it
+    // reads, `set_param` writes back unchanged.
+    for name in s.param_names() {
+        match s.param(&name) {
+            Ok(v) => {
+                let mut t = s.clone();
+                t.set_param(&name, v)
+                    .unwrap_or_else(|e| panic!("{name} = {v}: {e}"));
+                assert_eq!(t.param(&name).unwrap(), v, "{name}");
+            }
+            Err(e) => assert!(
+                e.to_string()
+                    .contains("expected a parameter with one value"),
+                "{name}: {e}"
+            ),
+        }
+    }
+}
