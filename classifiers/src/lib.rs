@@ -14,9 +14,12 @@
 //! ```
 //!
 //! [`fit`] is the one entry point by [`ModelKind`]: it validates that model's
-//! part of [`ModelParams`] and fits it into an [`AnyModel`]. [`tree`] holds
-//! the weighted CART trees (and the once-per-fit column sort) shared by
-//! AdaBoost and the forest.
+//! part of [`ModelParams`] and fits it into an [`AnyModel`]; [`tune`] runs
+//! only the hyper-parameter search of the models that tune themselves (SVM,
+//! MLP) and [`fit_reporting`] fits and says what the search chose
+//! ([`Tuned`], including when it kept the default). [`tree`] holds the
+//! forest's weighted CART trees and the once-per-fit column sort that
+//! AdaBoost's stumps also use.
 //!
 //! ```
 //! use classifiers::{fit, AnyModel, Classifier, ModelKind, ModelParams, TrainSet};
@@ -93,6 +96,137 @@ pub fn fit(
     })
 }
 
+/// What a model's own hyper-parameter tuning chose ([`tune`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Tuned {
+    /// SVM: kernel scale and `C`.
+    Svm(svm::SvmChoice),
+    /// MLP: layer factors and `lambda`.
+    Mlp(mlp::MlpChoice),
+}
+
+impl Tuned {
+    /// The untuned values were kept (no candidate scored better in
+    /// cross-validation).
+    #[must_use]
+    pub fn kept_default(&self) -> bool {
+        match self {
+            Tuned::Svm(c) => c.kept_default,
+            Tuned::Mlp(c) => c.kept_default,
+        }
+    }
+
+    /// `params` with this choice frozen in and tuning off, so that a fit
+    /// with them gives the same hyper-parameters without searching. The SVM's
+    /// kernel scale is kept relative to the automatic scale of the data it was
+    /// tuned on, so it carries over to data of another scale.
+    #[must_use]
+    pub fn freeze(&self, params: &ModelParams) -> ModelParams {
+        let mut out = params.clone();
+        match self {
+            Tuned::Svm(c) => {
+                out.svm.kernel_scale = svm::KernelScale::Relative(c.scale / c.auto_scale);
+                out.svm.box_constraint = c.box_constraint;
+                out.svm.tuning = svm::SvmTuning::None;
+            }
+            Tuned::Mlp(c) => {
+                out.mlp.a1 = c.a1;
+                out.mlp.a2 = c.a2;
+                out.mlp.lambda = c.lambda;
+                out.mlp.tuning = mlp::MlpTuning::None;
+            }
+        }
+        out
+    }
+}
+
+impl std::fmt::Display for Tuned {
+    /// One line for a report, e.g. `svm: tuning kept the default (the
+    /// automatic kernel scale, C = 1.0000)`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Tuned::Svm(c) if c.kept_default => write!(
+                f,
+                "svm: tuning kept the default (kernel scale {:.4}, C = {:.4}): no candidate scored better in cross-validation",
+                c.scale, c.box_constraint
+            ),
+            Tuned::Svm(c) => write!(
+                f,
+                "svm: tuning chose kernel scale {:.4} ({:.4} x the automatic scale), C = {:.4}",
+                c.scale,
+                c.scale / c.auto_scale,
+                c.box_constraint
+            ),
+            Tuned::Mlp(c) if c.kept_default => write!(
+                f,
+                "mlp: tuning kept the default (a1 = {:.4}, a2 = {:.4}, lambda = {:.3e}): no candidate scored better in cross-validation",
+                c.a1, c.a2, c.lambda
+            ),
+            Tuned::Mlp(c) => write!(
+                f,
+                "mlp: tuning chose a1 = {:.4}, a2 = {:.4}, lambda = {:.3e}",
+                c.a1, c.a2, c.lambda
+            ),
+        }
+    }
+}
+
+/// Whether `kind` tunes its own hyper-parameters with `params` (SVM and MLP
+/// unless their tuning is off).
+#[must_use]
+pub fn tunes(kind: ModelKind, params: &ModelParams) -> bool {
+    match kind {
+        ModelKind::Svm => params.svm.tuning != svm::SvmTuning::None,
+        ModelKind::Mlp => params.mlp.tuning != mlp::MlpTuning::None,
+        ModelKind::Adaboost | ModelKind::Forest => false,
+    }
+}
+
+/// Runs the hyper-parameter search that [`fit`] would run for `kind`, without
+/// the final fit; `None` for a model that does not tune itself
+/// ([`tunes`]). With the same `rng` state it chooses what [`fit`] fits with.
+pub fn tune(
+    kind: ModelKind,
+    params: &ModelParams,
+    data: &TrainSet,
+    rng: &mut ChaCha8Rng,
+) -> Result<Option<Tuned>> {
+    if !tunes(kind, params) {
+        return Ok(None);
+    }
+    Ok(match kind {
+        ModelKind::Svm => Some(Tuned::Svm(params.svm.check()?.tune(data, rng)?)),
+        ModelKind::Mlp => Some(Tuned::Mlp(params.mlp.check()?.tune(data, rng)?)),
+        ModelKind::Adaboost | ModelKind::Forest => None,
+    })
+}
+
+/// [`fit`], also returning what the tuning chose (`None` for a model that
+/// does not tune itself): the same model, from one search.
+pub fn fit_reporting(
+    kind: ModelKind,
+    params: &ModelParams,
+    data: &TrainSet,
+    rng: &mut ChaCha8Rng,
+) -> Result<(AnyModel, Option<Tuned>)> {
+    match kind {
+        ModelKind::Svm if tunes(kind, params) => {
+            let p = params.svm.check()?;
+            let c = p.tune(data, rng)?;
+            Ok((AnyModel::Svm(p.fit_chosen(data, &c)?), Some(Tuned::Svm(c))))
+        }
+        ModelKind::Mlp if tunes(kind, params) => {
+            let p = params.mlp.check()?;
+            let c = p.tune(data, rng)?;
+            Ok((
+                AnyModel::Mlp(p.fit_chosen(data, &c, rng)?),
+                Some(Tuned::Mlp(c)),
+            ))
+        }
+        _ => Ok((fit(kind, params, data, rng)?, None)),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -157,5 +291,107 @@ mod tests {
                 ..
             })
         ));
+    }
+
+    /// Two noisy 2-feature classes of 10 groups, for the tuning tests.
+    fn noisy() -> TrainSet {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let n = 80;
+        let y: Vec<usize> = (0..n).map(|i| i % 2).collect();
+        let x: Vec<f64> = (0..n)
+            .flat_map(|i| {
+                let c = y[i] as f64;
+                [
+                    c + rand::Rng::random_range(&mut rng, -0.9..0.9),
+                    rand::Rng::random_range(&mut rng, -1.0..1.0),
+                ]
+            })
+            .collect();
+        TrainSet::new(x, 2, y, 2, (0..n).map(|i| i / 8).collect()).unwrap()
+    }
+
+    /// `fit_reporting` is `fit` (same model from the same RNG), and `tune`
+    /// chooses what it reports, without fitting.
+    #[test]
+    fn tuning_reports_what_the_fit_used() {
+        let data = noisy();
+        let mut p = ModelParams::default();
+        p.svm.tuning = svm::SvmTuning::Bayes {
+            n_evals: 6,
+            scale_lo: 0.1,
+            scale_hi: 10.0,
+            c_lo: 0.01,
+            c_hi: 100.0,
+        };
+        p.mlp.tuning = mlp::MlpTuning::Bayes {
+            n_evals: 4,
+            tune_lambda: false,
+            lambda_lo: 1e-6,
+            lambda_hi: 1e-1,
+        };
+        for kind in [ModelKind::Svm, ModelKind::Mlp] {
+            let json = |m: &AnyModel| serde_json::to_string(m).unwrap();
+            let plain = fit(kind, &p, &data, &mut ChaCha8Rng::seed_from_u64(3)).unwrap();
+            let (reported, tuned) =
+                fit_reporting(kind, &p, &data, &mut ChaCha8Rng::seed_from_u64(3)).unwrap();
+            assert_eq!(json(&plain), json(&reported), "{kind}");
+            let tuned = tuned.unwrap();
+            let searched = tune(kind, &p, &data, &mut ChaCha8Rng::seed_from_u64(3))
+                .unwrap()
+                .unwrap();
+            assert_eq!(tuned, searched, "{kind}");
+            match (&reported, tuned) {
+                (AnyModel::Svm(m), Tuned::Svm(c)) => {
+                    assert_eq!(
+                        (m.kernel_scale(), m.box_constraint()),
+                        (c.scale, c.box_constraint)
+                    );
+                }
+                (AnyModel::Mlp(m), Tuned::Mlp(c)) => assert_eq!(m.hyper(), (c.a1, c.a2, c.lambda)),
+                other => panic!("{other:?}"),
+            }
+            // Frozen, the choice needs no search.
+            let frozen = tuned.freeze(&p);
+            assert!(!tunes(kind, &frozen), "{kind}");
+            assert_eq!(
+                tune(kind, &frozen, &data, &mut ChaCha8Rng::seed_from_u64(3)).unwrap(),
+                None
+            );
+        }
+        assert_eq!(
+            tune(
+                ModelKind::Adaboost,
+                &p,
+                &data,
+                &mut ChaCha8Rng::seed_from_u64(3)
+            )
+            .unwrap(),
+            None
+        );
+    }
+
+    /// A search whose only candidate is the default keeps it, and says so.
+    #[test]
+    fn tuning_that_changes_nothing_says_so() {
+        let data = noisy();
+        let mut p = ModelParams::default();
+        p.svm.tuning = svm::SvmTuning::Grid {
+            scales: vec![1.0],
+            cs: vec![p.svm.box_constraint],
+        };
+        let t = tune(ModelKind::Svm, &p, &data, &mut ChaCha8Rng::seed_from_u64(3))
+            .unwrap()
+            .unwrap();
+        assert!(t.kept_default(), "{t:?}");
+        assert!(t.to_string().contains("tuning kept the default"), "{t}");
+        p.svm.tuning = svm::SvmTuning::Grid {
+            scales: vec![0.05],
+            cs: vec![p.svm.box_constraint],
+        };
+        let t = tune(ModelKind::Svm, &p, &data, &mut ChaCha8Rng::seed_from_u64(3))
+            .unwrap()
+            .unwrap();
+        assert!(!t.kept_default(), "{t:?}");
+        assert!(t.to_string().contains("tuning chose kernel scale"), "{t}");
     }
 }

@@ -193,6 +193,26 @@ impl MlpValidParams {
 
     /// Tunes (if asked) and fits the network.
     pub fn fit(&self, data: &TrainSet, rng: &mut ChaCha8Rng) -> Result<MlpModel> {
+        let c = self.tune(data, rng)?;
+        self.fit_chosen(data, &c, rng)
+    }
+
+    /// Fits with the hyper-parameters of `choice` (no search), initialised
+    /// from `rng`.
+    pub fn fit_chosen(
+        &self,
+        data: &TrainSet,
+        choice: &MlpChoice,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<MlpModel> {
+        fit_net(data, choice.a1, choice.a2, choice.lambda, &self.0, rng)
+    }
+
+    /// The layer factors and `lambda` that [`MlpValidParams::fit`] fits
+    /// with: the tuning's choice, or the untuned values when tuning is off.
+    /// Runs the cross-validated search only, not the final fit (which
+    /// [`MlpValidParams::fit`] initialises from `rng` as left by this).
+    pub fn tune(&self, data: &TrainSet, rng: &mut ChaCha8Rng) -> Result<MlpChoice> {
         data.validate()?;
         if data.n_classes < 2 || data.n_classes > MAX_WIDTH {
             return Err(Error::InvalidData(format!(
@@ -258,8 +278,27 @@ impl MlpValidParams {
                 (res.best_x[0], res.best_x[1], lambda)
             }
         };
-        fit_net(data, a1, a2, lambda, p, rng)
+        Ok(MlpChoice {
+            a1,
+            a2,
+            lambda,
+            kept_default: (a1, a2, lambda) == (p.a1, p.a2, p.lambda),
+        })
     }
+}
+
+/// The hyper-parameters a network is fitted with ([`MlpValidParams::tune`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MlpChoice {
+    /// First hidden layer width factor.
+    pub a1: f64,
+    /// Second hidden layer width factor.
+    pub a2: f64,
+    /// L2 penalty.
+    pub lambda: f64,
+    /// The untuned values were kept: no candidate scored better in
+    /// cross-validation, or no tuning.
+    pub kept_default: bool,
 }
 
 /// Layer widths `[n0, n1, n2, nc]` of the paper's shape rule.

@@ -310,6 +310,19 @@ impl SvmValidParams {
     /// Tunes (if asked) and fits the SVM-ECOC. The RNG drives only the
     /// tuning (fold assignment, optimiser); the SMO itself is deterministic.
     pub fn fit(&self, data: &TrainSet, rng: &mut ChaCha8Rng) -> Result<SvmModel> {
+        let choice = self.tune(data, rng)?;
+        self.fit_chosen(data, &choice)
+    }
+
+    /// Fits with the hyper-parameters of `choice` (no search).
+    pub fn fit_chosen(&self, data: &TrainSet, choice: &SvmChoice) -> Result<SvmModel> {
+        fit_ecoc(data, choice.scale, choice.box_constraint, &self.0)
+    }
+
+    /// The kernel scale and `C` that [`SvmValidParams::fit`] fits with: the
+    /// tuning's choice, or the untuned values when tuning is off. Runs the
+    /// cross-validated search only, not the final fit.
+    pub fn tune(&self, data: &TrainSet, rng: &mut ChaCha8Rng) -> Result<SvmChoice> {
         data.validate()?;
         if data.n_classes < 2 || data.n_classes > MAX_CLASSES {
             return Err(Error::InvalidData(format!(
@@ -374,8 +387,27 @@ impl SvmValidParams {
                 (res.best_x[0], res.best_x[1])
             }
         };
-        fit_ecoc(data, scale, c, p)
+        Ok(SvmChoice {
+            scale,
+            box_constraint: c,
+            auto_scale: auto,
+            kept_default: scale == base && c == p.box_constraint,
+        })
     }
+}
+
+/// The hyper-parameters an SVM is fitted with ([`SvmValidParams::tune`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SvmChoice {
+    /// Kernel scale.
+    pub scale: f64,
+    /// Box constraint `C`.
+    pub box_constraint: f64,
+    /// The automatic kernel scale of the data ([`auto_scale`]).
+    pub auto_scale: f64,
+    /// The untuned values (the parameters' own kernel scale and `C`) were
+    /// kept: no candidate scored better in cross-validation, or no tuning.
+    pub kept_default: bool,
 }
 
 /// The automatic kernel scale of `data` ([`KernelScale::Auto`]):

@@ -1,7 +1,9 @@
-//! CART decision trees on weighted samples, shared by the stumps of
-//! [AdaBoost.M2](crate::adaboost) and the [random forest](crate::forest)
-//! (paper section 3.2.2; Breiman et al., *Classification and Regression
-//! Trees*, 1984).
+//! CART decision trees on weighted samples, the trees of the
+//! [random forest](crate::forest) (paper section 3.2.2; Breiman et al.,
+//! *Classification and Regression Trees*, 1984). The once-per-fit column
+//! sort ([`Presorted`]) and the split threshold (`split_threshold`) are
+//! shared with the stumps of [AdaBoost.M2](crate::adaboost), which keeps its
+//! own stump search.
 //!
 //! Written here rather than taken from linfa-trees: linfa's default
 //! `min_weight_leaf = 1.0` blocks every split once the sample weights sum to

@@ -133,15 +133,10 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report> {
     let base = PipelineParams::default();
     let grid = Grid::paper(opts.models.clone(), n_goals);
 
-    // Hyper-parameters: chosen once per model, reused across cells.
-    let (mp, tuned) = run::tune_once(
-        &trials,
-        &base,
-        &grid.models,
-        &ModelParams::default(),
-        seed,
-        p,
-    )?;
+    // Hyper-parameters: chosen once per model, reused across cells; one
+    // cache of windows and reductions for the tuning and every cell.
+    let cache = run::CellCache::new(&trials, seed);
+    let (mp, tuned) = run::tune_once(&cache, &base, &grid.models, &ModelParams::default(), p)?;
     let keys = grid.cells();
     p.say(format!(
         "{} cells over {} models",
@@ -157,7 +152,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report> {
     } else {
         Vec::new()
     };
-    let (mut results, pipes) = run::run_cells_keep(&trials, &base, &keys, &mp, seed, &keep, p)?;
+    let (mut results, pipes) = run::run_cells_cached(&cache, &base, &keys, &mp, &keep, p)?;
     results.insert(run::baseline(&trials, &base, seed, false)?);
     results.insert(run::baseline(&trials, &base, seed, true)?);
 
@@ -278,20 +273,19 @@ pub fn sweep_study(
         .iter()
         .map(|&fs| CellKey::new(model, fs, 60, "lda"))
         .collect();
+    let cache = run::CellCache::new(&trials, seed);
     let (mp, _) = run::tune_once(
-        &trials,
+        &cache,
         &PipelineParams::default(),
         &[model.to_owned()],
         &ModelParams::default(),
-        seed,
         progress,
     )?;
-    let (_, pipes) = run::run_cells_keep(
-        &trials,
+    let (_, pipes) = run::run_cells_cached(
+        &cache,
         &PipelineParams::default(),
         &keys,
         &mp,
-        seed,
         &keys,
         progress,
     )?;

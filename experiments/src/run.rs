@@ -1,6 +1,7 @@
 //! The runner: experiment cells on simulated trials through the recognizer's
 //! library API (no shelling out), the traces of figures 2 and 5, the label
-//! agreement with the true intent, the naive baseline and the sweeps.
+//! agreement with the true intent and the naive baseline. (The sweeps and
+//! the order of a whole reproduction are in [`crate::reproduce`].)
 //!
 //! Hyper-parameters are chosen once per model (on the model's default cell,
 //! feature set 1 / window 60 / LDA, where the classifiers crate offers
@@ -27,8 +28,11 @@ use recognizer::Trial;
 use recording::{Importance, Label};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// Progress lines on stderr (`[reproduce 12.3 s] ...`, the time since the
-/// printer was made); silent when `quiet`.
+/// Progress on stderr: lines (`[reproduce 12.3 s] ...`, the time since the
+/// printer was made), and, when stderr is a terminal, a progress bar with an
+/// ETA (indicatif) for the counted stages (simulating, cells) below them.
+/// When stderr is not a terminal (a log, a pipe, CI) only the lines are
+/// written, exactly as without a bar. Silent when `quiet`.
 #[derive(Debug, Clone)]
 pub struct Progress {
     /// Prefix of every line.
@@ -36,16 +40,28 @@ pub struct Progress {
     /// Print nothing.
     pub quiet: bool,
     start: std::time::Instant,
+    /// The bar of the stage being counted (`Some` only on a terminal; the
+    /// inner `None` between stages), shared by the copies of this printer.
+    bar: Option<std::sync::Arc<std::sync::Mutex<Option<indicatif::ProgressBar>>>>,
 }
 
 impl Progress {
-    /// A progress printer with this prefix; its clock starts now.
+    /// A progress printer with this prefix; its clock starts now. Draws bars
+    /// when stderr is a terminal.
     #[must_use]
     pub fn new(prefix: &str) -> Self {
+        use std::io::IsTerminal;
+        Self::with_bars(prefix, std::io::stderr().is_terminal())
+    }
+
+    /// A progress printer that draws bars on stderr or not, whatever stderr is.
+    #[must_use]
+    pub fn with_bars(prefix: &str, bars: bool) -> Self {
         Progress {
             prefix: prefix.to_owned(),
             quiet: false,
             start: std::time::Instant::now(),
+            bar: bars.then(Default::default),
         }
     }
 
@@ -64,16 +80,71 @@ impl Progress {
         self.start.elapsed().as_secs_f64()
     }
 
-    /// Prints one line.
+    /// Prints one line (above the bar, if one is drawn).
     pub fn say(&self, msg: impl AsRef<str>) {
-        if !self.quiet {
-            eprintln!(
-                "[{} {:.1} s] {}",
-                self.prefix,
-                self.elapsed_s(),
-                msg.as_ref()
-            );
+        if self.quiet {
+            return;
         }
+        let line = format!(
+            "[{} {:.1} s] {}",
+            self.prefix,
+            self.elapsed_s(),
+            msg.as_ref()
+        );
+        let bar = self
+            .bar
+            .as_ref()
+            .map(|b| b.lock().unwrap_or_else(|e| e.into_inner()));
+        match bar.as_deref() {
+            Some(Some(b)) => b.println(line),
+            _ => eprintln!("{line}"),
+        }
+    }
+
+    /// `done` of `total` items of `stage` are finished: moves the stage's
+    /// bar (made at the first call of a stage, cleared when `done` reaches
+    /// `total`). Nothing without bars or when quiet: the callers' lines say
+    /// the same.
+    pub fn count(&self, stage: &str, done: usize, total: usize) {
+        let Some(slot) = self.bar.as_ref().filter(|_| !self.quiet) else {
+            return;
+        };
+        let mut slot = slot.lock().unwrap_or_else(|e| e.into_inner());
+        let fresh = slot
+            .as_ref()
+            .is_none_or(|b| b.length() != Some(total as u64) || b.message() != stage);
+        if fresh {
+            if let Some(old) = slot.take() {
+                old.finish_and_clear();
+            }
+            let b = indicatif::ProgressBar::new(total as u64);
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{prefix} {msg} [{bar:40}] {pos}/{len}, {elapsed} elapsed, eta {eta}",
+                )
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+                .progress_chars("=> "),
+            );
+            b.set_prefix(format!("[{}]", self.prefix));
+            b.set_message(stage.to_owned());
+            *slot = Some(b);
+        }
+        if let Some(b) = slot.as_ref() {
+            b.set_position(done as u64);
+        }
+        if done >= total {
+            if let Some(b) = slot.take() {
+                b.finish_and_clear();
+            }
+        }
+    }
+
+    /// Whether a bar is being drawn now (for tests).
+    #[must_use]
+    pub fn bar_shown(&self) -> bool {
+        self.bar
+            .as_ref()
+            .is_some_and(|b| b.lock().unwrap_or_else(|e| e.into_inner()).is_some())
     }
 }
 
@@ -165,15 +236,17 @@ pub fn run_cell(
         }
     }
     .map_err(|e| Error::stage(&stage, e))?;
-    let full = serde_json::to_value(&metrics).map_err(|e| Error::stage(&stage, e))?;
-    Ok((
-        CellResult {
-            key: key.clone(),
-            metrics: cell_metrics(&metrics),
-            full,
-        },
-        pipe,
-    ))
+    Ok((cell_result(key, &metrics)?, pipe))
+}
+
+/// A cell's result from its metrics (the table figures and the full JSON).
+fn cell_result(key: &CellKey, metrics: &Metrics) -> Result<CellResult> {
+    let full = serde_json::to_value(metrics).map_err(|e| Error::stage(key.describe(), e))?;
+    Ok(CellResult {
+        key: key.clone(),
+        metrics: cell_metrics(metrics),
+        full,
+    })
 }
 
 /// A value computed once and shared: the first caller computes it, the
@@ -273,15 +346,19 @@ impl<'a> CellCache<'a> {
         })
     }
 
-    /// Trains and evaluates one cell, sharing the work other cells did.
-    pub fn run_cell(
+    /// The cell's parameters, its reduced training windows (shared with
+    /// every cell of the same feature set, window, labels and reduction) and
+    /// the first training recording (goals, sample rate).
+    fn reduced(
         &self,
         base: &PipelineParams,
         key: &CellKey,
-        mp: &ModelParams,
-    ) -> Result<(CellResult, Pipeline<AnyModel>)> {
+    ) -> Result<(
+        PipelineParams,
+        std::sync::Arc<Reduced>,
+        &'a recording::Recording,
+    )> {
         let stage = key.describe();
-        let kind = model_kind(&key.model)?;
         let params = cell_params(base, key)?;
         let err = |m: String| Error::stage(&stage, m);
         let rec = |e: recognizer::Error| Error::stage(&stage, e);
@@ -300,6 +377,43 @@ impl<'a> CellCache<'a> {
             .reduced
             .get(rkey, || Reduced::fit(&ws, first.goals.len(), &params))
             .map_err(err)?;
+        Ok((params, reduced, first))
+    }
+
+    /// Runs the hyper-parameter search of `kind` on the cell's reduced
+    /// training windows with the cell's fitting RNG: what fitting the cell
+    /// with `mp` would choose ([`classifiers::tune`]), without the final fit.
+    pub fn tune_cell(
+        &self,
+        base: &PipelineParams,
+        key: &CellKey,
+        mp: &ModelParams,
+    ) -> Result<Option<classifiers::Tuned>> {
+        use rand_chacha::rand_core::SeedableRng;
+        let kind = model_kind(&key.model)?;
+        let (_, reduced, _) = self.reduced(base, key)?;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(recognizer::derive_seed(
+            self.seed,
+            0,
+            recognizer::Purpose::Fit,
+        ));
+        classifiers::tune(kind, mp, reduced.train_set(), &mut rng)
+            .map_err(|e| Error::stage(key.describe(), format!("fitting {kind}: {e}")))
+    }
+
+    /// Trains and evaluates one cell, sharing the work other cells did.
+    pub fn run_cell(
+        &self,
+        base: &PipelineParams,
+        key: &CellKey,
+        mp: &ModelParams,
+    ) -> Result<(CellResult, Pipeline<AnyModel>)> {
+        let stage = key.describe();
+        let kind = model_kind(&key.model)?;
+        let err = |m: String| Error::stage(&stage, m);
+        let rec = |e: recognizer::Error| Error::stage(&stage, e);
+        let trials = self.trials;
+        let (params, reduced, first) = self.reduced(base, key)?;
         let pipe = reduced
             .fit_model(
                 first.goals.clone(),
@@ -326,15 +440,7 @@ impl<'a> CellCache<'a> {
                 score(&scored)?
             }
         };
-        let full = serde_json::to_value(&metrics).map_err(|e| Error::stage(&stage, e))?;
-        Ok((
-            CellResult {
-                key: key.clone(),
-                metrics: cell_metrics(&metrics),
-                full,
-            },
-            pipe,
-        ))
+        Ok((cell_result(key, &metrics)?, pipe))
     }
 }
 
@@ -346,62 +452,41 @@ impl<'a> CellCache<'a> {
 /// relative to the automatic scale of the data, so it carries over to cells
 /// with another reduction. Returns the frozen parameters and one line per
 /// tuned model for the report.
+///
+/// Only the search runs here ([`CellCache::tune_cell`]): the default cell's
+/// model is fitted once, with the frozen choice, when the cell itself runs
+/// from the same `cache` (which also shares its windows and reduction), so
+/// no model is fitted twice.
 pub fn tune_once(
-    trials: &[Trial],
+    cache: &CellCache<'_>,
     base: &PipelineParams,
     models: &[String],
     mp: &ModelParams,
-    seed: u64,
     progress: &Progress,
 ) -> Result<(ModelParams, Vec<String>)> {
     let mut out = mp.clone();
     let mut notes = Vec::new();
     for m in models {
         let kind = model_kind(m)?;
-        let tunes = match kind {
-            ModelKind::Svm => mp.svm.tuning != classifiers::svm::SvmTuning::None,
-            ModelKind::Mlp => mp.mlp.tuning != classifiers::mlp::MlpTuning::None,
-            _ => false,
-        };
-        if !tunes {
+        if !classifiers::tunes(kind, mp) {
             continue;
         }
         let key = CellKey::default_for(m);
         let stage = format!("tune {}", key.describe());
         progress.say(format!("{stage}: tuning hyper-parameters once"));
-        let params = cell_params(base, &key)?;
-        let chosen = std::sync::Mutex::new(None);
-        train(trials, &params, seed, |ts, rng| {
-            let model = classifiers::fit(kind, mp, ts, rng)
-                .map_err(|e| recognizer::Error::NotEnoughData(format!("fitting {kind}: {e}")))?;
-            let mut c = chosen.lock().unwrap_or_else(|e| e.into_inner());
-            *c = Some(match &model {
-                AnyModel::Svm(s) => (
-                    s.kernel_scale() / classifiers::svm::auto_scale(ts),
-                    s.box_constraint(),
-                    0.0,
-                ),
-                AnyModel::Mlp(n) => n.hyper(),
-                _ => (0.0, 0.0, 0.0),
-            });
-            Ok(model)
-        })
-        .map_err(|e| Error::stage(&stage, e))?;
-        let chosen = chosen.into_inner().unwrap_or_else(|e| e.into_inner());
-        let Some((a, b, c)) = chosen else {
-            return Err(Error::Invalid(format!("{stage}: no model was fitted")));
+        let Some(tuned) = cache.tune_cell(base, &key, mp)? else {
+            return Err(Error::Invalid(format!("{stage}: no model was tuned")));
         };
-        match kind {
-            ModelKind::Svm => {
+        out = tuned.freeze(&out);
+        match tuned {
+            classifiers::Tuned::Svm(c) => {
+                let (a, b) = (c.scale / c.auto_scale, c.box_constraint);
                 // The tuning starts from the default and never returns a
                 // worse point: the same numbers back mean nothing scored
                 // better in cross-validation.
                 let kept = a == 1.0
                     && b == mp.svm.box_constraint
                     && mp.svm.kernel_scale == classifiers::svm::KernelScale::Auto;
-                out.svm.kernel_scale = classifiers::svm::KernelScale::Relative(a);
-                out.svm.box_constraint = b;
-                out.svm.tuning = classifiers::svm::SvmTuning::None;
                 notes.push(if kept {
                     format!(
                         "svm: tuning kept the default (the automatic kernel scale, C = {b:.4}): \
@@ -415,12 +500,9 @@ pub fn tune_once(
                     )
                 });
             }
-            ModelKind::Mlp => {
+            classifiers::Tuned::Mlp(c) => {
+                let (a, b, c) = (c.a1, c.a2, c.lambda);
                 let kept = (a, b, c) == (mp.mlp.a1, mp.mlp.a2, mp.mlp.lambda);
-                out.mlp.a1 = a;
-                out.mlp.a2 = b;
-                out.mlp.lambda = c;
-                out.mlp.tuning = classifiers::mlp::MlpTuning::None;
                 notes.push(if kept {
                     format!(
                         "mlp: tuning kept the default (a1 = {a:.4}, a2 = {b:.4}, lambda = {c:.3e}): \
@@ -434,7 +516,6 @@ pub fn tune_once(
                     )
                 });
             }
-            _ => {}
         }
         progress.say(notes.last().cloned().unwrap_or_default());
     }
@@ -486,6 +567,27 @@ pub fn run_cells_keep(
     keep: &[CellKey],
     progress: &Progress,
 ) -> Result<(ResultSet, Vec<Pipeline<AnyModel>>)> {
+    run_cells_cached(
+        &CellCache::new(trials, seed),
+        base,
+        keys,
+        mp,
+        keep,
+        progress,
+    )
+}
+
+/// [`run_cells_keep`] on a given cache (the one [`tune_once`] used, so the
+/// default cells reuse its windows and reduction).
+pub fn run_cells_cached(
+    cache: &CellCache<'_>,
+    base: &PipelineParams,
+    keys: &[CellKey],
+    mp: &ModelParams,
+    keep: &[CellKey],
+    progress: &Progress,
+) -> Result<(ResultSet, Vec<Pipeline<AnyModel>>)> {
+    let trials = cache.trials;
     let done = AtomicUsize::new(0);
     let n = keys.len();
     // Longest cells first, handed out one at a time from a shared queue, so
@@ -500,7 +602,6 @@ pub fn run_cells_keep(
         .collect();
     order.sort_by(|&a, &b| cost[b].total_cmp(&cost[a]));
     let next = AtomicUsize::new(0);
-    let cache = CellCache::new(trials, seed);
     type Slot = Option<Result<(CellResult, Option<Pipeline<AnyModel>>)>>;
     let slots: Vec<std::sync::Mutex<Slot>> = (0..n).map(|_| std::sync::Mutex::new(None)).collect();
     rayon::scope(|s| {
@@ -512,6 +613,7 @@ pub fn run_cells_keep(
                 let t0 = std::time::Instant::now();
                 let r = cache.run_cell(base, k, mp);
                 let i = done.fetch_add(1, Ordering::Relaxed) + 1;
+                progress.count("cells", i, n);
                 match &r {
                     Ok((r, _)) => progress.say(format!(
                         "{i}/{n} {}: macro-F1 {:.4} ({:.1} s)",
@@ -786,4 +888,34 @@ pub fn pick_cases(
         out.push((format!("(c) indecisive, reached {}", reached(i)), i));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A bar lives from a stage's first count to its last; without bars
+    /// (stderr not a terminal) or when quiet there is never one.
+    #[test]
+    fn a_stage_bar_is_made_and_cleared() {
+        let p = Progress::with_bars("test", true);
+        assert!(!p.bar_shown());
+        p.count("cells", 1, 3);
+        assert!(p.bar_shown());
+        p.say("a line above the bar");
+        p.count("cells", 2, 3);
+        assert!(p.bar_shown());
+        p.count("cells", 3, 3);
+        assert!(!p.bar_shown());
+        p.count("simulating", 1, 2);
+        assert!(p.bar_shown());
+        p.count("cells", 1, 4);
+        assert!(p.bar_shown(), "a new stage replaces the bar");
+        p.count("cells", 4, 4);
+        assert!(!p.bar_shown());
+        for q in [Progress::with_bars("test", false), p.silenced()] {
+            q.count("cells", 1, 3);
+            assert!(!q.bar_shown());
+        }
+    }
 }

@@ -52,24 +52,13 @@ impl LoadedStudy {
         self.study.interactions
     }
 
-    /// The current value of a numeric study parameter (dotted name).
+    /// The current value of a numeric study parameter, by the same dotted
+    /// name (and path syntax) that [`LoadedStudy::with_param`] takes:
+    /// [`Study::param`].
     pub fn param(&self, name: &str) -> Result<f64> {
-        let v = toml::Value::try_from(&self.study).map_err(|e| Error::Invalid(e.to_string()))?;
-        let mut cur = &v;
-        for seg in name.split('.') {
-            cur = cur.get(seg).ok_or_else(|| {
-                Error::Invalid(format!(
-                    "study `{}` has no numeric parameter `{name}`; valid: {}",
-                    self.name,
-                    self.study.param_names().join(", ")
-                ))
-            })?;
-        }
-        cur.as_float()
-            .or_else(|| cur.as_integer().map(|i| i as f64))
-            .ok_or_else(|| {
-                Error::Invalid(format!("study parameter `{name}` is not a single number"))
-            })
+        self.study
+            .param(name)
+            .map_err(|e| Error::Invalid(e.to_string()))
     }
 
     /// A copy with one parameter overridden (validated by the study).
@@ -134,6 +123,7 @@ pub fn simulate_subset(
             let out = sim::run_trial(spec)
                 .map_err(|e| Error::stage(format!("simulate trial {}", spec.id), e))?;
             let i = done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress.count("simulating", i, n);
             if i.is_multiple_of(step) || i == n {
                 progress.say(format!("simulated {i}/{n} interactions"));
             }
@@ -145,4 +135,31 @@ pub fn simulate_subset(
             })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `param` reads back what `with_param` sets, by the names `set_param`
+    /// accepts, including the indexed and trait ones that a hand-written
+    /// walk over the TOML by `.` segments did not find.
+    #[test]
+    fn param_reads_back_what_with_param_sets() {
+        let loaded = load(&StudySource::Quick).unwrap();
+        for (name, v) in [
+            ("variability.gait_scale", 2.0),
+            ("noise.force_sigma[2]", 0.1),
+            ("traits.wrist_damping", 0.2),
+            ("traits.stiffness_along.normal[0]", 350.0),
+        ] {
+            let at = loaded.with_param(name, v).unwrap();
+            assert_eq!(at.param(name).unwrap(), v, "{name}");
+        }
+        let e = loaded.param("noise.mocap_sigm").unwrap_err().to_string();
+        assert!(
+            e.contains("unknown study parameter `noise.mocap_sigm`"),
+            "{e}"
+        );
+    }
 }

@@ -1,7 +1,9 @@
 //! Robustness sweeps on plain data: macro-F1 per feature set as one study
 //! parameter is scaled, the recognizer trained at the study's default and
-//! tested at each level. The runner that fills a [`Sweep`] lives in
-//! [`crate::run`]; this module builds its table and figure.
+//! tested at each level. The runners that fill a [`Sweep`] live in
+//! [`crate::reproduce`] (`run_sweep` for `reproduce`'s sweeps,
+//! `sweep_study` for `comanip sweep`); this module builds its table and
+//! figure and parses the values of `--values`.
 
 use crate::plot::{Figure, Legend, Panel, Series};
 use crate::table::{Cell, Table};

@@ -14,6 +14,18 @@ pub enum Error {
         /// What was expected.
         message: String,
     },
+    /// A dataset directory that cannot be opened, one of its trials that
+    /// cannot be read, or a dataset without trials. The recording crate's
+    /// error is returned by `source()` and kept out of this text (printed
+    /// once by a chain printer such as `anyhow`'s `{:#}`).
+    #[error("{context}")]
+    Dataset {
+        /// What was being read (e.g. `cannot open dataset data/x`).
+        context: String,
+        /// The recording crate's error, when there is one.
+        #[source]
+        error: Option<recording::Error>,
+    },
     /// A recording that the pipeline cannot use (inconsistent lengths, no
     /// goals, non-finite samples...).
     #[error("trial `{trial}`: {message}")]

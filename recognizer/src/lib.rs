@@ -43,4 +43,4 @@ pub use features::{FeatureParams, FeatureSet};
 pub use model_file::ModelFile;
 pub use online::OnlineRecognizer;
 pub use pipeline::{Pipeline, PipelineParams};
-pub use trial::{derive_seed, Purpose, Trial};
+pub use trial::{derive_seed, load_dataset, Purpose, Trial};

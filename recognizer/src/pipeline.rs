@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::action_phase::ActionPhaseParams;
 use crate::annotate::{annotate, window_label, AnnotationParams, Instance, LabelSource};
-use crate::features::{features_at, signal_matrix, FeatureParams};
+use crate::features::{features_at, signal_matrix, FeatureParams, FeatureSet};
 use crate::power::validate_recording;
 use crate::reduce::{ReduceSpec, Reducer, Scaler};
 use crate::sampling::{sample_instance, SamplingParams};
@@ -72,6 +72,27 @@ pub struct PipelineParams {
     pub labels: LabelSource,
     /// Evaluation.
     pub evaluation: EvalParams,
+}
+
+impl PipelineParams {
+    /// The defaults with the options a front end exposes (`comanip train`,
+    /// `features`): feature set 1-3, window in samples, reduction
+    /// (`none`, `pca:K`, `lda`, `lda:K`) and label source (`pipeline`,
+    /// `truth`), checked.
+    pub fn with_options(
+        feature_set: u32,
+        window: usize,
+        reduce: &str,
+        labels: &str,
+    ) -> Result<Self> {
+        let mut p = PipelineParams::default();
+        p.features.set = FeatureSet::from_number(feature_set)?;
+        p.features.window = window;
+        p.reduce = reduce.parse::<ReduceSpec>()?;
+        p.labels = labels.parse()?;
+        p.check()?;
+        Ok(p)
+    }
 }
 
 impl Default for PipelineParams {

@@ -1,6 +1,11 @@
 //! One interaction as the recognizer sees it, and seed derivation.
 
+use std::path::Path;
+
+use rayon::prelude::*;
 use recording::{GroundTruth, Recording, TrialMeta};
+
+use crate::{Error, Result};
 
 /// One interaction: its metadata (goal configurations, outcome), its
 /// recording and, for simulated data, the ground truth beside it.
@@ -12,6 +17,40 @@ pub struct Trial {
     pub recording: Recording,
     /// Simulator ground truth, when the dataset has it.
     pub truth: Option<GroundTruth>,
+}
+
+/// Loads every trial of a dataset directory (manifest + one Parquet file
+/// per trial), in manifest order, reading the trials in parallel. The tray
+/// signals are dropped: the recognizer does not use them. The one loader of
+/// the command-line front ends (`train`, `evaluate`, `features`).
+pub fn load_dataset(dir: &Path) -> Result<Vec<Trial>> {
+    let ds = recording::dataset::Dataset::open(dir).map_err(|e| Error::Dataset {
+        context: format!("cannot open dataset {}", dir.display()),
+        error: Some(e),
+    })?;
+    let metas = ds.trials().to_vec();
+    if metas.is_empty() {
+        return Err(Error::Dataset {
+            context: format!("dataset {} has no trials", dir.display()),
+            error: None,
+        });
+    }
+    metas
+        .par_iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let (mut recording, truth) = ds.load(i).map_err(|e| Error::Dataset {
+                context: format!("cannot load trial `{}` of {}", m.id, dir.display()),
+                error: Some(e),
+            })?;
+            recording.tray = None;
+            Ok(Trial {
+                meta: m.clone(),
+                recording,
+                truth,
+            })
+        })
+        .collect()
 }
 
 /// Purposes of derived seeds (so that two stages never share a stream).

@@ -26,7 +26,7 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let mf = ModelFile::load(&args.model)?;
     let pipe = mf.pipeline;
-    let trials = super::train::load_trials(&args.data)?;
+    let trials = recognizer::load_dataset(&args.data)?;
     let prep = Prepared::new(&trials, &pipe.params, pipe.seed)?;
     let m = evaluate(&pipe, &trials, &prep)?;
     print!("{}", m.table());

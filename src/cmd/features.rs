@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use recognizer::pipeline::{sample_windows, Prepared, Use};
+use recognizer::PipelineParams;
 
 /// Arguments of `comanip features`.
 #[derive(Debug, clap::Args)]
@@ -32,8 +33,8 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let params = super::train::params_from(args.feature_set, args.window, "none", &args.labels)?;
-    let trials = super::train::load_trials(&args.data)?;
+    let params = PipelineParams::with_options(args.feature_set, args.window, "none", &args.labels)?;
+    let trials = recognizer::load_dataset(&args.data)?;
     let prep = Prepared::new(&trials, &params, args.seed)?;
     let names = params.features.feature_names(prep.n_goals);
     let mut s = String::from("trial,participant,split,label");

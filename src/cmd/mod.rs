@@ -45,6 +45,34 @@ enum Command {
     Stats(stats::Args),
 }
 
+/// Which study an experiment command runs and with which seed: the
+/// arguments `reproduce` and `sweep` share (flattened into each).
+#[derive(Debug, clap::Args)]
+pub struct StudyArgs {
+    /// Study file (default: the built-in `scenarios/studies/icmi23.toml`).
+    #[arg(long, conflicts_with = "quick")]
+    pub study: Option<std::path::PathBuf>,
+    /// Run the built-in short study `scenarios/studies/quick.toml` (same code path).
+    #[arg(long)]
+    pub quick: bool,
+    /// Seed of the run (default: the study's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+}
+
+impl StudyArgs {
+    /// The study these arguments name.
+    #[must_use]
+    pub fn source(&self) -> experiments::study::StudySource {
+        use experiments::study::StudySource;
+        match (&self.study, self.quick) {
+            (Some(p), _) => StudySource::File(p.clone()),
+            (None, true) => StudySource::Quick,
+            (None, false) => StudySource::Default,
+        }
+    }
+}
+
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
@@ -58,5 +86,49 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Reproduce(a) => reproduce::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Stats(a) => stats::run(a),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn the_command_line_is_well_formed() {
+        Cli::command().debug_assert();
+    }
+
+    /// `reproduce` and `sweep` take the same study arguments (one struct).
+    #[test]
+    fn reproduce_and_sweep_share_the_study_arguments() {
+        for head in [
+            &["comanip", "reproduce"][..],
+            &["comanip", "sweep", "--param", "p", "--values", "1"][..],
+        ] {
+            let parse = |tail: &[&str]| Cli::try_parse_from(head.iter().chain(tail));
+            assert!(parse(&["--quick", "--seed", "5"]).is_ok(), "{head:?}");
+            assert!(parse(&["--study", "s.toml"]).is_ok(), "{head:?}");
+            let e = parse(&["--quick", "--study", "s.toml"]).unwrap_err();
+            assert_eq!(
+                e.kind(),
+                clap::error::ErrorKind::ArgumentConflict,
+                "{head:?}"
+            );
+        }
+        let source = |args: &[&str]| match Cli::try_parse_from(args).unwrap().command {
+            Command::Reproduce(a) => a.study.source(),
+            Command::Sweep(a) => a.study.source(),
+            _ => unreachable!(),
+        };
+        use experiments::study::StudySource;
+        assert_eq!(
+            source(&["comanip", "reproduce", "--quick"]),
+            StudySource::Quick
+        );
+        assert_eq!(
+            source(&["comanip", "sweep", "--param", "p", "--values", "1"]),
+            StudySource::Default
+        );
     }
 }

@@ -3,21 +3,13 @@
 
 use anyhow::Context;
 use experiments::reproduce::{reproduce, ReproduceOptions};
-use experiments::study::StudySource;
 use std::path::PathBuf;
 
 /// Arguments of `comanip reproduce`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Study file (default: the built-in `scenarios/studies/icmi23.toml`).
-    #[arg(long, conflicts_with = "quick")]
-    study: Option<PathBuf>,
-    /// Run the built-in short study `scenarios/studies/quick.toml` (same code path).
-    #[arg(long)]
-    quick: bool,
-    /// Seed of the run (default: the study's).
-    #[arg(long)]
-    seed: Option<u64>,
+    #[command(flatten)]
+    pub study: super::StudyArgs,
     /// Output folder.
     #[arg(long, default_value = "results")]
     out: PathBuf,
@@ -34,13 +26,8 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let src = match (args.study, args.quick) {
-        (Some(p), _) => StudySource::File(p),
-        (None, true) => StudySource::Quick,
-        (None, false) => StudySource::Default,
-    };
-    let mut opts = ReproduceOptions::new(src, args.out.clone());
-    opts.seed = args.seed;
+    let mut opts = ReproduceOptions::new(args.study.source(), args.out.clone());
+    opts.seed = args.study.seed;
     opts.models = args.models.iter().map(|m| m.name().to_owned()).collect();
     if let Some(r) = args.reference {
         opts.reference = Some(r);

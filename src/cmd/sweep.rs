@@ -3,7 +3,7 @@
 
 use anyhow::Context;
 use experiments::run::Progress;
-use experiments::study::{self, StudySource};
+use experiments::study;
 use std::path::PathBuf;
 
 /// Arguments of `comanip sweep`.
@@ -15,15 +15,8 @@ pub struct Args {
     /// Comma-separated values to test at (e.g. `0,0.5,1,2,4`).
     #[arg(long)]
     values: String,
-    /// Study file (default: the built-in `scenarios/studies/icmi23.toml`).
-    #[arg(long, conflicts_with = "quick")]
-    study: Option<PathBuf>,
-    /// Use the built-in quick study.
-    #[arg(long)]
-    quick: bool,
-    /// Seed of the run (default: the study's).
-    #[arg(long)]
-    seed: Option<u64>,
+    #[command(flatten)]
+    pub study: super::StudyArgs,
     /// Model.
     #[arg(long, default_value = "adaboost")]
     model: experiments::ModelKind,
@@ -35,14 +28,9 @@ pub struct Args {
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let values = experiments::sweep::parse_values(&args.values)?;
-    let src = match (args.study, args.quick) {
-        (Some(p), _) => StudySource::File(p),
-        (None, true) => StudySource::Quick,
-        (None, false) => StudySource::Default,
-    };
     let progress = Progress::new("sweep");
-    let loaded = study::load(&src)?;
-    let seed = args.seed.unwrap_or_else(|| loaded.seed());
+    let loaded = study::load(&args.study.source())?;
+    let seed = args.study.seed.unwrap_or_else(|| loaded.seed());
     let sweep = experiments::reproduce::sweep_study(
         &loaded,
         seed,

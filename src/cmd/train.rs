@@ -4,11 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use rayon::prelude::*;
 use recognizer::classifiers::ModelParams;
 use recognizer::pipeline::{train, PipelineParams};
-use recognizer::reduce::ReduceSpec;
-use recognizer::{FeatureSet, ModelFile, Trial};
+use recognizer::ModelFile;
 
 /// Arguments of `comanip train`.
 #[derive(Debug, clap::Args)]
@@ -46,48 +44,8 @@ pub struct Args {
     pub out: PathBuf,
 }
 
-/// Loads every trial of a dataset directory (tray signals dropped: the
-/// recognizer does not use them).
-pub fn load_trials(dir: &Path) -> anyhow::Result<Vec<Trial>> {
-    let ds = recording::dataset::Dataset::open(dir)
-        .with_context(|| format!("cannot open dataset {}", dir.display()))?;
-    let metas = ds.trials().to_vec();
-    anyhow::ensure!(!metas.is_empty(), "dataset {} has no trials", dir.display());
-    metas
-        .par_iter()
-        .enumerate()
-        .map(|(i, m)| {
-            let (mut recording, truth) = ds
-                .load(i)
-                .with_context(|| format!("cannot load trial `{}` of {}", m.id, dir.display()))?;
-            recording.tray = None;
-            Ok(Trial {
-                meta: m.clone(),
-                recording,
-                truth,
-            })
-        })
-        .collect()
-}
-
-/// Pipeline parameters from the common command-line options.
-pub fn params_from(
-    feature_set: u32,
-    window: usize,
-    reduce: &str,
-    labels: &str,
-) -> anyhow::Result<PipelineParams> {
-    let mut p = PipelineParams::default();
-    p.features.set = FeatureSet::from_number(feature_set)?;
-    p.features.window = window;
-    p.reduce = reduce.parse::<ReduceSpec>()?;
-    p.labels = labels.parse()?;
-    p.check()?;
-    Ok(p)
-}
-
 /// Model hyper-parameters from a TOML file, or the defaults.
-pub fn model_params(path: Option<&Path>) -> anyhow::Result<ModelParams> {
+fn model_params(path: Option<&Path>) -> anyhow::Result<ModelParams> {
     let Some(path) = path else {
         return Ok(ModelParams::default());
     };
@@ -99,11 +57,15 @@ pub fn model_params(path: Option<&Path>) -> anyhow::Result<ModelParams> {
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let kind = args.model;
-    let params = params_from(args.feature_set, args.window, &args.reduce, &args.labels)?;
+    let params =
+        PipelineParams::with_options(args.feature_set, args.window, &args.reduce, &args.labels)?;
     let mp = model_params(args.params.as_deref())?;
-    let trials = load_trials(&args.data)?;
+    let trials = recognizer::load_dataset(&args.data)?;
+    let mut tuned = None;
     let (pipe, prep) = train(&trials, &params, args.seed, |ts, rng| {
-        Ok(recognizer::classifiers::fit(kind, &mp, ts, rng)?)
+        let (model, t) = recognizer::classifiers::fit_reporting(kind, &mp, ts, rng)?;
+        tuned = t;
+        Ok(model)
     })?;
     let n_test = prep.is_test.iter().filter(|&&t| t).count();
     ModelFile::new(pipe.clone(), mp)
@@ -119,5 +81,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         params.reduce,
         args.out.display()
     );
+    // Say what the model's own tuning chose, and when it kept the default.
+    if let Some(t) = tuned {
+        println!("{t}");
+    }
     Ok(())
 }

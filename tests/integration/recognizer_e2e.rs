@@ -29,9 +29,13 @@ fn simulate_train_evaluate_beats_chance() {
         csv.to_str().unwrap(),
     );
     run(&["simulate", "--trials", "120", "--seed", "3", "--out", d]);
-    run(&[
+    let trained = run(&[
         "train", "--data", d, "--model", "adaboost", "--seed", "1", "--out", m,
     ]);
+    assert!(
+        !trained.contains("tuning"),
+        "AdaBoost does not tune: {trained}"
+    );
     let table = run(&["evaluate", "--data", d, "--model", m, "--json", j]);
     assert!(table.contains("macro-F1"), "{table}");
     let metrics: serde_json::Value =
@@ -114,4 +118,31 @@ fn simulate_train_evaluate_beats_chance() {
     let rows: Vec<&str> = lines.collect();
     assert!(rows.iter().any(|r| r.split(',').nth(2) == Some("test")));
     assert!(rows.iter().any(|r| r.split(',').nth(3) == Some("idle")));
+
+    // `train` says what the SVM's tuning chose, and when it kept the default:
+    // a search whose candidates are the default and a far too narrow kernel.
+    for (scales, says) in [
+        ("[1.0]", "svm: tuning kept the default"),
+        ("[0.01]", "svm: tuning chose kernel scale"),
+    ] {
+        let params = dir.path().join("svm.toml");
+        std::fs::write(
+            &params,
+            format!("[svm]\ntuning = {{ grid = {{ scales = {scales}, cs = [1.0] }} }}\n"),
+        )
+        .unwrap();
+        let svm = dir.path().join("svm.json");
+        let out = run(&[
+            "train",
+            "--data",
+            d,
+            "--model",
+            "svm",
+            "--params",
+            params.to_str().unwrap(),
+            "--out",
+            svm.to_str().unwrap(),
+        ]);
+        assert!(out.contains(says), "{scales}: {out}");
+    }
 }

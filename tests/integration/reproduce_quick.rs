@@ -34,6 +34,26 @@ fn quick_reproduction_writes_tables_figures_and_reference() {
         stderr.contains("[reproduce]"),
         "progress is shown on stderr"
     );
+    // stderr is a pipe here, not a terminal: plain progress lines, no bar
+    // (no carriage returns, no terminal escapes), every line stamped.
+    assert!(
+        !stderr.contains('\r') && !stderr.contains('\u{1b}'),
+        "a bar was drawn into a pipe:\n{stderr:?}"
+    );
+    for line in stderr.lines() {
+        assert!(
+            line.starts_with("[reproduce ") || line.starts_with("[reproduce]"),
+            "not a progress line: {line:?}"
+        );
+    }
+    for needle in [
+        "interactions (seed",
+        "simulated ",
+        "cells over 1 models",
+        "macro-F1",
+    ] {
+        assert!(stderr.contains(needle), "no `{needle}` line:\n{stderr}");
+    }
     let readme = std::fs::read_to_string(out.join("README.md")).unwrap();
     for needle in [
         "Table 2",
