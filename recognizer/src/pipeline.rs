@@ -92,6 +92,27 @@ pub struct PipelineParams {
     pub evaluation: EvalParams,
 }
 
+impl PipelineParams {
+    /// The defaults with the options a front end exposes (`comanip train`,
+    /// `features`): feature set (`1`-`3`, `relative`), window in samples, reduction
+    /// (`none`, `pca:K`, `lda`, `lda:K`) and label source (`pipeline`,
+    /// `truth`), checked.
+    pub fn with_options(
+        feature_set: &str,
+        window: usize,
+        reduce: &str,
+        labels: &str,
+    ) -> Result<Self> {
+        let mut p = PipelineParams::default();
+        p.features.set = feature_set.parse::<FeatureSet>()?;
+        p.features.window = window;
+        p.reduce = reduce.parse::<ReduceSpec>()?;
+        p.labels = labels.parse()?;
+        p.check()?;
+        Ok(p)
+    }
+}
+
 impl Default for PipelineParams {
     fn default() -> Self {
         PipelineParams {

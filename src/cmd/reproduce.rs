@@ -3,21 +3,13 @@
 
 use anyhow::Context;
 use experiments::reproduce::{reproduce, ReproduceOptions};
-use experiments::study::StudySource;
 use std::path::PathBuf;
 
 /// Arguments of `comanip reproduce`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Study file (default: the built-in `scenarios/studies/icmi23.toml`).
-    #[arg(long, conflicts_with = "quick")]
-    study: Option<PathBuf>,
-    /// Run the built-in short study `scenarios/studies/quick.toml` (same code path).
-    #[arg(long)]
-    quick: bool,
-    /// Seed of the run (default: the study's).
-    #[arg(long)]
-    seed: Option<u64>,
+    #[command(flatten)]
+    pub study: super::StudyArgs,
     /// Output folder.
     #[arg(long, default_value = "results")]
     out: PathBuf,
@@ -41,13 +33,8 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let src = match (args.study, args.quick) {
-        (Some(p), _) => StudySource::File(p),
-        (None, true) => StudySource::Quick,
-        (None, false) => StudySource::Default,
-    };
-    let mut opts = ReproduceOptions::new(src, args.out.clone());
-    opts.seed = args.seed;
+    let mut opts = ReproduceOptions::new(args.study.source(), args.out.clone());
+    opts.seed = args.study.seed;
     opts.models = args.models.iter().map(|m| m.name().to_owned()).collect();
     if let Some(r) = args.reference {
         opts.reference = Some(r);
@@ -56,7 +43,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         opts.sweeps.clear();
     }
     opts.transfer = !args.no_transfer;
-    opts.transfer_interactions = args.transfer_interactions.or(args.quick.then_some(100));
+    opts.transfer_interactions = args.transfer_interactions.or(args.study.quick.then_some(100));
     let start = std::time::Instant::now();
     let report =
         reproduce(&opts).with_context(|| format!("reproduce into {}", args.out.display()))?;

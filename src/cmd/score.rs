@@ -242,7 +242,7 @@ fn score(
 
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let trials = super::train::load_trials(&args.data)?;
+    let trials = recognizer::load_dataset(&args.data)?;
     let changes = read_predictions(&args.predictions, &trials)?;
     // Every trial that can be scored needs both partners' predictions.
     let mut streams = HashMap::new();

@@ -1,7 +1,6 @@
 //! Goal count and layout are parameters; bad specs and exploding states are
 //! named errors, never NaNs or panics.
-mod common;
-use common::*;
+use super::common::*;
 use sim::Error;
 
 #[test]
@@ -166,4 +165,34 @@ fn a_start_heading_beyond_the_partner_model_is_refused() {
     s.start.heading_deg = 120.0;
     let e = sim::run_trial(&s).unwrap_err().to_string();
     assert!(e.contains("start.heading_deg") && e.contains("80"), "{e}");
+}
+
+/// The text a chain printer (`anyhow`'s `{:#}`, which `comanip` uses) shows:
+/// the error's own text, then each `source()` in turn, joined by ": ".
+fn chain_text(e: &dyn std::error::Error) -> String {
+    let mut text = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        text.push_str(": ");
+        text.push_str(&c.to_string());
+        cause = c.source();
+    }
+    text
+}
+
+#[test]
+fn a_partner_error_prints_its_cause_once() {
+    // Refused by the spec check and, past it, by the partner's constructor:
+    // both paths build `Error::Partner`.
+    let mut s = spec("once", [hard(1), soft(2)], 804);
+    s.traits[1].peak_speed = -1.0;
+    let e = sim::run_trial(&s).unwrap_err();
+    assert!(matches!(e, Error::Partner { partner: 2, .. }), "{e:?}");
+    let text = chain_text(&e);
+    assert_eq!(
+        text.matches("partner trait `peak_speed` = -1").count(),
+        1,
+        "{text}"
+    );
+    assert_eq!(text.matches("trial `once`").count(), 1, "{text}");
 }
