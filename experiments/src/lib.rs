@@ -19,6 +19,7 @@
 //! renamed into place ([`io`]).
 #![warn(missing_docs)]
 
+pub mod closed_loop;
 mod error;
 pub mod findings;
 pub mod io;

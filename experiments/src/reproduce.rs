@@ -34,6 +34,8 @@ pub struct ReproduceOptions {
     pub reference: Option<PathBuf>,
     /// Progress on stderr.
     pub progress: Progress,
+    /// Run the closed-loop section (the robot partner, `crate::closed_loop`).
+    pub closed_loop: bool,
 }
 
 impl ReproduceOptions {
@@ -56,6 +58,7 @@ impl ReproduceOptions {
                 (study::GRASP_DRIFT_PARAM.to_owned(), levels),
             ],
             progress: Progress::new("reproduce"),
+            closed_loop: true,
         }
     }
 }
@@ -195,6 +198,14 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report> {
         }
     }
 
+    // The closed loop: the robot partner with the default cell's recognizer.
+    let mut extra_tables = vec![agreement];
+    if let (true, Some(ada)) = (opts.closed_loop, ada) {
+        let cl = crate::closed_loop::run(&loaded, seed, ada, p)?;
+        extra_tables.extend(crate::closed_loop::tables(&cl));
+        trace_figures.push(("closed_loop".to_owned(), crate::closed_loop::figure(&cl)));
+    }
+
     let d = results.get(&CellKey::default_for("adaboost"));
     let notes = vec![
         format!(
@@ -225,7 +236,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report> {
         grid,
         results,
         n_features: base.features.n_features(n_goals),
-        extra_tables: vec![agreement],
+        extra_tables,
         trace_figures,
         sweeps,
     };

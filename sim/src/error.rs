@@ -32,4 +32,18 @@ pub enum Error {
         /// What was detected.
         what: String,
     },
+    /// A handle's driver (a robot controller, an external policy) failed.
+    #[error("trial `{trial}`: {driver} at handle {partner} failed at t = {time:.3} s: {message}")]
+    Driver {
+        /// The trial id.
+        trial: String,
+        /// The handle (partner), 1-based.
+        partner: usize,
+        /// The driver's name ([`crate::HandDriver::name`]).
+        driver: String,
+        /// Simulated time, s.
+        time: f64,
+        /// What the driver reported.
+        message: String,
+    },
 }

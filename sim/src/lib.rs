@@ -3,6 +3,14 @@
 //! `agents` crate) applying their hand forces at the handles, and the sensors
 //! a real rig has. One trial: [`run_trial`]`(&TrialSpec) -> TrialOutput`.
 //!
+//! What drives a handle is a [`HandDriver`] (implemented for
+//! [`agents::Partner`]; the `robot` crate implements it for a robot arm);
+//! [`run_with`] runs a trial with any two drivers, and [`TrialSim`] steps a
+//! trial from outside one physics step (or control period) at a time.
+//! `run_trial` is `run_with` on two virtual partners, with the same bytes
+//! as before the driver abstraction (20 default trials compared with
+//! `diff -r`).
+//!
 //! Conventions: world frame x forward (toward the middle goal), y left,
 //! z up; the tray starts centred at the origin on the table with its long
 //! axis along y; partner 1 holds the right handle (y < 0), partner 2 the
@@ -26,7 +34,9 @@ mod trial;
 pub use error::Error;
 pub use params::{RigParams, SensorNoise};
 pub use spec::{derive_seed, goals_at, paper_goals, LiftTiming, Protocol, TrialSpec};
-pub use trial::run_trial;
+pub use trial::{build_partner, run_trial, run_with, trial_context, HandDriver, TrialSim};
+pub use rig::TrayState;
+pub use agents::{HandAction, Sensation, TrialContext};
 
 use recording::{GroundTruth, Outcome, Recording};
 

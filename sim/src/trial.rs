@@ -19,7 +19,7 @@
 //! recording runs `RigParams::hold_after_arrival` more seconds and ends. At
 //! `max_duration` the trial ends and is flagged `timed_out`.
 
-use agents::{Partner, Sensation, TrialContext};
+use agents::{HandAction, Partner, Sensation, TrialContext};
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -27,7 +27,7 @@ use rand_distr::{Distribution, StandardNormal};
 use recording::{GroundTruth, HandleSignals, Label, Outcome, Phase, Recording, TraySignals};
 
 use crate::filter::{central_difference, filtfilt, Butterworth};
-use crate::rig::Rig;
+use crate::rig::{Rig, TrayState};
 use crate::{derive_seed, Error, TrialOutput, TrialSpec};
 
 const GRAVITY: f64 = 9.81;
@@ -42,79 +42,229 @@ struct RawLog {
     phase: [Vec<Phase>; 2],
 }
 
-/// Simulates one trial. Validates the spec first; a non-finite or exploding
-/// state is an [`Error::Unstable`] naming the trial and the time.
-pub fn run_trial(spec: &TrialSpec) -> Result<TrialOutput, Error> {
-    spec.validate()?;
-    let rig_p = &spec.rig;
-    let dt = rig_p.physics_dt;
-    let dec = rig_p.decimation();
-    let mut rig = Rig::new(rig_p);
-    let handles = rig.handle_points();
+/// What drives one handle of the tray: a virtual person
+/// ([`agents::Partner`]), a robot, or an external controller stepping the
+/// trial through [`TrialSim`].
+///
+/// Once per physics step the driver gets what a hand at its handle senses
+/// and returns the force (and wrist torque) it applies on the tray during the
+/// next step. `intent` and `phase` are logged as the handle's ground truth at
+/// the log rate; a handle whose `phase` is [`Phase::Release`] while the tray
+/// rests within a goal's radius ends the trial.
+pub trait HandDriver {
+    /// A short name for messages (e.g. `partner`, `robot/follower`).
+    fn name(&self) -> String;
+    /// The action for the next physics step. An `Err` ends the trial with
+    /// [`Error::Driver`] naming the driver, the handle and the time.
+    fn act(&mut self, sense: &Sensation) -> Result<HandAction, String>;
+    /// The intent logged as this handle's truth.
+    fn intent(&self) -> Label;
+    /// The protocol phase logged as this handle's truth.
+    fn phase(&self) -> Phase;
+    /// When this handle's driver first gave up its own goal, s.
+    fn first_concession(&self) -> Option<f64> {
+        None
+    }
+}
 
-    let ctx = TrialContext {
+impl HandDriver for Partner {
+    fn name(&self) -> String {
+        "partner".into()
+    }
+    fn act(&mut self, sense: &Sensation) -> Result<HandAction, String> {
+        Ok(self.step(sense))
+    }
+    fn intent(&self) -> Label {
+        Partner::intent(self)
+    }
+    fn phase(&self) -> Phase {
+        Partner::phase(self)
+    }
+    fn first_concession(&self) -> Option<f64> {
+        Partner::first_concession(self)
+    }
+}
+
+/// The per-trial context a virtual partner (or a robot) of `spec` is built
+/// with.
+#[must_use]
+pub fn trial_context(spec: &TrialSpec) -> TrialContext {
+    TrialContext {
         goals: spec.goals.iter().map(|g| g.position).collect(),
         beep_time: spec.beep_time,
         arrival_radius: spec.arrival_radius,
         gait_scale: spec.gait_scale,
         grasp_drift_scale: spec.grasp_drift_scale,
-        dt,
-        handle_to_centre: rig_p.handle_offset,
+        dt: spec.rig.physics_dt,
+        handle_to_centre: spec.rig.handle_offset,
         lift_cue: match spec.protocol.lift {
             crate::LiftTiming::BeforeBeep => Some(-spec.protocol.preroll),
             crate::LiftTiming::AfterBeep => None,
         },
-    };
-    let mut partners = Vec::with_capacity(2);
-    for k in 0..2 {
-        let rng = ChaCha8Rng::seed_from_u64(derive_seed(spec.seed, &format!("partner{k}")));
-        let p = Partner::new(&spec.traits[k], spec.partners[k], ctx.clone(), rng).map_err(|e| {
-            Error::Partner {
-                trial: spec.id.clone(),
-                partner: k + 1,
-                source: e,
-            }
-        })?;
-        partners.push(p);
     }
+}
+
+/// Builds virtual partner `k` (0 or 1) of `spec` from its traits and its
+/// own seeded stream (`partner{k}`).
+pub fn build_partner(spec: &TrialSpec, k: usize) -> Result<Partner, Error> {
+    let rng = ChaCha8Rng::seed_from_u64(derive_seed(spec.seed, &format!("partner{k}")));
+    Partner::new(&spec.traits[k], spec.partners[k], trial_context(spec), rng).map_err(|e| {
+        Error::Partner {
+            trial: spec.id.clone(),
+            partner: k + 1,
+            source: e,
+        }
+    })
+}
+
+/// Simulates one human-human trial: both handles driven by virtual
+/// partners. Validates the spec first; a non-finite or exploding state is an
+/// [`Error::Unstable`] naming the trial and the time.
+pub fn run_trial(spec: &TrialSpec) -> Result<TrialOutput, Error> {
+    spec.validate()?;
+    let mut p0 = build_partner(spec, 0)?;
+    let mut p1 = build_partner(spec, 1)?;
     let mut gait_rng = ChaCha8Rng::seed_from_u64(derive_seed(spec.seed, "gait"));
     if gait_rng.random::<f64>() < spec.gait_lock_probability {
         let n: f64 = StandardNormal.sample(&mut gait_rng);
-        let (f, ph) = (partners[0].step_frequency(), partners[0].gait_phase());
-        partners[1].lock_gait(f, ph + 0.3 * n);
+        let (f, ph) = (p0.step_frequency(), p0.gait_phase());
+        p1.lock_gait(f, ph + 0.3 * n);
     }
-    let mut partners: [Partner; 2] = partners.try_into().map_err(|_| Error::InvalidSpec {
-        field: "partners".into(),
-        message: "expected two partners".into(),
-    })?;
+    run_with(spec, [&mut p0, &mut p1])
+}
 
-    // Steps before the recording starts (the pre-roll of the paper's
-    // protocol: lift and hold, not logged); time 0 is the recording's start.
-    let i0 = (spec.protocol.preroll_time() / dt).round() as usize;
-    let n_steps = i0 + (spec.max_duration / dt).ceil() as usize;
-    let cap = (n_steps - i0) / dec + 2;
-    let mut log = RawLog {
-        channels: Vec::with_capacity(cap),
-        intent: [Vec::with_capacity(cap), Vec::with_capacity(cap)],
-        phase: [Vec::with_capacity(cap), Vec::with_capacity(cap)],
-    };
-    let fs = 1.0 / dt;
-    let aa = Butterworth::new(4, rig_p.anti_alias_cutoff_hz, fs);
-    let mut filters = [aa; N_CH];
-    let mut settled = false;
+/// Simulates one trial with any two handle drivers (index k drives handle
+/// k, partner k + 1), from start to end.
+pub fn run_with(
+    spec: &TrialSpec,
+    mut drivers: [&mut dyn HandDriver; 2],
+) -> Result<TrialOutput, Error> {
+    let mut sim = TrialSim::new(spec)?;
+    while !sim.step(&mut drivers)? {}
+    sim.finish(&drivers)
+}
 
-    let unstable = |time: f64, what: String| Error::Unstable {
-        trial: spec.id.clone(),
-        time,
-        what,
-    };
-    let mut hold_start: Option<f64> = None;
-    let mut ended_at_goal = false;
-    let mut actions = [(Vector3::zeros(), Vector3::zeros(), Vector3::zeros()); 2];
-    let mut applied = [Vector3::zeros(); 2];
-    let mut state = rig.tray();
-    for i in 0..n_steps {
+/// One trial, stepped from outside one physics step at a time (what
+/// [`run_with`] loops over; an external controller, e.g. a Gymnasium
+/// environment, calls [`TrialSim::step_n`] once per control period with its
+/// driver holding the action it chose).
+pub struct TrialSim {
+    spec: TrialSpec,
+    rig: Rig,
+    handles: [Vector3<f64>; 2],
+    dec: usize,
+    i: usize,
+    i0: usize,
+    n_steps: usize,
+    log: RawLog,
+    filters: [Butterworth; N_CH],
+    settled: bool,
+    hold_start: Option<f64>,
+    ended_at_goal: bool,
+    done: bool,
+    actions: [(Vector3<f64>, Vector3<f64>, Vector3<f64>); 2],
+    applied: [Vector3<f64>; 2],
+    state: TrayState,
+}
+
+impl TrialSim {
+    /// A trial of `spec` (validated) at its first (pre-roll) step.
+    pub fn new(spec: &TrialSpec) -> Result<TrialSim, Error> {
+        spec.validate()?;
+        let rig_p = &spec.rig;
+        let dt = rig_p.physics_dt;
+        let dec = rig_p.decimation();
+        let rig = Rig::new(rig_p);
+        let handles = rig.handle_points();
+        // Steps before the recording starts (the pre-roll of the paper's
+        // protocol: lift and hold, not logged); time 0 is the recording's start.
+        let i0 = (spec.protocol.preroll_time() / dt).round() as usize;
+        let n_steps = i0 + (spec.max_duration / dt).ceil() as usize;
+        let cap = (n_steps - i0) / dec + 2;
+        let log = RawLog {
+            channels: Vec::with_capacity(cap),
+            intent: [Vec::with_capacity(cap), Vec::with_capacity(cap)],
+            phase: [Vec::with_capacity(cap), Vec::with_capacity(cap)],
+        };
+        let fs = 1.0 / dt;
+        let aa = Butterworth::new(4, rig_p.anti_alias_cutoff_hz, fs);
+        let state = rig.tray();
+        Ok(TrialSim {
+            spec: spec.clone(),
+            rig,
+            handles,
+            dec,
+            i: 0,
+            i0,
+            n_steps,
+            log,
+            filters: [aa; N_CH],
+            settled: false,
+            hold_start: None,
+            ended_at_goal: false,
+            done: false,
+            actions: [(Vector3::zeros(), Vector3::zeros(), Vector3::zeros()); 2],
+            applied: [Vector3::zeros(); 2],
+            state,
+        })
+    }
+
+    /// The time of the next step, s (0 = the recording's start; negative
+    /// during the pre-roll).
+    #[must_use]
+    pub fn time(&self) -> f64 {
+        (self.i as f64 - self.i0 as f64) * self.spec.rig.physics_dt
+    }
+
+    /// `true` once the trial has ended (at a goal or at the time limit).
+    #[must_use]
+    pub fn is_done(&self) -> bool {
+        self.done
+    }
+
+    /// The tray's current state.
+    #[must_use]
+    pub fn tray(&self) -> TrayState {
+        self.state
+    }
+
+    /// The spec being simulated.
+    #[must_use]
+    pub fn spec(&self) -> &TrialSpec {
+        &self.spec
+    }
+
+    /// Advances up to `n` physics steps (fewer if the trial ends); returns
+    /// `true` when the trial has ended.
+    pub fn step_n(&mut self, n: usize, drivers: &mut [&mut dyn HandDriver; 2]) -> Result<bool, Error> {
+        for _ in 0..n {
+            if self.step(drivers)? {
+                return Ok(true);
+            }
+        }
+        Ok(self.done)
+    }
+
+    /// Advances one physics step; returns `true` when the trial has ended
+    /// (stepping an ended trial does nothing).
+    pub fn step(&mut self, drivers: &mut [&mut dyn HandDriver; 2]) -> Result<bool, Error> {
+        if self.done || self.i >= self.n_steps {
+            self.done = true;
+            return Ok(true);
+        }
+        let spec = &self.spec;
+        let rig_p = &spec.rig;
+        let dt = rig_p.physics_dt;
+        let i = self.i;
+        let i0 = self.i0;
+        let handles = self.handles;
+        let unstable = |time: f64, what: String| Error::Unstable {
+            trial: spec.id.clone(),
+            time,
+            what,
+        };
         let time = (i as f64 - i0 as f64) * dt;
+        let state = self.state;
         let up = state.orientation * Vector3::z();
         for k in 0..2 {
             let local = handles[k];
@@ -127,7 +277,13 @@ pub fn run_trial(spec: &TrialSpec) -> Result<TrialOutput, Error> {
                 tray_up: up,
                 tray_angular_velocity: state.angular_velocity,
             };
-            let a = partners[k].step(&sense);
+            let a = drivers[k].act(&sense).map_err(|message| Error::Driver {
+                trial: spec.id.clone(),
+                partner: k + 1,
+                driver: drivers[k].name(),
+                time,
+                message,
+            })?;
             let fmag = a.force.norm();
             if !(fmag.is_finite() && a.torque.iter().all(|v| v.is_finite())) {
                 return Err(unstable(
@@ -145,12 +301,12 @@ pub fn run_trial(spec: &TrialSpec) -> Result<TrialOutput, Error> {
                     ),
                 ));
             }
-            applied[k] = a.force;
-            actions[k] = (a.force, sense.handle_position, a.torque);
+            self.applied[k] = a.force;
+            self.actions[k] = (a.force, sense.handle_position, a.torque);
         }
-        rig.set_actions(&actions);
-        rig.step();
-        let next = rig.tray();
+        self.rig.set_actions(&self.actions);
+        self.rig.step();
+        let next = self.rig.tray();
         if !next.is_finite() {
             return Err(unstable(time + dt, "tray state is not finite".into()));
         }
@@ -171,6 +327,7 @@ pub fn run_trial(spec: &TrialSpec) -> Result<TrialOutput, Error> {
         let gyro = inv * state.angular_velocity;
         let hp = [state.point(handles[0]), state.point(handles[1])];
         let q = state.orientation.quaternion();
+        let applied = self.applied;
         let ch: [f64; N_CH] = [
             applied[0].x,
             applied[0].y,
@@ -198,61 +355,71 @@ pub fn run_trial(spec: &TrialSpec) -> Result<TrialOutput, Error> {
             gyro.y,
             gyro.z,
         ];
-        if !settled {
-            for (f, &x) in filters.iter_mut().zip(&ch) {
+        if !self.settled {
+            for (f, &x) in self.filters.iter_mut().zip(&ch) {
                 f.settle(x);
             }
-            settled = true;
+            self.settled = true;
         }
         let mut out = [0.0; N_CH];
-        for ((o, f), &x) in out.iter_mut().zip(filters.iter_mut()).zip(&ch) {
+        for ((o, f), &x) in out.iter_mut().zip(self.filters.iter_mut()).zip(&ch) {
             *o = f.process(x);
         }
-        if i >= i0 && (i - i0).is_multiple_of(dec) {
-            log.channels.push(out);
-            for (k, p) in partners.iter().enumerate() {
-                log.intent[k].push(p.intent());
-                log.phase[k].push(p.phase());
+        self.i += 1;
+        if i >= i0 && (i - i0).is_multiple_of(self.dec) {
+            self.log.channels.push(out);
+            for (k, d) in drivers.iter().enumerate() {
+                self.log.intent[k].push(d.intent());
+                self.log.phase[k].push(d.phase());
             }
-            if let Some(t0) = hold_start {
+            if let Some(t0) = self.hold_start {
                 if time - t0 >= rig_p.hold_after_arrival {
-                    ended_at_goal = true;
-                    state = next;
-                    break;
+                    self.ended_at_goal = true;
+                    self.done = true;
+                    self.state = next;
+                    return Ok(true);
                 }
             }
         }
-        state = next;
+        self.state = next;
         // Arrival: tray centre within the radius of a goal, held still, and
         // a partner releasing.
-        if hold_start.is_none() {
-            let releasing = partners.iter().any(|p| p.phase() == Phase::Release);
-            let still = Vector3::new(state.linear_velocity.x, state.linear_velocity.y, 0.0).norm()
-                < rig_p.rest_speed;
-            if releasing && still && nearest_goal(spec, &state.position).is_some() {
-                hold_start = Some(time);
+        if self.hold_start.is_none() {
+            let releasing = drivers.iter().any(|d| d.phase() == Phase::Release);
+            let v = self.state.linear_velocity;
+            let still = Vector3::new(v.x, v.y, 0.0).norm() < rig_p.rest_speed;
+            if releasing && still && nearest_goal(spec, &self.state.position).is_some() {
+                self.hold_start = Some(time);
             }
         }
+        if self.i >= self.n_steps {
+            self.done = true;
+        }
+        Ok(self.done)
     }
-    let outcome = Outcome {
-        // Released within a goal's radius; a timed-out trial reached none.
-        reached_goal: if ended_at_goal {
-            nearest_goal(spec, &state.position)
-        } else {
-            None
-        },
-        timed_out: !ended_at_goal,
-        conceded_at: [
-            partners[0].first_concession(),
-            partners[1].first_concession(),
-        ],
-    };
-    let (recording, truth) = finish(spec, log)?;
-    Ok(TrialOutput {
-        recording,
-        truth,
-        outcome,
-    })
+
+    /// Ends the trial (at whatever step it is) and builds its output: sensor
+    /// noise, derived velocities, ground truth and outcome.
+    pub fn finish(self, drivers: &[&mut dyn HandDriver; 2]) -> Result<TrialOutput, Error> {
+        let spec = &self.spec;
+        let state = self.state;
+        let outcome = Outcome {
+            // Released within a goal's radius; a timed-out trial reached none.
+            reached_goal: if self.ended_at_goal {
+                nearest_goal(spec, &state.position)
+            } else {
+                None
+            },
+            timed_out: !self.ended_at_goal,
+            conceded_at: [drivers[0].first_concession(), drivers[1].first_concession()],
+        };
+        let (recording, truth) = finish(spec, self.log)?;
+        Ok(TrialOutput {
+            recording,
+            truth,
+            outcome,
+        })
+    }
 }
 
 /// The goal (1-based) within the arrival radius of the tray centre.

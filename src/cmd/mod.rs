@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod closed_loop;
 pub mod evaluate;
 pub mod features;
 pub mod import;
@@ -43,6 +44,8 @@ enum Command {
     Sweep(sweep::Args),
     /// Fidelity report: how human the partners of a dataset are, per class.
     Stats(stats::Args),
+    /// Pair the study's people with a robot partner (closed loop) and report.
+    ClosedLoop(closed_loop::Args),
 }
 
 /// Runs the parsed command line.
@@ -58,5 +61,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Reproduce(a) => reproduce::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Stats(a) => stats::run(a),
+        Command::ClosedLoop(a) => closed_loop::run(a),
     }
 }

@@ -30,6 +30,9 @@ pub struct Args {
     /// Skip the robustness sweeps.
     #[arg(long)]
     no_sweeps: bool,
+    /// Skip the closed-loop section (the robot partner with each controller).
+    #[arg(long)]
+    no_closed_loop: bool,
 }
 
 /// Runs the command.
@@ -48,6 +51,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.no_sweeps {
         opts.sweeps.clear();
     }
+    opts.closed_loop = !args.no_closed_loop;
     let start = std::time::Instant::now();
     let report =
         reproduce(&opts).with_context(|| format!("reproduce into {}", args.out.display()))?;

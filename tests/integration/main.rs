@@ -5,6 +5,7 @@
 mod bad_input_output;
 mod bad_input_plot;
 mod bad_input_study;
+mod closed_loop_cli;
 mod fuzz;
 mod import_cli;
 mod plot_trial;

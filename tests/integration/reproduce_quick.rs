@@ -55,6 +55,8 @@ fn quick_reproduction_writes_tables_figures_and_reference() {
         "truth",
         "baseline",
         "label_agreement",
+        "closed_loop",
+        "closed_loop_targets",
     ] {
         for ext in ["csv", "json"] {
             let p = out.join(format!("{t}.{ext}"));

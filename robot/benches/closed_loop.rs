@@ -1,0 +1,71 @@
+//! Cost of a closed-loop trial (person + robot with each controller) against
+//! an open-loop (human-human) trial of the same spec: both simulate the same
+//! 6 s (2 s pre-roll and the first 4 s of the recording, 6000 physics steps)
+//! through `sim::TrialSim` and build the recording (`finish`), so the
+//! comparison does not depend on when each dyad arrives. The recognizer
+//! controller runs the online recognizer at 200 Hz inside the loop (a model
+//! trained at start-up on 40 human-human trials of the default study).
+use criterion::{criterion_group, criterion_main, Criterion};
+use recording::{GoalConfig, Importance};
+use robot::closed_loop::build_controller;
+use robot::{ControllerSpec, Robot, RobotParams};
+use sim::{HandDriver, TrialSim, TrialSpec};
+
+const STEPS: usize = 6000;
+
+fn open_loop(spec: &TrialSpec) -> usize {
+    let mut p0 = sim::build_partner(spec, 0).unwrap();
+    let mut p1 = sim::build_partner(spec, 1).unwrap();
+    let mut t = TrialSim::new(spec).unwrap();
+    let mut d: [&mut dyn HandDriver; 2] = [&mut p0, &mut p1];
+    t.step_n(STEPS, &mut d).unwrap();
+    t.finish(&d).unwrap().recording.len()
+}
+
+fn closed_loop(
+    spec: &TrialSpec,
+    cs: &ControllerSpec,
+    pipe: Option<&recognizer::Pipeline<recognizer::classifiers::AnyModel>>,
+) -> usize {
+    let p = RobotParams::default();
+    let mut person = sim::build_partner(spec, 0).unwrap();
+    let c = build_controller(cs, spec, &p, pipe).unwrap();
+    let mut r = Robot::new(p, sim::trial_context(spec), c, 1).unwrap();
+    let mut t = TrialSim::new(spec).unwrap();
+    let mut d: [&mut dyn HandDriver; 2] = [&mut person, &mut r];
+    t.step_n(STEPS, &mut d).unwrap();
+    t.finish(&d).unwrap().recording.len()
+}
+
+fn bench(c: &mut Criterion) {
+    let study = scenarios::Study::default_study();
+    let pipe = robot::model::train_on_human_trials(&study.trial_specs(Some(40)), 1).unwrap();
+    let spec = TrialSpec::new(
+        "bench",
+        [
+            GoalConfig {
+                importance: Importance::Hard,
+                goal: Some(1),
+            },
+            GoalConfig {
+                importance: Importance::Soft,
+                goal: Some(3),
+            },
+        ],
+        7,
+    );
+    c.bench_function("open_loop_6s", |b| b.iter(|| open_loop(std::hint::black_box(&spec))));
+    for name in ["follower", "leader", "recognizer"] {
+        let cs = ControllerSpec::parse(name).unwrap();
+        c.bench_function(&format!("closed_loop_{name}_6s"), |b| {
+            b.iter(|| closed_loop(std::hint::black_box(&spec), &cs, Some(&pipe)))
+        });
+    }
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(20);
+    targets = bench
+}
+criterion_main!(benches);

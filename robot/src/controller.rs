@@ -1,0 +1,479 @@
+//! The controllers behind one trait, and the built-in ones.
+//!
+//! A [`Controller`] runs in the robot's outer loop (200 Hz or 1 kHz). It
+//! sees only what the robot senses ([`Observation`]: its own wrist
+//! force, its own end-effector motion, the tray's motion as the arm's
+//! kinematics give it, and the partner's force *estimated* from those, all
+//! `sensing_delay` old) and returns a [`Command`]: a lead velocity that the
+//! admittance tracks when nobody pushes. The admittance itself stays on
+//! under every controller, so a person can always override the robot.
+//!
+//! * [`Follower`]: lead 0, pure admittance (the usual pHRI baseline).
+//! * [`Leader`]: leads to a fixed goal from the beep on.
+//! * [`RecognizerController`]: runs [`recognizer::OnlineRecognizer`] on the
+//!   robot's own signals (the person's handle force estimated from the
+//!   robot's F/T sensor and the tray's acceleration, the person's handle
+//!   motion from the tray's rigid geometry) and leads toward the recognized
+//!   goal of the person; it leads to its own task goal when the person stays
+//!   undecided (idle) past a patience time, and yields (stops leading) when
+//!   the person pushes against the lead (insists).
+
+use nalgebra::Vector2;
+use recognizer::classifiers::AnyModel;
+use recognizer::power::{DyadSample, HandleSample};
+use recognizer::{OnlineRecognizer, Pipeline};
+use recording::{Goal, Label};
+
+use crate::Error;
+
+/// What a controller knows of the trial besides the observations: the goal
+/// layout and the protocol, nothing of the person.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControllerContext {
+    /// Goals (tray centre positions), world frame.
+    pub goals: Vec<Goal>,
+    /// Beep time, s.
+    pub beep_time: f64,
+    /// Arrival radius, m.
+    pub arrival_radius: f64,
+    /// Control period, s.
+    pub control_dt: f64,
+    /// The robot's own task goal (1-based), where it leads when nobody else
+    /// decides.
+    pub robot_goal: usize,
+    /// Largest lead speed, m/s.
+    pub lead_speed: f64,
+    /// Largest lead acceleration, m/s².
+    pub lead_accel: f64,
+    /// Slow-down distance of the lead, m.
+    pub lead_slowdown: f64,
+}
+
+/// What the robot senses at one control step (all `sensing_delay` old).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation {
+    /// Time of the readings, s.
+    pub time: f64,
+    /// Force the robot's wrist applies on the tray (F/T sensor), world, N.
+    pub wrist_force: [f64; 3],
+    /// The robot's handle (end-effector) position, world, m.
+    pub handle_position: [f64; 3],
+    /// The robot's handle velocity, world, m/s.
+    pub handle_velocity: [f64; 3],
+    /// Tray centre position (from the arm's kinematics and the tray's
+    /// geometry), m.
+    pub tray_position: [f64; 3],
+    /// Tray centre velocity, m/s.
+    pub tray_velocity: [f64; 3],
+    /// Tray centre acceleration, low-passed, m/s².
+    pub tray_acceleration: [f64; 3],
+    /// The other handle's position, m.
+    pub partner_position: [f64; 3],
+    /// The other handle's velocity, m/s.
+    pub partner_velocity: [f64; 3],
+    /// The partner's force on the tray estimated from the wrist force and
+    /// the tray's dynamics (`m a - F_robot - m g`, rotation neglected), N.
+    pub partner_force: [f64; 3],
+    /// `true` once the robot has lifted the tray (the admittance is on).
+    pub carrying: bool,
+}
+
+/// A controller's output for one control step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Command {
+    /// Horizontal velocity the admittance tracks when no force is felt, m/s
+    /// (its magnitude is capped at the robot's lead speed).
+    pub lead: [f64; 2],
+}
+
+impl Command {
+    /// Lead 0: pure admittance.
+    pub const FOLLOW: Command = Command { lead: [0.0, 0.0] };
+}
+
+/// A robot controller. Implement it to try your own; the robot calls
+/// [`Controller::step`] once per control period. A panic or a non-finite
+/// command ends the trial with an error naming the controller and the time.
+pub trait Controller: Send {
+    /// The controller's name (as chosen on the command line).
+    fn name(&self) -> String;
+    /// The command for the next control period.
+    fn step(&mut self, obs: &Observation) -> Command;
+    /// The goal (1-based) the controller currently leads to, if any.
+    fn target(&self) -> Option<usize>;
+    /// Names of the controller's internal state columns.
+    fn state_names(&self) -> Vec<&'static str> {
+        Vec::new()
+    }
+    /// The internal state, in [`Controller::state_names`] order.
+    fn state(&self, _out: &mut Vec<f64>) {}
+}
+
+/// A rate- and speed-limited lead velocity toward a goal, slowing down
+/// within `lead_slowdown` and zero within half the arrival radius.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LeadProfile {
+    lead: Vector2<f64>,
+}
+
+impl LeadProfile {
+    /// The lead velocity after one control step toward `goal` (or toward
+    /// rest when `None`), from the tray centre `centre`.
+    pub fn step(&mut self, ctx: &ControllerContext, centre: [f64; 3], goal: Option<usize>) -> [f64; 2] {
+        let desired = match goal.and_then(|g| ctx.goals.get(g - 1)) {
+            Some(g) => {
+                let to = Vector2::new(g.position[0] - centre[0], g.position[1] - centre[1]);
+                let d = to.norm();
+                if d < 0.5 * ctx.arrival_radius {
+                    Vector2::zeros()
+                } else {
+                    to / d * ctx.lead_speed * (d / ctx.lead_slowdown).min(1.0)
+                }
+            }
+            None => Vector2::zeros(),
+        };
+        let dv = desired - self.lead;
+        let max = ctx.lead_accel * ctx.control_dt;
+        self.lead += if dv.norm() > max {
+            dv * (max / dv.norm())
+        } else {
+            dv
+        };
+        [self.lead.x, self.lead.y]
+    }
+
+    /// The current lead velocity.
+    #[must_use]
+    pub fn current(&self) -> [f64; 2] {
+        [self.lead.x, self.lead.y]
+    }
+}
+
+/// Pure admittance: the robot never leads.
+#[derive(Debug, Clone, Default)]
+pub struct Follower;
+
+impl Controller for Follower {
+    fn name(&self) -> String {
+        "follower".into()
+    }
+    fn step(&mut self, _obs: &Observation) -> Command {
+        Command::FOLLOW
+    }
+    fn target(&self) -> Option<usize> {
+        None
+    }
+}
+
+/// Which goal a [`Leader`] walks to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LeaderGoal {
+    /// The person's goal (an oracle: the robot is told it; the upper bound
+    /// of what recognition could give). A follower person has none: the
+    /// robot's own task goal.
+    Person,
+    /// A goal other than the person's (the next one): a conflict by design.
+    Wrong,
+    /// The robot's own task goal (the same as the person's or not).
+    Own,
+    /// A fixed goal, 1-based.
+    Fixed(usize),
+}
+
+/// Leads to a fixed goal from a reaction time after the beep on.
+#[derive(Debug, Clone)]
+pub struct Leader {
+    ctx: ControllerContext,
+    goal: usize,
+    label: String,
+    lead: LeadProfile,
+    /// Delay from the beep to the start of the lead, s.
+    pub reaction: f64,
+}
+
+impl Leader {
+    /// A leader to `goal` (1-based, checked against the layout).
+    pub fn new(ctx: ControllerContext, goal: usize, label: String) -> Result<Leader, Error> {
+        if goal == 0 || goal > ctx.goals.len() {
+            return Err(Error::Param {
+                field: "controller".into(),
+                message: format!(
+                    "leader goal {goal} does not exist: expected 1..={}",
+                    ctx.goals.len()
+                ),
+            });
+        }
+        Ok(Leader {
+            ctx,
+            goal,
+            label,
+            lead: LeadProfile::default(),
+            reaction: 0.25,
+        })
+    }
+}
+
+impl Controller for Leader {
+    fn name(&self) -> String {
+        self.label.clone()
+    }
+    fn step(&mut self, obs: &Observation) -> Command {
+        let go = obs.carrying && obs.time >= self.ctx.beep_time + self.reaction;
+        let lead = self
+            .lead
+            .step(&self.ctx, obs.tray_position, go.then_some(self.goal));
+        Command { lead }
+    }
+    fn target(&self) -> Option<usize> {
+        Some(self.goal)
+    }
+    fn state_names(&self) -> Vec<&'static str> {
+        vec!["lead_x", "lead_y"]
+    }
+    fn state(&self, out: &mut Vec<f64>) {
+        out.extend(self.lead.current());
+    }
+}
+
+/// Tuning of the [`RecognizerController`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RecognizerTuning {
+    /// How long a recognized goal must persist before the robot commits to
+    /// it (or switches to it), s.
+    pub confirm_time: f64,
+    /// How long after the beep the person may stay undecided (recognized
+    /// idle) before the robot leads to its own goal, s.
+    pub patience: f64,
+    /// Estimated partner force against the lead direction above which the
+    /// person counts as insisting, N.
+    pub insist_force: f64,
+    /// How long the person must insist before the robot yields (stops
+    /// leading until the recognizer names another goal), s.
+    pub insist_time: f64,
+}
+
+impl Default for RecognizerTuning {
+    fn default() -> Self {
+        RecognizerTuning {
+            confirm_time: 0.1,
+            patience: 1.5,
+            insist_force: 8.0,
+            insist_time: 0.3,
+        }
+    }
+}
+
+/// Leads toward the person's recognized goal; see the [module docs](self).
+pub struct RecognizerController<'a> {
+    ctx: ControllerContext,
+    tuning: RecognizerTuning,
+    online: OnlineRecognizer<'a, AnyModel>,
+    /// Push the recognizer every `every` control steps (its sample rate).
+    every: usize,
+    n: usize,
+    recognized: Label,
+    candidate: Label,
+    candidate_since: f64,
+    target: Option<usize>,
+    yielded_from: Option<usize>,
+    insist: f64,
+    lead: LeadProfile,
+}
+
+impl<'a> RecognizerController<'a> {
+    /// A controller over a trained pipeline. The pipeline's goal count must
+    /// match the layout, and its sample rate must divide the control rate.
+    pub fn new(
+        pipe: &'a Pipeline<AnyModel>,
+        ctx: ControllerContext,
+        tuning: RecognizerTuning,
+    ) -> Result<RecognizerController<'a>, Error> {
+        let control_rate = 1.0 / ctx.control_dt;
+        let ratio = control_rate / pipe.sample_rate_hz;
+        if (ratio - ratio.round()).abs() > 1e-6 || ratio.round() < 1.0 {
+            return Err(Error::Param {
+                field: "model".into(),
+                message: format!(
+                    "the model was trained at {} Hz, which does not divide the control rate {control_rate} Hz",
+                    pipe.sample_rate_hz
+                ),
+            });
+        }
+        let online = OnlineRecognizer::new(pipe, &ctx.goals).map_err(|e| Error::Param {
+            field: "model".into(),
+            message: e.to_string(),
+        })?;
+        Ok(RecognizerController {
+            ctx,
+            tuning,
+            online,
+            every: ratio.round() as usize,
+            n: 0,
+            recognized: Label::IDLE,
+            candidate: Label::IDLE,
+            candidate_since: 0.0,
+            target: None,
+            yielded_from: None,
+            insist: 0.0,
+            lead: LeadProfile::default(),
+        })
+    }
+
+    /// The person's intent as last recognized.
+    #[must_use]
+    pub fn recognized(&self) -> Label {
+        self.recognized
+    }
+}
+
+impl Controller for RecognizerController<'_> {
+    fn name(&self) -> String {
+        "recognizer".into()
+    }
+
+    fn step(&mut self, obs: &Observation) -> Command {
+        let dt = self.ctx.control_dt;
+        if self.n.is_multiple_of(self.every) {
+            let person = HandleSample {
+                force: obs.partner_force,
+                position: obs.partner_position,
+                velocity: obs.partner_velocity,
+            };
+            let me = HandleSample {
+                force: obs.wrist_force,
+                position: obs.handle_position,
+                velocity: obs.handle_velocity,
+            };
+            // The person holds handle 1 (partner 1), the robot handle 2.
+            let sample: DyadSample = [person, me];
+            self.recognized = self.online.push(&sample)[0];
+        }
+        self.n += 1;
+        let t = obs.time;
+        let after_beep = obs.carrying && t >= self.ctx.beep_time;
+        if !after_beep {
+            return Command {
+                lead: self.lead.step(&self.ctx, obs.tray_position, None),
+            };
+        }
+        // Commit to a recognized goal that persists for `confirm_time`.
+        if self.recognized != self.candidate {
+            self.candidate = self.recognized;
+            self.candidate_since = t;
+        }
+        if let Some(g) = self.candidate.goal_index() {
+            let held = t - self.candidate_since >= self.tuning.confirm_time;
+            if held && self.target != Some(g) && self.yielded_from != Some(g) {
+                self.target = Some(g);
+                self.yielded_from = None;
+                self.insist = 0.0;
+            }
+        }
+        // An undecided person: lead to the robot's own goal.
+        if self.target.is_none()
+            && self.yielded_from.is_none()
+            && t - self.ctx.beep_time >= self.tuning.patience
+        {
+            self.target = Some(self.ctx.robot_goal);
+        }
+        // The person insists against the lead: yield (follow).
+        let lead_now = Vector2::from(self.lead.current());
+        if self.target.is_some() && lead_now.norm() > 0.05 {
+            let against = -Vector2::new(obs.partner_force[0], obs.partner_force[1])
+                .dot(&(lead_now / lead_now.norm()));
+            if against > self.tuning.insist_force {
+                self.insist += dt;
+            } else {
+                self.insist = (self.insist - dt).max(0.0);
+            }
+            if self.insist >= self.tuning.insist_time {
+                self.yielded_from = self.target.take();
+                self.insist = 0.0;
+            }
+        }
+        Command {
+            lead: self.lead.step(&self.ctx, obs.tray_position, self.target),
+        }
+    }
+
+    fn target(&self) -> Option<usize> {
+        self.target
+    }
+
+    fn state_names(&self) -> Vec<&'static str> {
+        vec!["recognized", "yielded_from", "insist", "lead_x", "lead_y"]
+    }
+
+    fn state(&self, out: &mut Vec<f64>) {
+        out.push(f64::from(self.recognized.0));
+        out.push(self.yielded_from.map_or(0.0, |g| g as f64));
+        out.push(self.insist);
+        out.extend(self.lead.current());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ctx() -> ControllerContext {
+        ControllerContext {
+            goals: sim::paper_goals(),
+            beep_time: 1.0,
+            arrival_radius: 0.15,
+            control_dt: 0.005,
+            robot_goal: 2,
+            lead_speed: 0.8,
+            lead_accel: 0.8,
+            lead_slowdown: 0.6,
+        }
+    }
+
+    #[test]
+    fn lead_profile_is_rate_and_speed_limited_and_stops_at_the_goal() {
+        let c = ctx();
+        let mut p = LeadProfile::default();
+        let mut prev = [0.0, 0.0];
+        let mut peak: f64 = 0.0;
+        for _ in 0..2000 {
+            let l = p.step(&c, [0.0, 0.0, 0.9], Some(2));
+            let dv = (l[0] - prev[0]).hypot(l[1] - prev[1]);
+            assert!(dv <= c.lead_accel * c.control_dt + 1e-12);
+            peak = peak.max(l[0].hypot(l[1]));
+            prev = l;
+        }
+        assert!((peak - 0.8).abs() < 1e-9, "{peak}");
+        // Goal 2 is straight ahead (+x).
+        assert!(prev[0] > 0.79 && prev[1].abs() < 1e-9);
+        // At the goal the lead comes to rest.
+        for _ in 0..400 {
+            prev = p.step(&c, [2.4, 0.0, 0.9], Some(2));
+        }
+        assert_eq!(prev, [0.0, 0.0]);
+    }
+
+    #[test]
+    fn leader_waits_for_the_beep_and_rejects_a_missing_goal() {
+        assert!(Leader::new(ctx(), 4, "leader".into()).is_err());
+        let mut l = Leader::new(ctx(), 3, "leader".into()).unwrap();
+        let mut obs = Observation {
+            time: 0.5,
+            wrist_force: [0.0; 3],
+            handle_position: [0.0; 3],
+            handle_velocity: [0.0; 3],
+            tray_position: [0.0, 0.0, 0.9],
+            tray_velocity: [0.0; 3],
+            tray_acceleration: [0.0; 3],
+            partner_position: [0.0; 3],
+            partner_velocity: [0.0; 3],
+            partner_force: [0.0; 3],
+            carrying: true,
+        };
+        assert_eq!(l.step(&obs).lead, [0.0, 0.0]);
+        obs.time = 1.5;
+        let c = l.step(&obs);
+        // Goal 3 lies at +40 degrees: the lead points there.
+        assert!(c.lead[0] > 0.0 && c.lead[1] > 0.0, "{:?}", c.lead);
+        assert_eq!(l.target(), Some(3));
+    }
+}

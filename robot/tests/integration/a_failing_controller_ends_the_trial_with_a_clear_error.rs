@@ -1,0 +1,57 @@
+//! A controller that returns NaN or panics ends the trial with an error that
+//! names the controller and the time; no dataset is written.
+
+use recording::Importance;
+use robot::closed_loop::run_with_controller;
+use robot::controller::{Command, Controller, Observation};
+use robot::{ControllerSpec, RobotParams};
+
+use crate::common::spec;
+
+struct Faulty {
+    at: f64,
+    panic: bool,
+}
+
+impl Controller for Faulty {
+    fn name(&self) -> String {
+        if self.panic { "panicky" } else { "nan-maker" }.into()
+    }
+    fn step(&mut self, obs: &Observation) -> Command {
+        if obs.time >= self.at {
+            if self.panic {
+                panic!("controller bug at {}", obs.time);
+            }
+            return Command { lead: [f64::NAN, 0.0] };
+        }
+        Command::FOLLOW
+    }
+    fn target(&self) -> Option<usize> {
+        None
+    }
+}
+
+#[test]
+fn nan_and_panic_name_the_controller_and_the_time() {
+    let s = spec("faulty", Importance::Hard, Some(2), 2, 61);
+    for panic in [false, true] {
+        let c = Box::new(Faulty { at: 1.5, panic });
+        let e = run_with_controller(&s, &RobotParams::default(), c, &ControllerSpec::Follower)
+            .err()
+            .expect("the trial must fail");
+        let msg = e.to_string();
+        let name = if panic { "panicky" } else { "nan-maker" };
+        assert!(msg.contains(name), "{msg}");
+        assert!(msg.contains("t = 1.5"), "{msg}");
+        assert!(msg.contains("trial `faulty`"), "{msg}");
+        if panic {
+            assert!(msg.contains("panicked: controller bug"), "{msg}");
+        } else {
+            assert!(msg.contains("non-finite"), "{msg}");
+        }
+        match e {
+            robot::Error::Sim(sim::Error::Driver { partner, .. }) => assert_eq!(partner, 2),
+            other => panic!("unexpected error {other:?}"),
+        }
+    }
+}

@@ -1,0 +1,74 @@
+//! The robot never applies more than its force limit nor commands more than
+//! its speed limit, in every control step, even in a conflict against a hard
+//! person (where the servo would want more) and with tight limits.
+
+use recording::Importance;
+use robot::controller::LeaderGoal;
+use robot::{run_robot_trial, ControllerSpec, RobotParams};
+
+use crate::common::spec;
+
+#[test]
+fn force_and_speed_limits_hold_in_a_conflict_and_in_free_carrying() {
+    let tight = RobotParams {
+        max_force: 25.0,
+        max_speed: 0.5,
+        lead_speed: 0.5,
+        ..RobotParams::default()
+    };
+    let cases = [
+        // A hard person toward g1, the robot leading to the wrong goal.
+        (spec("lim-conflict", Importance::Hard, Some(1), 3, 11), ControllerSpec::Leader(LeaderGoal::Wrong)),
+        // A follower person dragged along by the robot.
+        (spec("lim-follow", Importance::Follower, None, 2, 12), ControllerSpec::Leader(LeaderGoal::Own)),
+        // A hard person pushing a pure-admittance robot.
+        (spec("lim-admit", Importance::Hard, Some(3), 3, 13), ControllerSpec::Follower),
+    ];
+    let mut saturated_somewhere = false;
+    for (s, cs) in &cases {
+        for p in [RobotParams::default(), tight.clone()] {
+            let t = run_robot_trial(s, &p, cs, None).unwrap();
+            assert!(
+                t.max_force <= p.max_force * (1.0 + 1e-12),
+                "{} {}: {} N > {} N",
+                s.id,
+                cs.name(),
+                t.max_force,
+                p.max_force
+            );
+            assert!(
+                t.max_reference_speed <= p.max_speed * (1.0 + 1e-12),
+                "{}: {} m/s",
+                s.id,
+                t.max_reference_speed
+            );
+            for r in &t.log.rows {
+                assert!(r.force <= p.max_force * (1.0 + 1e-12), "t={} {}", r.time, r.force);
+                assert!(r.v_ref[0].hypot(r.v_ref[1]) <= p.max_speed * (1.0 + 1e-12));
+                saturated_somewhere |= r.saturated;
+            }
+            // The logged robot force (sensor noise aside) stays within the
+            // limit too: the dataset shows what the robot did.
+            let f = &t.output.recording.handles[1].force;
+            let peak = f.iter().map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()).fold(0.0, f64::max);
+            assert!(peak <= p.max_force + 3.0, "{}: logged {peak} N", s.id);
+        }
+    }
+    // The tight limits are reached (the test exercises the clamp).
+    assert!(saturated_somewhere);
+}
+
+#[test]
+fn both_control_rates_run() {
+    let s = spec("rate", Importance::Hard, Some(2), 2, 21);
+    for rate in [200.0, 1000.0] {
+        let p = RobotParams {
+            control_rate_hz: rate,
+            ..RobotParams::default()
+        };
+        let t = run_robot_trial(&s, &p, &ControllerSpec::Follower, None).unwrap();
+        let dt = t.log.rows[1].time - t.log.rows[0].time;
+        assert!((dt - 1.0 / rate).abs() < 1e-9, "{rate}: {dt}");
+        assert_eq!(t.output.outcome.reached_goal, Some(2), "{rate} Hz");
+    }
+}

@@ -1,0 +1,69 @@
+//! `comanip closed-loop` runs the study's people with the robot and writes
+//! the datasets, the controller logs and the report; bad arguments get a
+//! clear error, a non-zero exit and leave no output folder.
+
+use std::process::Command;
+
+fn comanip() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_comanip"))
+}
+
+#[test]
+fn closed_loop_writes_datasets_logs_and_report() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("cl");
+    let o = comanip()
+        .args(["closed-loop", "--trials", "4", "--controller", "follower,leader:wrong", "--jobs", "2", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "closed-loop failed:\n{stderr}");
+    assert!(stdout.contains("| leader:wrong | hard | all |"), "{stdout}");
+    for sub in ["follower", "leader-wrong"] {
+        assert!(out.join(sub).join("manifest.json").is_file(), "{sub}");
+        let n = std::fs::read_dir(out.join(format!("{sub}-state"))).unwrap().count();
+        assert_eq!(n, 4, "{sub}");
+    }
+    assert!(out.join("report.md").is_file() && out.join("report.json").is_file());
+    // The same output again without --force is refused.
+    let o = comanip()
+        .args(["closed-loop", "--trials", "4", "--controller", "follower", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--force"));
+}
+
+#[test]
+fn bad_controller_and_missing_model_are_clear_errors() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("cl");
+    let o = comanip()
+        .args(["closed-loop", "--trials", "2", "--controller", "lead", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("unknown controller `lead`") && e.contains("recognizer"), "{e}");
+    let o = comanip()
+        .args(["closed-loop", "--trials", "2", "--controller", "recognizer", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("--model"), "{e}");
+    let o = comanip()
+        .args(["closed-loop", "--trials", "2", "--controller", "follower", "--control-rate", "500", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("control_rate_hz"), "{e}");
+    assert!(!out.exists());
+}
