@@ -136,7 +136,9 @@ pub fn figure(r: &ClosedLoopReport) -> Figure {
         .collect();
     type Get = fn(&robot::report::GroupRow) -> Option<f64>;
     let metrics: [(&str, &str, Get); 4] = [
-        ("Success (reached the person's goal)", "share", |g| Some(g.success_rate)),
+        ("Success (reached the person's goal)", "share", |g| {
+            Some(g.success_rate)
+        }),
         ("Time to goal (median)", "s", |g| g.time_to_goal),
         ("Peak stretch (median)", "N", |g| g.peak_stretch),
         ("Person's positive work (median)", "J", |g| g.person_work),

@@ -54,7 +54,9 @@ fn bench(c: &mut Criterion) {
         ],
         7,
     );
-    c.bench_function("open_loop_6s", |b| b.iter(|| open_loop(std::hint::black_box(&spec))));
+    c.bench_function("open_loop_6s", |b| {
+        b.iter(|| open_loop(std::hint::black_box(&spec)))
+    });
     for name in ["follower", "leader", "recognizer"] {
         let cs = ControllerSpec::parse(name).unwrap();
         c.bench_function(&format!("closed_loop_{name}_6s"), |b| {

@@ -350,7 +350,8 @@ impl<'c> Robot<'c> {
             Phase::Hold
         } else {
             let speed = Vector2::new(centre_v.x, centre_v.y).norm();
-            let near = |g: &[f64; 2]| (g[0] - centre.x).hypot(g[1] - centre.y) < self.ctx.arrival_radius;
+            let near =
+                |g: &[f64; 2]| (g[0] - centre.x).hypot(g[1] - centre.y) < self.ctx.arrival_radius;
             let at_goal = match self.controller.target() {
                 Some(g) => self.ctx.goals.get(g - 1).is_some_and(near),
                 None => self.ctx.goals.iter().any(near),

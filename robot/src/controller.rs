@@ -119,7 +119,12 @@ pub struct LeadProfile {
 impl LeadProfile {
     /// The lead velocity after one control step toward `goal` (or toward
     /// rest when `None`), from the tray centre `centre`.
-    pub fn step(&mut self, ctx: &ControllerContext, centre: [f64; 3], goal: Option<usize>) -> [f64; 2] {
+    pub fn step(
+        &mut self,
+        ctx: &ControllerContext,
+        centre: [f64; 3],
+        goal: Option<usize>,
+    ) -> [f64; 2] {
         let desired = match goal.and_then(|g| ctx.goals.get(g - 1)) {
             Some(g) => {
                 let to = Vector2::new(g.position[0] - centre[0], g.position[1] - centre[1]);

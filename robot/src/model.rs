@@ -31,7 +31,12 @@ pub fn train_on_human_trials(specs: &[TrialSpec], seed: u64) -> Result<Pipeline<
     let params = PipelineParams::default();
     let mp = ModelParams::default();
     let (pipe, _) = train(&trials, &params, seed, |ts, rng| {
-        Ok(recognizer::classifiers::fit(ModelKind::Adaboost, &mp, ts, rng)?)
+        Ok(recognizer::classifiers::fit(
+            ModelKind::Adaboost,
+            &mp,
+            ts,
+            rng,
+        )?)
     })
     .map_err(|e| Error::Param {
         field: "model".into(),

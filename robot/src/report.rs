@@ -53,7 +53,12 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
 
 /// Aggregates `trials` into one row.
 #[must_use]
-pub fn aggregate(source: &str, person: &str, relation: &str, trials: &[&TrialMeasures]) -> GroupRow {
+pub fn aggregate(
+    source: &str,
+    person: &str,
+    relation: &str,
+    trials: &[&TrialMeasures],
+) -> GroupRow {
     let n = trials.len();
     let share = |f: &dyn Fn(&TrialMeasures) -> bool| {
         if n == 0 {
@@ -62,7 +67,9 @@ pub fn aggregate(source: &str, person: &str, relation: &str, trials: &[&TrialMea
             trials.iter().filter(|t| f(t)).count() as f64 / n as f64
         }
     };
-    let med = |f: &dyn Fn(&TrialMeasures) -> Option<f64>| median(trials.iter().filter_map(|t| f(t)).collect());
+    let med = |f: &dyn Fn(&TrialMeasures) -> Option<f64>| {
+        median(trials.iter().filter_map(|t| f(t)).collect())
+    };
     GroupRow {
         source: source.into(),
         person: person.into(),
@@ -152,15 +159,23 @@ impl Report {
         let hh = "human-human";
         for c in CLASSES {
             let all: Vec<&TrialMeasures> = human.iter().filter(|t| t.person == c).collect();
-            for r in [Relation::SameGoal, Relation::DifferentGoals, Relation::WithFollower] {
-                let g: Vec<&TrialMeasures> = all.iter().copied().filter(|t| t.relation == r).collect();
+            for r in [
+                Relation::SameGoal,
+                Relation::DifferentGoals,
+                Relation::WithFollower,
+            ] {
+                let g: Vec<&TrialMeasures> =
+                    all.iter().copied().filter(|t| t.relation == r).collect();
                 if !g.is_empty() {
                     rows.push(aggregate(hh, class_name(c), r.name(), &g));
                 }
             }
             rows.push(aggregate(hh, class_name(c), "all", &all));
         }
-        let same: Vec<&TrialMeasures> = human.iter().filter(|t| t.relation == Relation::SameGoal).collect();
+        let same: Vec<&TrialMeasures> = human
+            .iter()
+            .filter(|t| t.relation == Relation::SameGoal)
+            .collect();
         rows.push(aggregate(hh, "any", Relation::SameGoal.name(), &same));
 
         let find = |src: &str, person: &str, rel: &str| {
@@ -207,14 +222,20 @@ impl Report {
             targets.push(t(
                 "hard person: median time to goal (s) <=",
                 hard.as_ref().and_then(|r| r.time_to_goal),
-                hh_hard_same.as_ref().and_then(|r| r.time_to_goal).map(|v| 1.2 * v),
+                hh_hard_same
+                    .as_ref()
+                    .and_then(|r| r.time_to_goal)
+                    .map(|v| 1.2 * v),
                 "1.2 x human-human hard person, same goal",
                 true,
             ));
             targets.push(t(
                 "hard person: median person work (J) <=",
                 hard.as_ref().and_then(|r| r.person_work),
-                follower_hard.as_ref().and_then(|r| r.person_work).map(|v| 0.5 * v),
+                follower_hard
+                    .as_ref()
+                    .and_then(|r| r.person_work)
+                    .map(|v| 0.5 * v),
                 "0.5 x the follower controller's, hard person",
                 true,
             ));
@@ -299,7 +320,14 @@ impl Report {
 mod tests {
     use super::*;
 
-    fn tm(person: Importance, relation: Relation, success: bool, ttg: f64, peak: f64, work: f64) -> TrialMeasures {
+    fn tm(
+        person: Importance,
+        relation: Relation,
+        success: bool,
+        ttg: f64,
+        peak: f64,
+        work: f64,
+    ) -> TrialMeasures {
         TrialMeasures {
             id: "t".into(),
             person,
@@ -349,7 +377,11 @@ mod tests {
         assert!((row.success_rate - 0.5).abs() < 1e-12);
         assert_eq!(row.time_to_goal, Some(7.0));
         assert_eq!(row.person_work, Some(5.0));
-        let tg: Vec<&Target> = r.targets.iter().filter(|t| t.controller == "recognizer").collect();
+        let tg: Vec<&Target> = r
+            .targets
+            .iter()
+            .filter(|t| t.controller == "recognizer")
+            .collect();
         // Success 0.5 < 0.95.
         assert!(!tg[0].met);
         // Time to goal 7 <= 1.2 x median(5, 7) = 7.2.

@@ -112,10 +112,21 @@ pub fn run_closed_loop(
             let ms = specs
                 .iter()
                 .zip(&trials)
-                .map(|(s, t)| measure(&t.meta, &s.partners, &t.output.recording, &t.output.truth, hold))
+                .map(|(s, t)| {
+                    measure(
+                        &t.meta,
+                        &s.partners,
+                        &t.output.recording,
+                        &t.output.truth,
+                        hold,
+                    )
+                })
                 .collect::<Result<Vec<_>, _>>()?;
             let fmax = trials.iter().map(|t| t.max_force).fold(0.0, f64::max);
-            let vmax = trials.iter().map(|t| t.max_reference_speed).fold(0.0, f64::max);
+            let vmax = trials
+                .iter()
+                .map(|t| t.max_reference_speed)
+                .fold(0.0, f64::max);
             limits.push((name.clone(), fmax, vmax));
             if let Some(t) = &tmp {
                 write_controller(study, t, &name, &trials)?;
@@ -163,10 +174,7 @@ fn write(p: &Path, bytes: &[u8]) -> Result<(), Error> {
 /// Checks the output folder and creates its temporary sibling.
 fn prepare_out(out: &Path, force: bool) -> Result<PathBuf, Error> {
     if out.exists() {
-        let empty = fs::read_dir(out)
-            .map_err(|e| io(out, &e))?
-            .next()
-            .is_none();
+        let empty = fs::read_dir(out).map_err(|e| io(out, &e))?.next().is_none();
         if !empty && !force {
             return Err(Error::Io {
                 path: out.to_path_buf(),
@@ -216,7 +224,10 @@ fn write_controller(
     fs::create_dir(&state).map_err(|e| io(&state, &e))?;
     for t in trials {
         writer.write_trial(&t.meta, &t.output.recording, Some(&t.output.truth))?;
-        write(&state.join(format!("{}.csv", t.meta.id)), t.log.to_csv().as_bytes())?;
+        write(
+            &state.join(format!("{}.csv", t.meta.id)),
+            t.log.to_csv().as_bytes(),
+        )?;
     }
     writer.finish(DatasetManifest {
         format_version: recording::FORMAT_VERSION,

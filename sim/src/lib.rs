@@ -31,12 +31,12 @@ pub mod rig;
 mod spec;
 mod trial;
 
+pub use agents::{HandAction, Sensation, TrialContext};
 pub use error::Error;
 pub use params::{RigParams, SensorNoise};
+pub use rig::TrayState;
 pub use spec::{derive_seed, goals_at, paper_goals, LiftTiming, Protocol, TrialSpec};
 pub use trial::{build_partner, run_trial, run_with, trial_context, HandDriver, TrialSim};
-pub use rig::TrayState;
-pub use agents::{HandAction, Sensation, TrialContext};
 
 use recording::{GroundTruth, Outcome, Recording};
 

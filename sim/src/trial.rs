@@ -236,7 +236,11 @@ impl TrialSim {
 
     /// Advances up to `n` physics steps (fewer if the trial ends); returns
     /// `true` when the trial has ended.
-    pub fn step_n(&mut self, n: usize, drivers: &mut [&mut dyn HandDriver; 2]) -> Result<bool, Error> {
+    pub fn step_n(
+        &mut self,
+        n: usize,
+        drivers: &mut [&mut dyn HandDriver; 2],
+    ) -> Result<bool, Error> {
         for _ in 0..n {
             if self.step(drivers)? {
                 return Ok(true);

@@ -13,7 +13,16 @@ fn closed_loop_writes_datasets_logs_and_report() {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("cl");
     let o = comanip()
-        .args(["closed-loop", "--trials", "4", "--controller", "follower,leader:wrong", "--jobs", "2", "--out"])
+        .args([
+            "closed-loop",
+            "--trials",
+            "4",
+            "--controller",
+            "follower,leader:wrong",
+            "--jobs",
+            "2",
+            "--out",
+        ])
         .arg(&out)
         .output()
         .unwrap();
@@ -23,13 +32,22 @@ fn closed_loop_writes_datasets_logs_and_report() {
     assert!(stdout.contains("| leader:wrong | hard | all |"), "{stdout}");
     for sub in ["follower", "leader-wrong"] {
         assert!(out.join(sub).join("manifest.json").is_file(), "{sub}");
-        let n = std::fs::read_dir(out.join(format!("{sub}-state"))).unwrap().count();
+        let n = std::fs::read_dir(out.join(format!("{sub}-state")))
+            .unwrap()
+            .count();
         assert_eq!(n, 4, "{sub}");
     }
     assert!(out.join("report.md").is_file() && out.join("report.json").is_file());
     // The same output again without --force is refused.
     let o = comanip()
-        .args(["closed-loop", "--trials", "4", "--controller", "follower", "--out"])
+        .args([
+            "closed-loop",
+            "--trials",
+            "4",
+            "--controller",
+            "follower",
+            "--out",
+        ])
         .arg(&out)
         .output()
         .unwrap();
@@ -42,15 +60,32 @@ fn bad_controller_and_missing_model_are_clear_errors() {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("cl");
     let o = comanip()
-        .args(["closed-loop", "--trials", "2", "--controller", "lead", "--out"])
+        .args([
+            "closed-loop",
+            "--trials",
+            "2",
+            "--controller",
+            "lead",
+            "--out",
+        ])
         .arg(&out)
         .output()
         .unwrap();
     assert!(!o.status.success());
     let e = String::from_utf8_lossy(&o.stderr);
-    assert!(e.contains("unknown controller `lead`") && e.contains("recognizer"), "{e}");
+    assert!(
+        e.contains("unknown controller `lead`") && e.contains("recognizer"),
+        "{e}"
+    );
     let o = comanip()
-        .args(["closed-loop", "--trials", "2", "--controller", "recognizer", "--out"])
+        .args([
+            "closed-loop",
+            "--trials",
+            "2",
+            "--controller",
+            "recognizer",
+            "--out",
+        ])
         .arg(&out)
         .output()
         .unwrap();
@@ -58,7 +93,16 @@ fn bad_controller_and_missing_model_are_clear_errors() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("--model"), "{e}");
     let o = comanip()
-        .args(["closed-loop", "--trials", "2", "--controller", "follower", "--control-rate", "500", "--out"])
+        .args([
+            "closed-loop",
+            "--trials",
+            "2",
+            "--controller",
+            "follower",
+            "--control-rate",
+            "500",
+            "--out",
+        ])
         .arg(&out)
         .output()
         .unwrap();

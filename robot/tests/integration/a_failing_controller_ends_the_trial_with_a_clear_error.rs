@@ -22,7 +22,9 @@ impl Controller for Faulty {
             if self.panic {
                 panic!("controller bug at {}", obs.time);
             }
-            return Command { lead: [f64::NAN, 0.0] };
+            return Command {
+                lead: [f64::NAN, 0.0],
+            };
         }
         Command::FOLLOW
     }

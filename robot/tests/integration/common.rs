@@ -9,7 +9,13 @@ pub fn cfg(importance: Importance, goal: Option<usize>) -> GoalConfig {
 
 /// A trial with person 1 of class `person` toward `goal` and a study
 /// partner 2 with goal `other` (the robot's own task goal).
-pub fn spec(id: &str, person: Importance, goal: Option<usize>, other: usize, seed: u64) -> TrialSpec {
+pub fn spec(
+    id: &str,
+    person: Importance,
+    goal: Option<usize>,
+    other: usize,
+    seed: u64,
+) -> TrialSpec {
     let mut s = TrialSpec::new(
         id,
         [cfg(person, goal), cfg(Importance::Hard, Some(other))],

@@ -18,11 +18,20 @@ fn force_and_speed_limits_hold_in_a_conflict_and_in_free_carrying() {
     };
     let cases = [
         // A hard person toward g1, the robot leading to the wrong goal.
-        (spec("lim-conflict", Importance::Hard, Some(1), 3, 11), ControllerSpec::Leader(LeaderGoal::Wrong)),
+        (
+            spec("lim-conflict", Importance::Hard, Some(1), 3, 11),
+            ControllerSpec::Leader(LeaderGoal::Wrong),
+        ),
         // A follower person dragged along by the robot.
-        (spec("lim-follow", Importance::Follower, None, 2, 12), ControllerSpec::Leader(LeaderGoal::Own)),
+        (
+            spec("lim-follow", Importance::Follower, None, 2, 12),
+            ControllerSpec::Leader(LeaderGoal::Own),
+        ),
         // A hard person pushing a pure-admittance robot.
-        (spec("lim-admit", Importance::Hard, Some(3), 3, 13), ControllerSpec::Follower),
+        (
+            spec("lim-admit", Importance::Hard, Some(3), 3, 13),
+            ControllerSpec::Follower,
+        ),
     ];
     let mut saturated_somewhere = false;
     for (s, cs) in &cases {
@@ -43,14 +52,22 @@ fn force_and_speed_limits_hold_in_a_conflict_and_in_free_carrying() {
                 t.max_reference_speed
             );
             for r in &t.log.rows {
-                assert!(r.force <= p.max_force * (1.0 + 1e-12), "t={} {}", r.time, r.force);
+                assert!(
+                    r.force <= p.max_force * (1.0 + 1e-12),
+                    "t={} {}",
+                    r.time,
+                    r.force
+                );
                 assert!(r.v_ref[0].hypot(r.v_ref[1]) <= p.max_speed * (1.0 + 1e-12));
                 saturated_somewhere |= r.saturated;
             }
             // The logged robot force (sensor noise aside) stays within the
             // limit too: the dataset shows what the robot did.
             let f = &t.output.recording.handles[1].force;
-            let peak = f.iter().map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()).fold(0.0, f64::max);
+            let peak = f
+                .iter()
+                .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+                .fold(0.0, f64::max);
             assert!(peak <= p.max_force + 3.0, "{}: logged {peak} N", s.id);
         }
     }

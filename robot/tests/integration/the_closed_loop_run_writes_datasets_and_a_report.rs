@@ -8,7 +8,10 @@ use robot::{ControllerSpec, RobotParams};
 
 fn opts(jobs: usize) -> RunOptions {
     RunOptions {
-        controllers: vec![ControllerSpec::Follower, ControllerSpec::Leader(LeaderGoal::Person)],
+        controllers: vec![
+            ControllerSpec::Follower,
+            ControllerSpec::Leader(LeaderGoal::Person),
+        ],
         params: RobotParams::default(),
         jobs,
         force: false,
@@ -29,25 +32,34 @@ fn datasets_logs_and_report_are_written_deterministically() {
         let ds = recording::dataset::Dataset::open(a.join(sub)).unwrap();
         assert_eq!(ds.len(), 6);
         for (i, m) in ds.trials().iter().enumerate() {
-            let csv = std::fs::read_to_string(a.join(format!("{sub}-state")).join(format!("{}.csv", m.id))).unwrap();
+            let csv = std::fs::read_to_string(
+                a.join(format!("{sub}-state")).join(format!("{}.csv", m.id)),
+            )
+            .unwrap();
             assert!(csv.starts_with("t,phase,target,vref_x"), "{csv:.80}");
             let pa = std::fs::read(ds.trial_path(i)).unwrap();
-            let pb = std::fs::read(b.join(sub).join("trials").join(format!("{}.parquet", m.id))).unwrap();
+            let pb = std::fs::read(b.join(sub).join("trials").join(format!("{}.parquet", m.id)))
+                .unwrap();
             assert_eq!(pa, pb, "{sub}/{}", m.id);
         }
     }
     let md = std::fs::read_to_string(a.join("report.md")).unwrap();
     assert!(md.contains("| follower | hard | all |"), "{md}");
     assert!(md.contains("human-human"));
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(a.join("report.json")).unwrap()).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(a.join("report.json")).unwrap()).unwrap();
     assert_eq!(json["trials"], 6);
     // Without a model the recognizer controller is refused, nothing written.
     let c = dir.path().join("c");
     let mut o = opts(1);
-    o.controllers.push(ControllerSpec::parse("recognizer").unwrap());
+    o.controllers
+        .push(ControllerSpec::parse("recognizer").unwrap());
     let e = run_closed_loop(&study, &specs, &o, None, Some(&c)).unwrap_err();
     assert!(e.to_string().contains("--model"), "{e}");
     assert!(!c.exists());
-    let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
     assert_eq!(left.len(), 2, "{left:?}");
 }

@@ -13,7 +13,8 @@ use crate::common::spec;
 fn a_hard_person_moves_a_follower_robot_to_the_persons_goal() {
     for (g, seed) in [(1, 31), (2, 32), (3, 33)] {
         let s = spec("hf", Importance::Hard, Some(g), 2, seed);
-        let t = run_robot_trial(&s, &RobotParams::default(), &ControllerSpec::Follower, None).unwrap();
+        let t =
+            run_robot_trial(&s, &RobotParams::default(), &ControllerSpec::Follower, None).unwrap();
         assert_eq!(t.output.outcome.reached_goal, Some(g), "goal {g}");
         // The robot is logged as partner 2, a follower.
         assert_eq!(t.meta.partners[1].importance, Importance::Follower);
@@ -24,10 +25,18 @@ fn a_hard_person_moves_a_follower_robot_to_the_persons_goal() {
 fn a_leader_robot_takes_a_follower_person_to_its_goal() {
     for (g, seed) in [(1, 41), (3, 42)] {
         let s = spec("lf", Importance::Follower, None, g, seed);
-        let t = run_robot_trial(&s, &RobotParams::default(), &ControllerSpec::Leader(LeaderGoal::Person), None)
-            .unwrap();
+        let t = run_robot_trial(
+            &s,
+            &RobotParams::default(),
+            &ControllerSpec::Leader(LeaderGoal::Person),
+            None,
+        )
+        .unwrap();
         assert_eq!(t.output.outcome.reached_goal, Some(g), "goal {g}");
-        assert_eq!(t.output.truth.intent[1].last().copied(), Some(recording::Label::goal(g)));
+        assert_eq!(
+            t.output.truth.intent[1].last().copied(),
+            Some(recording::Label::goal(g))
+        );
     }
 }
 
