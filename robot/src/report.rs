@@ -385,7 +385,7 @@ mod tests {
         // Success 0.5 < 0.95.
         assert!(!tg[0].met);
         // Time to goal 7 <= 1.2 x median(5, 7) = 7.2.
-        assert_eq!(tg[1].bound, Some(7.2));
+        assert!((tg[1].bound.unwrap() - 7.2).abs() < 1e-12);
         assert!(tg[1].met);
         // Work 5 <= 0.5 x 10.
         assert!(tg[2].met);
