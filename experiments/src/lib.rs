@@ -20,6 +20,7 @@
 #![warn(missing_docs)]
 
 pub mod beyond;
+pub mod closed_loop;
 mod error;
 pub mod findings;
 pub mod io;

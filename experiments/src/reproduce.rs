@@ -38,6 +38,8 @@ pub struct ReproduceOptions {
     pub transfer: bool,
     /// Cap on the interactions of each held-out layout (`--quick`: 100).
     pub transfer_interactions: Option<usize>,
+    /// Run the closed-loop section (the robot partner, `crate::closed_loop`).
+    pub closed_loop: bool,
 }
 
 impl ReproduceOptions {
@@ -62,6 +64,7 @@ impl ReproduceOptions {
             progress: Progress::new("reproduce"),
             transfer: true,
             transfer_interactions: None,
+            closed_loop: true,
         }
     }
 }
@@ -230,6 +233,13 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report> {
         crate::transfer::MODEL,
         seed,
     )?);
+    // The closed loop: the robot partner with the default cell's recognizer.
+    let mut extra_tables = vec![agreement];
+    if let (true, Some(ada)) = (opts.closed_loop, ada) {
+        let cl = crate::closed_loop::run(&loaded, seed, ada, p)?;
+        extra_tables.extend(crate::closed_loop::tables(&cl));
+        trace_figures.push(("closed_loop".to_owned(), crate::closed_loop::figure(&cl)));
+    }
 
     let d = results.get(&CellKey::default_for("adaboost"));
     let notes = vec![
@@ -261,7 +271,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report> {
         grid,
         results,
         n_features: base.features.n_features(n_goals),
-        extra_tables: vec![agreement],
+        extra_tables,
         trace_figures,
         sweeps,
         transfer,

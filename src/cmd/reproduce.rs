@@ -29,6 +29,9 @@ pub struct Args {
     /// each study's own, 300; 100 with --quick).
     #[arg(long)]
     transfer_interactions: Option<usize>,
+    /// Skip the closed-loop section (the robot partner with each controller).
+    #[arg(long)]
+    no_closed_loop: bool,
 }
 
 /// Runs the command.
@@ -44,6 +47,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     opts.transfer = !args.no_transfer;
     opts.transfer_interactions = args.transfer_interactions.or(args.study.quick.then_some(100));
+    opts.closed_loop = !args.no_closed_loop;
     let start = std::time::Instant::now();
     let report =
         reproduce(&opts).with_context(|| format!("reproduce into {}", args.out.display()))?;

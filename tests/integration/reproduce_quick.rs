@@ -81,6 +81,8 @@ fn quick_reproduction_writes_tables_figures_and_reference() {
         "rounds",
         "strength",
         "strength_confusion",
+        "closed_loop",
+        "closed_loop_targets",
     ] {
         for ext in ["csv", "json"] {
             let p = out.join(format!("{t}.{ext}"));
