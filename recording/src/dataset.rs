@@ -482,6 +482,28 @@ impl DatasetWriter {
         Ok(())
     }
 
+    /// Copies `src`, the finished sample file of trial `id` in another
+    /// dataset, into this one as `trials/<id>.parquet`, byte for byte (the
+    /// shard merge: the bytes stay exactly those the simulator wrote, whatever
+    /// the format's columns or encodings). Checks the id as
+    /// [`write_trial`](Self::write_trial) does; the file's content is the
+    /// caller's to have checked (e.g. by [`Dataset::open`] of its dataset).
+    pub fn copy_trial(&self, id: &str, src: &Path) -> Result<()> {
+        let path = self.tmp.join(TRIALS_DIR).join(format!("{id}.parquet"));
+        check_trial_id(id).map_err(|m| Error::format(src, m))?;
+        {
+            let mut w = self.written.lock().unwrap_or_else(|p| p.into_inner());
+            if !w.insert(id.to_string()) {
+                return Err(Error::format(
+                    src,
+                    format!("trial `{id}` written twice (trial ids must be unique)"),
+                ));
+            }
+        }
+        fs::copy(src, &path).map_err(|e| Error::io(src, e))?;
+        Ok(())
+    }
+
     /// Writes `manifest` as `manifest.json` and moves the dataset into place.
     ///
     /// The manifest's trials must be exactly the trials written (in the order

@@ -20,11 +20,13 @@ mod error;
 mod include;
 pub mod locate;
 mod runner;
+pub mod shard;
 pub mod study;
 
 pub use dist::{Dist, Shape};
 pub use error::{Error, Location, Result};
-pub use runner::{run_study, RunOptions, RunSummary};
+pub use runner::{run_range, run_study, RunOptions, RunSummary};
+pub use shard::{merge_shards, run_shard, MergeSummary, Shard, ShardInfo};
 pub use study::{ConfigClass, ConfigurationWeights, GoalLayout, Study, Timing, Variability};
 
 /// The built-in `quick.toml` study (150 interactions), for tests and

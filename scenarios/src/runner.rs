@@ -7,6 +7,7 @@
 //! (a trial whose simulation fails, a write error) aborts the run and leaves
 //! no dataset behind: the temporary folder is removed.
 
+use std::borrow::Cow;
 use std::io::IsTerminal;
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -72,6 +73,62 @@ pub fn run_study(
     out_dir: &Path,
     options: &RunOptions,
 ) -> Result<RunSummary> {
+    run_specs(
+        study,
+        specs.len(),
+        |i| Ok(Cow::Borrowed(&specs[i])),
+        out_dir,
+        options,
+        None,
+    )
+}
+
+/// Simulates the study's trials with indices in `range` into `out_dir`,
+/// as [`run_study`] of `study.trial_specs_in(range)` (the same bytes), but
+/// each spec is made when a worker takes its trial and dropped with it, so
+/// memory does not grow with a list of specs (`comanip simulate`).
+pub fn run_range(
+    study: &Study,
+    range: std::ops::Range<usize>,
+    out_dir: &Path,
+    options: &RunOptions,
+) -> Result<RunSummary> {
+    run_range_shard(study, range, out_dir, options, None)
+}
+
+/// [`run_range`], and with `shard` its `shard.json` written into the dataset.
+pub(crate) fn run_range_shard(
+    study: &Study,
+    range: std::ops::Range<usize>,
+    out_dir: &Path,
+    options: &RunOptions,
+    shard: Option<&crate::shard::ShardInfo>,
+) -> Result<RunSummary> {
+    let range = range.start.min(study.interactions)..range.end.min(study.interactions);
+    let start = range.start;
+    let spec = |j: usize| {
+        study
+            .trial_spec(start + j)
+            .map(Cow::Owned)
+            .ok_or_else(|| Error::Options(format!("trial index {} is not in the study", start + j)))
+    };
+    run_specs(study, range.len(), spec, out_dir, options, shard)
+}
+
+/// The runner: `n` trials, trial `i` of the run (in study order) made by
+/// `spec(i)`; with `shard`, its `shard.json` is written into the dataset
+/// before it is moved into place (see [`crate::shard`]).
+fn run_specs<'s, F>(
+    study: &Study,
+    n: usize,
+    spec: F,
+    out_dir: &Path,
+    options: &RunOptions,
+    shard: Option<&crate::shard::ShardInfo>,
+) -> Result<RunSummary>
+where
+    F: Fn(usize) -> Result<Cow<'s, sim::TrialSpec>> + Sync,
+{
     let start = Instant::now();
     if options.jobs == 0 {
         return Err(Error::Options("--jobs must be at least 1".into()));
@@ -79,7 +136,7 @@ pub fn run_study(
     let study_text = study.to_toml()?;
     let writer = DatasetWriter::create(out_dir, options.force)?;
     // No more workers than trials: an idle worker is only a stack.
-    let jobs = options.jobs.min(specs.len().max(1));
+    let jobs = options.jobs.min(n.max(1));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .build()
@@ -88,7 +145,7 @@ pub fn run_study(
             message: e.to_string(),
         })?;
     let bar = (options.progress && std::io::stderr().is_terminal()).then(|| {
-        let b = indicatif::ProgressBar::new(specs.len() as u64);
+        let b = indicatif::ProgressBar::new(n as u64);
         b.set_style(
             indicatif::ProgressStyle::with_template(
                 "{spinner} simulating [{bar:40}] {pos}/{len} trials, {elapsed} elapsed, eta {eta}",
@@ -103,14 +160,15 @@ pub fn run_study(
     // first in study order for any number of workers.
     let first_failure = AtomicUsize::new(usize::MAX);
     let results: Vec<Option<Result<TrialMeta>>> = pool.install(|| {
-        specs
-            .par_iter()
-            .enumerate()
-            .map(|(i, spec)| {
+        (0..n)
+            .into_par_iter()
+            .map(|i| {
                 if i > first_failure.load(Ordering::Relaxed) {
                     return None;
                 }
                 let r = (|| -> Result<TrialMeta> {
+                    let spec = spec(i)?;
+                    let spec = spec.as_ref();
                     let out = sim::run_trial(spec).map_err(|error| Error::Trial {
                         trial: spec.id.clone(),
                         error,
@@ -136,6 +194,9 @@ pub fn run_study(
     let sample_rate_hz = study.rig.log_rate_hz;
     let simulated_seconds = metas.iter().map(|m| m.n_samples as f64).sum::<f64>() / sample_rate_hz;
     let timed_out = metas.iter().filter(|m| m.outcome.timed_out).count();
+    if let Some(info) = shard {
+        info.write_into(writer.temp_dir())?;
+    }
     let manifest = writer.finish(DatasetManifest {
         format_version: recording::FORMAT_VERSION,
         comanip_version: env!("CARGO_PKG_VERSION").to_string(),

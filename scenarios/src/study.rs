@@ -601,9 +601,27 @@ impl Study {
     #[must_use]
     pub fn trial_specs(&self, n: Option<usize>) -> Vec<sim::TrialSpec> {
         let n = n.unwrap_or(self.interactions).min(self.interactions);
+        self.trial_specs_in(0..n)
+    }
+
+    /// The spec of trial `index` alone, exactly as
+    /// [`trial_specs`](Self::trial_specs) makes it (a run that makes each
+    /// spec when a worker takes the trial holds no list of specs).
+    #[must_use]
+    pub fn trial_spec(&self, index: usize) -> Option<sim::TrialSpec> {
+        self.trial_specs_in(index..index + 1).pop()
+    }
+
+    /// The specs of the interactions whose indices lie in `range` (capped at
+    /// [`Study::interactions`]): element `j` is trial `range.start + j`,
+    /// exactly as [`trial_specs`](Self::trial_specs) makes it (one shard of a
+    /// run builds only its own specs).
+    #[must_use]
+    pub fn trial_specs_in(&self, range: std::ops::Range<usize>) -> Vec<sim::TrialSpec> {
+        let range = range.start.min(self.interactions)..range.end.min(self.interactions);
         let goals = sim::goals_at(self.goals.distance, &self.goals.angles_deg);
         let mut people: BTreeMap<usize, [agents::PartnerTraits; 2]> = BTreeMap::new();
-        (0..n)
+        range
             .map(|i| {
                 let d = self.dyad_of(i);
                 let traits = people

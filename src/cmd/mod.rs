@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 pub mod evaluate;
 pub mod features;
 pub mod import;
+pub mod merge;
 pub mod plot_trial;
 pub mod reproduce;
 pub mod simulate;
@@ -25,6 +26,8 @@ pub struct Cli {
 enum Command {
     /// Simulate a study and write a dataset directory.
     Simulate(simulate::Args),
+    /// Merge the shards of a `simulate --shard I/N` run into one dataset.
+    Merge(merge::Args),
     /// Plot one trial's forces, velocities and power with its true intent.
     PlotTrial(plot_trial::Args),
     /// Import real recordings (CSV + mapping TOML) into a dataset directory.
@@ -49,6 +52,7 @@ enum Command {
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Simulate(a) => simulate::run(a),
+        Command::Merge(a) => merge::run(a),
         Command::PlotTrial(a) => plot_trial::run(a),
         Command::Import(a) => import::run(a),
         Command::Train(a) => train::run(a),

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use scenarios::{run_study, RunOptions, Study};
+use scenarios::{run_range, run_shard, RunOptions, Study};
 
 /// Arguments of `comanip simulate`.
 #[derive(Debug, clap::Args)]
@@ -34,6 +34,12 @@ pub struct Args {
     /// core, and never more than there are trials).
     #[arg(long, value_name = "J")]
     pub jobs: Option<usize>,
+    /// Write only shard I of N of the run (I from 0 to N-1, as Slurm's
+    /// SLURM_ARRAY_TASK_ID and Kubernetes' JOB_COMPLETION_INDEX): the same
+    /// trials, seeds and bytes as in the unsharded run, plus shard.json;
+    /// `comanip merge` joins the shards (deploy/README.md).
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<scenarios::Shard>,
     /// Replace an existing dataset at --out.
     #[arg(long)]
     pub force: bool,
@@ -124,13 +130,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
     let jobs = check_jobs(args.jobs, cores)?;
-    let specs = study.trial_specs(args.trials);
     let options = RunOptions {
         jobs,
         force: args.force,
         progress: true,
     };
-    let summary = run_study(&study, &specs, &args.out, &options).map_err(|e| {
+    let summary = match args.shard {
+        Some(shard) => run_shard(&study, args.trials, shard, &args.out, &options),
+        None => run_range(
+            &study,
+            0..args.trials.unwrap_or(study.interactions),
+            &args.out,
+            &options,
+        ),
+    }
+    .map_err(|e| {
         // A failing trial: say which study (and overrides) it came from.
         if matches!(e, scenarios::Error::Trial { .. }) {
             let mut from = format!("study `{}`", study.name);
@@ -145,10 +159,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             e.into()
         }
     })?;
+    let of = match args.shard {
+        Some(s) => format!(
+            "shard {s} ({} trials, indices {}..{}) of ",
+            summary.manifest.trials.len(),
+            summary.manifest.trials.first().map_or(0, |t| t.index),
+            summary.manifest.trials.last().map_or(0, |t| t.index + 1)
+        ),
+        None => format!("{} trials of ", summary.manifest.trials.len()),
+    };
     println!(
-        "simulated {} trials of study `{}` (seed {}): {} timed out; {:.1} s wall, \
+        "simulated {of}study `{}` (seed {}): {} timed out; {:.1} s wall, \
          {:.0} s simulated (real-time factor {:.0}x), {} on disk in {}",
-        summary.manifest.trials.len(),
         study.name,
         study.seed,
         summary.timed_out,

@@ -12,6 +12,7 @@ mod recognizer_cli_errors;
 mod recognizer_e2e;
 mod regression_recognizer;
 mod reproduce_quick;
+mod shard_merge;
 mod simulate_determinism;
 mod simulate_five_goals;
 mod simulate_seed;
