@@ -321,10 +321,9 @@ pub fn evaluate_rounds<M: Classifier>(
                 let Some(goal) = r.true_goal else { continue };
                 let a = &mut acc[usize::from(r.index > 0)];
                 a.total += 1;
-                for t in r.phase.start..=r.phase.end {
-                    a.truth.push(truth.intent[k][t]);
-                    a.pred.push(voted[t]);
-                }
+                let span = r.phase.start..=r.phase.end;
+                a.truth.extend_from_slice(&truth.intent[k][span.clone()]);
+                a.pred.extend_from_slice(&voted[span]);
                 let hi = rec.index_at(r.phase.tf + slack).min(rec.len() - 1);
                 if let Some(t) = (r.phase.start..=hi).find(|&t| voted[t] == goal) {
                     a.hits += 1;
@@ -367,7 +366,7 @@ mod tests {
         let time: Vec<f64> = (0..n).map(|i| i as f64 / rate).collect();
         let hump = |t: f64, c: f64| (-((t - c) / 0.15).powi(2) / 2.0).exp();
         let mut h = [HandleSignals::default(), HandleSignals::default()];
-        for k in 0..2 {
+        for (k, hk) in h.iter_mut().enumerate() {
             let mut x = 0.0;
             for &t in &time {
                 // Pushes: force along +x; the first stalls (the partner
@@ -375,10 +374,9 @@ mod tests {
                 let f = 10.0 * (hump(t, 1.5) + hump(t, 7.0));
                 let v = 0.05 * hump(t, 1.5) + if t < 7.0 { 0.5 * hump(t, 7.0) } else { 0.5 };
                 x += v / rate;
-                h[k].force.push([f, 0.0, 10.0]);
-                h[k].velocity.push([v, 0.0, 0.0]);
-                h[k].position
-                    .push([x, if k == 0 { -0.3 } else { 0.3 }, 0.8]);
+                hk.force.push([f, 0.0, 10.0]);
+                hk.velocity.push([v, 0.0, 0.0]);
+                hk.position.push([x, if k == 0 { -0.3 } else { 0.3 }, 0.8]);
             }
         }
         Recording {

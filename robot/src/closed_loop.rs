@@ -322,7 +322,7 @@ pub fn measure(
     };
     let end = rec.time.last().copied().unwrap_or(0.0);
     let time_to_goal = (!meta.outcome.timed_out && reached.is_some())
-        .then(|| end - hold_after_arrival - rec.beep_time);
+        .then_some(end - hold_after_arrival - rec.beep_time);
     Ok(TrialMeasures {
         id: meta.id.clone(),
         person: person.importance,

@@ -46,7 +46,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         opts.sweeps.clear();
     }
     opts.transfer = !args.no_transfer;
-    opts.transfer_interactions = args.transfer_interactions.or(args.study.quick.then_some(100));
+    opts.transfer_interactions = args
+        .transfer_interactions
+        .or(args.study.quick.then_some(100));
     opts.closed_loop = !args.no_closed_loop;
     let start = std::time::Instant::now();
     let report =

@@ -38,9 +38,10 @@ fn nan_and_panic_name_the_controller_and_the_time() {
     let s = spec("faulty", Importance::Hard, Some(2), 2, 61);
     for panic in [false, true] {
         let c = Box::new(Faulty { at: 1.5, panic });
-        let e = run_with_controller(&s, &RobotParams::default(), c, &ControllerSpec::Follower)
-            .err()
-            .expect("the trial must fail");
+        let Err(e) = run_with_controller(&s, &RobotParams::default(), c, &ControllerSpec::Follower)
+        else {
+            panic!("the trial must fail");
+        };
         let msg = e.to_string();
         let name = if panic { "panicky" } else { "nan-maker" };
         assert!(msg.contains(name), "{msg}");
