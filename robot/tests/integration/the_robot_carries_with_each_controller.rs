@@ -10,7 +10,7 @@ use robot::{run_robot_trial, ControllerSpec, RobotParams};
 use crate::common::spec;
 
 #[test]
-#[ignore = "target not met yet (session 5): a follower robot does not walk by itself and the virtual person gives way; 96 % of such trials time out (results/closed-loop/)"]
+#[ignore = "target not met yet (session 5): a follower robot does not walk by itself and the virtual person gives way; 92 % of such trials time out (results/closed_loop.csv)"]
 fn a_hard_person_moves_a_follower_robot_to_the_persons_goal() {
     for (g, seed) in [(1, 31), (2, 32), (3, 33)] {
         let s = spec("hf", Importance::Hard, Some(g), 2, seed);
@@ -42,7 +42,7 @@ fn a_leader_robot_takes_a_follower_person_to_its_goal() {
 }
 
 #[test]
-#[ignore = "target not met yet (session 5): the recognizer controller reaches 1 of 3 hard persons' goals (39 % over 60 trials): its voted label flips between goals on the robot's own signals"]
+#[ignore = "target not met yet (session 5): the recognizer controller reaches 1 of 3 hard persons' goals (36 % over the default study, results/closed_loop.csv): its voted label flips between goals on the robot's own signals"]
 fn the_recognizer_robot_reaches_a_hard_persons_goal() {
     // Train on a small human-human study (its own trials, not the test's).
     let study = scenarios::Study::default_study();
