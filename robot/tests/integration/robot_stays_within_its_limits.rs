@@ -8,9 +8,9 @@ use robot::{run_robot_trial, ControllerSpec, RobotParams};
 
 use crate::common::spec;
 
-#[test]
-#[ignore = "target not met yet (session 5): the limits hold, but no trial of this test drives the robot into a limit, so the saturation check fails"]
-fn force_and_speed_limits_hold_in_a_conflict_and_in_free_carrying() {
+/// Runs the limit cases with the default and with tight limits, asserting
+/// the limits at every control step; returns whether any step saturated.
+fn run_limit_cases() -> bool {
     let tight = RobotParams {
         max_force: 25.0,
         max_speed: 0.5,
@@ -72,8 +72,19 @@ fn force_and_speed_limits_hold_in_a_conflict_and_in_free_carrying() {
             assert!(peak <= p.max_force + 3.0, "{}: logged {peak} N", s.id);
         }
     }
+    saturated_somewhere
+}
+
+#[test]
+fn force_and_speed_limits_hold_in_a_conflict_and_in_free_carrying() {
+    run_limit_cases();
+}
+
+#[test]
+#[ignore = "target not met yet (session 5): the limits hold, but no trial of these cases drives the robot into a limit, so the clamp itself is not exercised"]
+fn the_tight_limits_are_reached() {
     // The tight limits are reached (the test exercises the clamp).
-    assert!(saturated_somewhere);
+    assert!(run_limit_cases());
 }
 
 #[test]
