@@ -301,6 +301,14 @@ impl DecisionState {
         self.concessions += 1;
         self.exclude_until = time + EXCLUDE_TIME;
         self.in_conflict = false;
+        // The evidence that made the decision is spent on it: an
+        // accumulator starts again from zero once it has crossed its bound
+        // (sequential-sampling models of choice, Ratcliff & McKoon 2008).
+        // Left at the threshold it froze (the integral is updated only
+        // while the partner holds its own goal), and the conceding partner
+        // never counted as calm: it never agreed on the way, so yaw and
+        // length keeping stayed off for the rest of the trial.
+        self.disagreement = 0.0;
         pulse.start = None;
         // A concession is a fresh decision: the patience with a stall starts
         // anew (the stall timer also ran while the partner led against a
@@ -563,7 +571,8 @@ mod tests {
         assert!(tc > 1.7 && tc < 1.73, "conceded at {tc}");
         assert_eq!(d.first_concession, Some(tc));
         assert_eq!(d.concessions, 1);
-        assert!(d.disagreement > 4.0);
+        // The accumulator that crossed the threshold starts again.
+        assert_eq!(d.disagreement, 0.0);
         // It adopts the goal the felt force points to, not its own.
         assert_eq!(d.inferred, Some(2));
         assert_eq!(d.current_goal(), Some(2));
@@ -830,6 +839,45 @@ mod tests {
             &percept(Vector2::zeros(), Vector2::new(0.5, 0.0)),
         );
         assert!(!d.agreeing);
+    }
+
+    #[test]
+    fn a_conceding_partner_agrees_once_the_dyad_heads_for_the_adopted_goal() {
+        // Own goal g1; 8 N felt toward g3 until it concedes and adopts g3.
+        let mut d = DecisionState::new(Some(0), false, 1.0);
+        let (mut pulse, mut phase) = (PulseState::new(), PhaseState::new());
+        phase.phase = Phase::Navigate;
+        let seen = percept(-8.0 * toward(2), Vector2::zeros());
+        let tc = run(
+            &mut d,
+            &mut pulse,
+            &mut phase,
+            Importance::Soft,
+            &seen,
+            1.0,
+            5.0,
+            |d, _| d.conceded_at.is_some(),
+        )
+        .expect("concedes");
+        assert_eq!(d.inferred, Some(2));
+        // The dyad then heads straight for g3 with no force between the
+        // two: past the concession ramp the partner walks toward g3 and
+        // takes the dyad to agree on the way (its disagreement, frozen at
+        // the threshold, used to keep it from ever agreeing).
+        let going = percept(Vector2::zeros(), 0.4 * toward(2));
+        let agreed = run(
+            &mut d,
+            &mut pulse,
+            &mut phase,
+            Importance::Soft,
+            &going,
+            tc + 0.001,
+            2.0,
+            |d, _| d.agreeing,
+        );
+        let at = agreed.expect("a partner that gave in agrees on the adopted way");
+        assert!(at - tc < 1.0, "agreed {:.3} s after conceding", at - tc);
+        assert_eq!(d.walking_goal(), Some(2));
     }
 
     #[test]
