@@ -468,12 +468,35 @@ pub fn catalogue() -> Vec<RowSpec> {
         RowSpec {
             id: "concession_latency",
             group: "intent and force (truth)",
-            label: "intent changes whose force favours the new goal within 0.5 s",
+            label: "intent changes whose external force favours the new goal within 0.5 s",
             unit: "%",
             truth: true,
             applies: Applies::All,
             range: |_| Some(Range::AtLeast { min: 90.0 }),
             source: "bound; Crago 1976",
+            compute: |ts, _| {
+                let v = flat(ts, |t| truth_of(t).latencies_external.clone());
+                let mut s = percent_stat(&v, |x| x <= 0.5);
+                s.detail = opt_detail(&[
+                    ("median_s", median(&v)),
+                    ("p90_s", quantile(&v, 0.9)),
+                    (
+                        "never",
+                        Some(v.iter().filter(|x| x.is_infinite()).count() as f64),
+                    ),
+                ]);
+                s
+            },
+        },
+        RowSpec {
+            id: "concession_latency_raw",
+            group: "intent and force (truth)",
+            label: "the same on the whole hand force (stretch included)",
+            unit: "%",
+            truth: true,
+            applies: Applies::All,
+            range: info,
+            source: "info: the internal force is shared",
             compute: |ts, _| {
                 let v = flat(ts, |t| truth_of(t).latencies.clone());
                 let mut s = percent_stat(&v, |x| x <= 0.5);

@@ -52,6 +52,8 @@ pub struct TruthMeasures {
     pub first_round: bool,
     /// Latency of every intent change, s (infinite: never turned).
     pub latencies: Vec<f64>,
+    /// The same on the partner's external force ([`external_force`]).
+    pub latencies_external: Vec<f64>,
     /// Dragged time after every concession, s.
     pub dragged: Vec<f64>,
     /// Per follower: beep to its first goal intent, s (infinite: never).
@@ -115,30 +117,36 @@ pub fn measure(
         matches!(p.importance, Importance::Hard | Importance::Soft) && p.goal == Some(c.from)
     };
 
-    // Latency of every change.
+    // Latency of every change, on the whole hand force and on its external
+    // part (the internal stretch or squeeze removed).
     let hold = ((defs.favour_hold_s * rec.sample_rate_hz).ceil() as usize).max(1);
+    let latency = |c: &Change, force: &dyn Fn(usize) -> [f64; 3]| {
+        let h = &rec.handles[c.partner];
+        let (ga, gb) = (rec.goals[c.from - 1].position, rec.goals[c.to - 1].position);
+        let end = next_of(c);
+        let mut run_start: Option<usize> = None;
+        for i in c.index..end {
+            let f = force(i);
+            let p = &h.position[i];
+            let favours = proj(&f, &goal_unit(p, &gb)) > proj(&f, &goal_unit(p, &ga));
+            if favours {
+                let s = *run_start.get_or_insert(i);
+                if i + 1 - s >= hold || i + 1 == end {
+                    return rec.time[s] - rec.time[c.index];
+                }
+            } else {
+                run_start = None;
+            }
+        }
+        f64::INFINITY
+    };
     let latencies = changes
         .iter()
-        .map(|c| {
-            let h = &rec.handles[c.partner];
-            let (ga, gb) = (rec.goals[c.from - 1].position, rec.goals[c.to - 1].position);
-            let end = next_of(c);
-            let mut run_start: Option<usize> = None;
-            for i in c.index..end {
-                let f = &h.force[i];
-                let p = &h.position[i];
-                let favours = proj(f, &goal_unit(p, &gb)) > proj(f, &goal_unit(p, &ga));
-                if favours {
-                    let s = *run_start.get_or_insert(i);
-                    if i + 1 - s >= hold || i + 1 == end {
-                        return rec.time[s] - rec.time[c.index];
-                    }
-                } else {
-                    run_start = None;
-                }
-            }
-            f64::INFINITY
-        })
+        .map(|c| latency(c, &|i| rec.handles[c.partner].force[i]))
+        .collect();
+    let latencies_external = changes
+        .iter()
+        .map(|c| latency(c, &|i| external_force(rec, c.partner, i)))
         .collect();
 
     // Dragged time after every concession.
@@ -228,6 +236,7 @@ pub fn measure(
         pulses_low_before: before(&stretch.low),
         first_round,
         latencies,
+        latencies_external,
         dragged,
         commit,
         commit_travel,
@@ -253,6 +262,32 @@ pub fn moving_average(x: &[f64], half: usize) -> Vec<f64> {
             (prefix[hi] - prefix[lo]) / (hi - lo) as f64
         })
         .collect()
+}
+
+/// Partner `k`'s hand force at sample `i` without the internal force of the
+/// grasp pair: the stretch or squeeze that the two hands exert against each
+/// other along the line between the handles. Along that line the two hand
+/// forces balance up to the tray's mass times its acceleration, so each
+/// partner's axial force there is set by both partners (whatever the one
+/// does, it feels the other's pull); what is left is what the partner does
+/// to move the tray (the internal/external decomposition of a two-point
+/// grasp, Yoshikawa & Nagai 1991). With `e_k` the unit vector from handle
+/// `k` toward the other and `s = (F_k e_k + F_o e_o) / 2` the squeeze, the
+/// external part is `F_k - s e_k` (horizontal; the vertical is kept).
+#[must_use]
+pub fn external_force(rec: &Recording, k: usize, i: usize) -> [f64; 3] {
+    let o = 1 - k;
+    let (fk, fo) = (rec.handles[k].force[i], rec.handles[o].force[i]);
+    let (pk, po) = (rec.handles[k].position[i], rec.handles[o].position[i]);
+    let (dx, dy) = (po[0] - pk[0], po[1] - pk[1]);
+    let n = (dx * dx + dy * dy).sqrt();
+    if n < 1e-9 {
+        return fk;
+    }
+    let e = [dx / n, dy / n];
+    // e_o = -e_k.
+    let squeeze = 0.5 * ((fk[0] * e[0] + fk[1] * e[1]) - (fo[0] * e[0] + fo[1] * e[1]));
+    [fk[0] - squeeze * e[0], fk[1] - squeeze * e[1], fk[2]]
 }
 
 #[cfg(test)]
@@ -315,6 +350,26 @@ mod tests {
             ],
             ..Carry::default()
         }
+    }
+
+    #[test]
+    fn the_external_force_drops_the_stretch_and_keeps_what_moves_the_tray() {
+        let mut rec = conflict(2.6, 0.3).recording();
+        let i = rec.len() / 2;
+        rec.handles[0].position[i] = [1.0, -0.33, 0.9];
+        rec.handles[1].position[i] = [1.0, 0.33, 0.9];
+        // Both pull outward along the handle line with 6 N (a stretch) and
+        // push forward with 2 and 1 N: only the forward pushes are left.
+        rec.handles[0].force[i] = [2.0, -6.0, 10.0];
+        rec.handles[1].force[i] = [1.0, 6.0, 10.0];
+        assert_eq!(external_force(&rec, 0, i), [2.0, 0.0, 10.0]);
+        assert_eq!(external_force(&rec, 1, i), [1.0, 0.0, 10.0]);
+        // Both push toward +y with 3 N on top of a 2 N squeeze: the squeeze
+        // goes, the common push that moves the tray stays with each.
+        rec.handles[0].force[i] = [0.0, 5.0, 10.0];
+        rec.handles[1].force[i] = [0.0, 1.0, 10.0];
+        assert_eq!(external_force(&rec, 0, i), [0.0, 3.0, 10.0]);
+        assert_eq!(external_force(&rec, 1, i), [0.0, 3.0, 10.0]);
     }
 
     #[test]

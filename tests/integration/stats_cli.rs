@@ -65,7 +65,8 @@ fn stats_reports_a_simulated_study_and_the_same_study_without_truth() {
         "per-sample horizontal force change",
         "tray yaw stays within +-60 deg",
         "peak stretch excursion",
-        "intent changes whose force favours the new goal",
+        "intent changes whose external force favours the new goal",
+        "the same on the whole hand force (stretch included)",
         "peak frequency of the vertical hand force",
     ] {
         assert!(out.contains(label), "{label}:\n{out}");
