@@ -14,7 +14,9 @@
 //!   robot's own signals (the person's handle force estimated from the
 //!   robot's F/T sensor and the tray's acceleration, the person's handle
 //!   motion from the tray's rigid geometry) and leads toward the recognized
-//!   goal of the person; it leads to its own task goal when the person stays
+//!   goal of the person (the first goal it recognizes for `confirm_time`,
+//!   another one only after `switch_time`, see [`RecognizerTuning`]); it
+//!   leads to its own task goal when the person stays
 //!   undecided (idle) past a patience time, and yields (stops leading) when
 //!   the person pushes against the lead (insists).
 
@@ -246,6 +248,9 @@ pub struct RecognizerTuning {
     /// How long a recognized goal must persist before the robot commits to
     /// it (or switches to it), s.
     pub confirm_time: f64,
+    /// How long another recognized goal must persist before the robot,
+    /// already leading toward one, switches to it, s.
+    pub switch_time: f64,
     /// How long after the beep the person may stay undecided (recognized
     /// idle) before the robot leads to its own goal, s.
     pub patience: f64,
@@ -261,6 +266,7 @@ impl Default for RecognizerTuning {
     fn default() -> Self {
         RecognizerTuning {
             confirm_time: 0.1,
+            switch_time: 2.0,
             patience: 1.5,
             insist_force: 8.0,
             insist_time: 0.3,
@@ -331,6 +337,45 @@ impl<'a> RecognizerController<'a> {
     }
 }
 
+/// Commits to a recognized goal: the first one that persists for
+/// `confirm_time` (the recognizer was trained on the first action phase, and
+/// its first goal is its most reliable one: 86 % right for hard people on
+/// the default study), another one only once it has persisted for
+/// `switch_time` while the robot leads (a robot that switched after 0.1 s
+/// followed every flip of the label and walked 75 % of hard people to
+/// another goal), and never back to a goal it yielded from. Returns whether
+/// the target changed.
+fn commit(
+    candidate: &mut Label,
+    candidate_since: &mut f64,
+    target: &mut Option<usize>,
+    yielded_from: &mut Option<usize>,
+    tuning: &RecognizerTuning,
+    recognized: Label,
+    t: f64,
+) -> bool {
+    if recognized != *candidate {
+        *candidate = recognized;
+        *candidate_since = t;
+    }
+    let Some(g) = candidate.goal_index() else {
+        return false;
+    };
+    let need = if target.is_some() {
+        tuning.switch_time
+    } else {
+        tuning.confirm_time
+    };
+    let held = t - *candidate_since >= need;
+    if held && *target != Some(g) && *yielded_from != Some(g) {
+        *target = Some(g);
+        *yielded_from = None;
+        true
+    } else {
+        false
+    }
+}
+
 impl Controller for RecognizerController<'_> {
     fn name(&self) -> String {
         "recognizer".into()
@@ -361,18 +406,16 @@ impl Controller for RecognizerController<'_> {
                 lead: self.lead.step(&self.ctx, obs.tray_position, None),
             };
         }
-        // Commit to a recognized goal that persists for `confirm_time`.
-        if self.recognized != self.candidate {
-            self.candidate = self.recognized;
-            self.candidate_since = t;
-        }
-        if let Some(g) = self.candidate.goal_index() {
-            let held = t - self.candidate_since >= self.tuning.confirm_time;
-            if held && self.target != Some(g) && self.yielded_from != Some(g) {
-                self.target = Some(g);
-                self.yielded_from = None;
-                self.insist = 0.0;
-            }
+        if commit(
+            &mut self.candidate,
+            &mut self.candidate_since,
+            &mut self.target,
+            &mut self.yielded_from,
+            &self.tuning,
+            self.recognized,
+            t,
+        ) {
+            self.insist = 0.0;
         }
         // An undecided person: lead to the robot's own goal.
         if self.target.is_none()
@@ -432,6 +475,99 @@ mod tests {
             lead_accel: 0.8,
             lead_slowdown: 0.6,
         }
+    }
+
+    #[test]
+    fn the_first_goal_is_taken_at_once_and_another_only_after_the_switch_time() {
+        let tuning = RecognizerTuning::default();
+        let (mut cand, mut since, mut target, mut yielded) = (Label::IDLE, 0.0, None, None);
+        let mut at = |label: Label, t: f64, target: &mut Option<usize>| {
+            commit(
+                &mut cand,
+                &mut since,
+                target,
+                &mut yielded,
+                &tuning,
+                label,
+                t,
+            )
+        };
+        // Idle commits to nothing.
+        assert!(!at(Label::IDLE, 1.0, &mut target));
+        // g2 held for the confirm time: taken (targets are 1-based).
+        assert!(!at(Label::goal(2), 1.2, &mut target));
+        assert!(!at(
+            Label::goal(2),
+            1.2 + tuning.confirm_time * 0.5,
+            &mut target
+        ));
+        assert!(at(
+            Label::goal(2),
+            1.2 + tuning.confirm_time + 1e-9,
+            &mut target
+        ));
+        assert_eq!(target, Some(2));
+        // A flip to g1 shorter than the switch time changes nothing ...
+        assert!(!at(Label::goal(1), 2.0, &mut target));
+        assert!(!at(
+            Label::goal(1),
+            2.0 + 0.9 * tuning.switch_time,
+            &mut target
+        ));
+        assert!(!at(
+            Label::goal(2),
+            2.0 + 0.95 * tuning.switch_time,
+            &mut target
+        ));
+        assert_eq!(target, Some(2));
+        // ... one that persists does.
+        assert!(!at(Label::goal(1), 5.0, &mut target));
+        assert!(at(
+            Label::goal(1),
+            5.0 + tuning.switch_time + 1e-9,
+            &mut target
+        ));
+        assert_eq!(target, Some(1));
+    }
+
+    #[test]
+    fn a_yielded_goal_is_not_taken_back() {
+        let tuning = RecognizerTuning::default();
+        let (mut cand, mut since) = (Label::IDLE, 0.0);
+        let (mut target, mut yielded) = (None, Some(2));
+        for i in 0..1000 {
+            let t = 1.0 + f64::from(i) * 0.005;
+            assert!(!commit(
+                &mut cand,
+                &mut since,
+                &mut target,
+                &mut yielded,
+                &tuning,
+                Label::goal(2),
+                t
+            ));
+        }
+        assert_eq!(target, None);
+        // Another goal is taken at the confirm time (no target: not a switch).
+        assert!(!commit(
+            &mut cand,
+            &mut since,
+            &mut target,
+            &mut yielded,
+            &tuning,
+            Label::goal(1),
+            7.0
+        ));
+        assert!(commit(
+            &mut cand,
+            &mut since,
+            &mut target,
+            &mut yielded,
+            &tuning,
+            Label::goal(1),
+            7.0 + tuning.confirm_time + 1e-9
+        ));
+        assert_eq!((target, yielded), (Some(1), None));
     }
 
     #[test]
