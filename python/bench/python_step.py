@@ -1,0 +1,69 @@
+"""Gymnasium step time vs the Rust-only step at the same control rate.
+
+    python python/bench/python_step.py [--steps N] [--control-hz HZ]
+
+Both loops run in this process, one after the other, on the same episodes:
+the Python loop steps ``comanip.gym.TrayCarryEnv`` (``env.step``: the
+Python wrapper, the pyo3 call, the observation array and info dict), with
+action (0, 0) (a pure admittance follower; the hard person leads), resetting
+with the next seed whenever an episode ends; the Rust loop
+(``comanip._core.bench_rust_steps``) runs the same ``step`` in Rust with
+the same core seeds, without Python in the loop. Prints the median step
+times and their ratio.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+from comanip import _core
+from comanip.gym import TrayCarryEnv
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--steps", type=int, default=3000)
+    ap.add_argument("--control-hz", type=float, default=50.0)
+    ap.add_argument("--study", default="builtin:quick")
+    ap.add_argument("--partner", default="hard")
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+
+    env = TrayCarryEnv(study=args.study, partner=args.partner, control_hz=args.control_hz)
+    action = np.zeros(2, dtype=np.float32)
+    seed = args.seed
+    env.reset(seed=seed)
+    seeds = [env.core_seed]
+    py_times = []
+    for _ in range(args.steps):
+        t0 = time.perf_counter()
+        _, _, term, trunc, _ = env.step(action)
+        py_times.append(time.perf_counter() - t0)
+        if term or trunc:
+            seed += 1
+            env.reset(seed=seed)
+            seeds.append(env.core_seed)
+
+    rust_times = _core.bench_rust_steps(
+        args.steps, seeds, study=args.study, partner=args.partner, control_hz=args.control_hz
+    )
+    py_med = statistics.median(py_times)
+    rust_med = statistics.median(rust_times)
+    period = 1e3 / args.control_hz
+    print(
+        f"TrayCarry-v0 at {args.control_hz:g} Hz ({1000 / args.control_hz:g} physics steps per "
+        f"control step), {args.steps} steps over {len(seeds)} episodes, study {args.study}, "
+        f"partner {args.partner}"
+    )
+    print(f"gymnasium env.step median: {py_med * 1e6:9.1f} us  (mean {statistics.fmean(py_times) * 1e6:.1f})")
+    print(f"rust-only step   median:   {rust_med * 1e6:9.1f} us  (mean {statistics.fmean(rust_times) * 1e6:.1f})")
+    print(f"ratio python / rust:       {py_med / rust_med:9.3f}  (target <= 2)")
+    print(f"real-time factor (python): {period / (py_med * 1e3):9.1f}x")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,156 @@
+"""The Gymnasium environment ``comanip/TrayCarry-v0``: be the robot partner.
+
+One simulated person (a virtual partner of the study, at handle 1) carries
+the tray with the robot (the ``robot`` crate's admittance-controlled arm on
+a mobile base, at handle 2). The agent sets the robot's **lead velocity**
+each control step; the arm's admittance still yields to the force it feels,
+exactly as the robot's built-in controllers (follower, leader, recognizer)
+drive it. Importing this module registers the environment::
+
+    import gymnasium, comanip.gym
+    env = gymnasium.make("comanip/TrayCarry-v0", study="builtin:quick", partner="hard")
+
+Spaces (``n`` = the study's goals; world frame, SI units):
+
+* action ``Box(-1, 1, (2,), float32)``: the lead velocity ``(vx, vy)`` in
+  units of the robot's lead speed (0.8 m/s); components outside are
+  clipped; ``(0, 0)`` is a pure admittance follower.
+* observation ``Box(-inf, inf, (15 + 2 n,), float32)``, what the robot
+  senses (at its 200 Hz outer loop, 5 ms sensing delay): ``[0:3]`` its own
+  wrist force (N, on the tray, with sensor noise), ``[3:6]`` its handle
+  velocity, ``[6:9]`` tray-centre position, ``[9]`` tray yaw (rad, 0 = the
+  dyad faces +x), ``[10:13]`` tray-centre velocity, ``[13]`` time since the
+  start beep (s), ``[14]`` 1 once the tray is carried, ``[15:]`` the goal
+  positions ``x1 y1 x2 y2 ...``.
+
+Reward per control step (weights are constructor arguments)::
+
+    w_progress * (d_before - d_after)        # metres toward the target goal
+  - w_stretch  * integral |stretch| dt       # internal force along the tray, N s
+  - w_effort   * integral |F_robot,xy| dt    # the robot's horizontal force, N s
+  + w_goal       at termination at the target goal
+  - w_wrong_goal at termination at another goal
+
+The target goal is the person's goal (``info["person_goal"]``; for a
+follower person the robot's own task goal). ``terminated`` when the trial
+ends at a goal (the tray rests within the arrival radius, a partner
+releases, after the rig's hold time), ``truncated`` at the time limit
+(the study's ``max_duration``, or ``max_duration=``). ``reset(seed=...)``
+draws the trial from the study and seeds the simulation: the same seed
+gives the same episode, bit for bit.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Dict, Optional, Tuple
+
+import numpy as np
+
+try:
+    import gymnasium
+    from gymnasium import spaces
+except ImportError as e:  # pragma: no cover - depends on the install
+    raise ImportError("comanip.gym needs gymnasium: pip install 'comanip[gym]'") from e
+
+from . import _core
+from ._core import ComanipError
+
+ENV_ID = "comanip/TrayCarry-v0"
+
+
+class TrayCarryEnv(gymnasium.Env):
+    """The robot partner of a tray-carrying dyad (see the module docstring).
+
+    Arguments: ``study`` (a TOML file or ``builtin:NAME``, default
+    ``builtin:quick``), ``partner`` (the person: ``hard``, ``soft``,
+    ``follower`` or ``None`` as the study draws it per trial), ``goal`` (the
+    person's goal, 1-based; ``None``: the trial's or a random one),
+    ``control_hz`` (the agent's rate, a divisor of the 1 kHz physics rate;
+    default 50), ``max_duration`` (time limit, s), ``robot_control_hz``
+    (the arm's outer loop, 200 or 1000) and the reward weights.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(
+        self,
+        study: Optional[str] = "builtin:quick",
+        partner: Optional[str] = "hard",
+        goal: Optional[int] = None,
+        control_hz: float = 50.0,
+        max_duration: Optional[float] = None,
+        robot_control_hz: float = 200.0,
+        w_progress: float = 10.0,
+        w_stretch: float = 0.02,
+        w_effort: float = 0.002,
+        w_goal: float = 10.0,
+        w_wrong_goal: float = 5.0,
+        render_mode: Optional[str] = None,
+    ):
+        if render_mode is not None:
+            raise ComanipError(f"render_mode={render_mode!r}: the environment does not render")
+        if goal is not None and goal < 1:
+            raise ComanipError(f"goal={goal}: expected a goal number >= 1")
+        self._core = _core.TrayCarryCore(
+            study=None if study is None else str(study),
+            partner=partner,
+            goal=goal,
+            control_hz=float(control_hz),
+            max_duration=max_duration,
+            robot_control_hz=float(robot_control_hz),
+            w_progress=w_progress,
+            w_stretch=w_stretch,
+            w_effort=w_effort,
+            w_goal=w_goal,
+            w_wrong_goal=w_wrong_goal,
+        )
+        self.render_mode = None
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self.observation_space = spaces.Box(
+            -np.inf, np.inf, shape=(self._core.obs_dim,), dtype=np.float32
+        )
+        self.goals = self._core.goals
+        self.control_hz = self._core.control_hz
+        self.lead_speed = self._core.lead_speed
+        self.max_duration = self._core.max_duration
+        self.core_seed: Optional[int] = None
+
+    def reset(
+        self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
+    ) -> Tuple[np.ndarray, Dict[str, Any]]:
+        super().reset(seed=seed)
+        # One draw of the env's seeded generator seeds the Rust episode.
+        self.core_seed = int(self.np_random.integers(0, 2**63 - 1))
+        obs, info = self._core.reset(self.core_seed)
+        return obs, dict(info)
+
+    def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
+        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        if a.shape != (2,):
+            raise ComanipError(f"action of shape {np.shape(action)}: expected (2,) (vx, vy)")
+        obs, reward, terminated, truncated, info = self._core.step(float(a[0]), float(a[1]))
+        return obs, float(reward), bool(terminated), bool(truncated), dict(info)
+
+
+def register_envs() -> None:
+    """Registers ``comanip/TrayCarry-v0`` (idempotent)."""
+    if ENV_ID not in gymnasium.registry:
+        gymnasium.register(id=ENV_ID, entry_point="comanip.gym:TrayCarryEnv")
+
+
+def leader_action(obs: np.ndarray, goal: int) -> np.ndarray:
+    """A scripted policy: lead straight to goal ``goal`` (1-based) from the observed tray position.
+
+    Full lead speed far from the goal, slowing within 0.5 m so that the tray
+    comes to rest inside the arrival radius.
+    """
+    g = obs[15 + 2 * (goal - 1) : 17 + 2 * (goal - 1)].astype(np.float64)
+    d = g - obs[6:8].astype(np.float64)
+    dist = float(np.hypot(d[0], d[1]))
+    if dist < 1e-9:
+        return np.zeros(2, dtype=np.float32)
+    speed = min(1.0, dist / 0.5)
+    return (d / dist * speed).astype(np.float32)
+
+
+register_envs()
