@@ -106,9 +106,19 @@ class TrayCarryEnv(gymnasium.Env):
         )
         self.render_mode = None
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
-        self.observation_space = spaces.Box(
-            -np.inf, np.inf, shape=(self._core.obs_dim,), dtype=np.float32
-        )
+        n = self._core.obs_dim
+        high = np.empty(n, dtype=np.float32)
+        high[0:3] = 1e3  # wrist force, N (the arm's limit is 60 N)
+        high[3:6] = 10.0  # handle velocity, m/s
+        high[6:9] = 1e4  # tray position, m
+        high[9] = np.pi  # yaw, rad
+        high[10:13] = 10.0  # tray velocity, m/s (the rig's bound is lower)
+        high[13] = 1e4  # time since the beep, s
+        high[14] = 1.0  # carried
+        high[15:] = 1e4  # goal positions, m
+        low = -high
+        low[14] = 0.0
+        self.observation_space = spaces.Box(low, high, dtype=np.float32)
         self.goals = self._core.goals
         self.control_hz = self._core.control_hz
         self.lead_speed = self._core.lead_speed

@@ -221,7 +221,46 @@ impl PyOnlineRecognizer {
     }
 }
 
+/// The offline path of the recognizer crate on trial `trial` of the dataset
+/// at `dir`, loaded by the Rust reader: `Pipeline::predict_stream` and
+/// `vote_sequence` (what evaluation and scoring run); voted label codes,
+/// shape `(n, 2)` uint8, the model's training goals. The online
+/// recognizer gives the same labels (the recognizer crate's own tests
+/// check it); here it checks the binding's sample layout.
+#[pyfunction]
+fn predict_offline<'py>(
+    py: Python<'py>,
+    model: PathBuf,
+    dir: PathBuf,
+    trial: &str,
+) -> PyResult<Bound<'py, PyArray2<u8>>> {
+    let out = py.detach(|| {
+        guard("predict_offline", || {
+            let mf = ModelFile::load(&model).map_err(|e| rust_err(&e))?;
+            let ds = recording::dataset::Dataset::open(&dir).map_err(|e| rust_err(&e))?;
+            let (rec, _) = ds.load_id(trial).map_err(|e| rust_err(&e))?;
+            let pipe = &mf.pipeline;
+            let raw = pipe.predict_stream(&rec).map_err(|e| rust_err(&e))?;
+            let nc = pipe.n_outputs(pipe.goals.len());
+            let vb = pipe.params.evaluation.vote_buffer;
+            let v = [
+                recognizer::vote::vote_sequence(&raw[0], vb, nc),
+                recognizer::vote::vote_sequence(&raw[1], vb, nc),
+            ];
+            let n = v[0].len();
+            let mut out = Array2::<u8>::zeros((n, 2));
+            for i in 0..n {
+                out[[i, 0]] = v[0][i].0;
+                out[[i, 1]] = v[1][i].0;
+            }
+            Ok(out)
+        })
+    })?;
+    Ok(out.into_pyarray(py))
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyOnlineRecognizer>()?;
+    m.add_function(wrap_pyfunction!(predict_offline, m)?)?;
     Ok(())
 }

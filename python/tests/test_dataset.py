@@ -101,7 +101,10 @@ def test_other_bad_input(tmp_path, quick3):
     # An existing dataset is not replaced without force.
     with pytest.raises(comanip.ComanipError):
         comanip.simulate(out, study=QUICK, trials=1)
-    with pytest.raises(comanip.ComanipError, match="manifest.json"):
+    with pytest.raises(comanip.ComanipError, match="nothing_here: no such dataset folder"):
         comanip.read_dataset(tmp_path / "nothing_here")
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(comanip.ComanipError, match="manifest.json"):
+        comanip.read_dataset(tmp_path / "empty")
     with pytest.raises(comanip.ComanipError, match="backend"):
         comanip.read_dataset(out, backend="excel")

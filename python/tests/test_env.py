@@ -91,7 +91,7 @@ def test_leading_to_a_wrong_goal_is_penalised():
 
 
 def test_time_limit_truncates():
-    env = TrayCarryEnv(study=QUICK, partner="hard", max_duration=1.0)
+    env = TrayCarryEnv(study=QUICK, partner="hard", max_duration=3.0)
     obs, info = env.reset(seed=0)
     steps = 0
     while True:
@@ -100,7 +100,8 @@ def test_time_limit_truncates():
         if term or trunc:
             break
     assert trunc and not term
-    assert steps == 50  # 1 s at 50 Hz
+    assert steps == 150  # 3 s at 50 Hz
+    assert info["time"] >= 3.0
     with pytest.raises(comanip.ComanipError, match="reset"):
         env.step(np.zeros(2))
 

@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 import comanip
+from comanip import _core
 
 
 def test_online_recognizer_on_arrays(model_file):
@@ -25,23 +26,22 @@ def test_online_recognizer_on_arrays(model_file):
     assert (codes[:, 0] > 0).any() or (codes[:, 1] > 0).any()
 
 
-def test_recognizer_labels_track_the_truth(model_file):
-    """Over the training trials, the voted intent agrees with the truth well above chance."""
+def test_online_equals_the_rust_offline_path(model_file):
+    """OnlineRecognizer.run on pyarrow-read rows equals the recognizer crate's
+    offline predict_stream + vote on the Rust-loaded recording (the sample
+    layout, goals and voting of the binding are the crate's)."""
     model, data = model_file
     rec = comanip.OnlineRecognizer(model)
     df = comanip.read_dataset(data)
-    agree = total = 0
-    for _, trial in df.groupby("trial", sort=False):
+    ids = list(dict.fromkeys(df["trial"]))
+    nonidle = 0
+    for t in ids[:6]:
         rec.reset()
-        codes = rec.run(trial)
-        for k in (1, 2):
-            truth = trial[f"truth_intent{k}"].to_numpy()
-            moving = truth > 0
-            agree += int((codes[moving, k - 1] == truth[moving]).sum())
-            total += int(moving.sum())
-    assert total > 0
-    n_goals = rec.n_goals
-    assert agree / total > 1.0 / n_goals + 0.1, agree / total
+        online = rec.run(df[df["trial"] == t])
+        offline = _core.predict_offline(str(model), str(data), t)
+        np.testing.assert_array_equal(online, offline, err_msg=t)
+        nonidle += int((online > 0).sum())
+    assert nonidle > 0
 
 
 def test_recognizer_errors(tmp_path, model_file):
