@@ -31,13 +31,28 @@ def main() -> None:
     ap.add_argument("--study", default="builtin:quick")
     ap.add_argument("--partner", default="hard")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument(
+        "--make",
+        action="store_true",
+        help="step the env made by gymnasium.make (with its checker and order wrappers)",
+    )
     args = ap.parse_args()
 
-    env = TrayCarryEnv(study=args.study, partner=args.partner, control_hz=args.control_hz)
+    if args.make:
+        import gymnasium
+
+        env = gymnasium.make(
+            "comanip.gym:comanip/TrayCarry-v0",
+            study=args.study,
+            partner=args.partner,
+            control_hz=args.control_hz,
+        )
+    else:
+        env = TrayCarryEnv(study=args.study, partner=args.partner, control_hz=args.control_hz)
     action = np.zeros(2, dtype=np.float32)
     seed = args.seed
     env.reset(seed=seed)
-    seeds = [env.core_seed]
+    seeds = [env.unwrapped.core_seed]
     py_times = []
     for _ in range(args.steps):
         t0 = time.perf_counter()
@@ -46,7 +61,7 @@ def main() -> None:
         if term or trunc:
             seed += 1
             env.reset(seed=seed)
-            seeds.append(env.core_seed)
+            seeds.append(env.unwrapped.core_seed)
 
     rust_times = _core.bench_rust_steps(
         args.steps, seeds, study=args.study, partner=args.partner, control_hz=args.control_hz
@@ -57,7 +72,7 @@ def main() -> None:
     print(
         f"TrayCarry-v0 at {args.control_hz:g} Hz ({1000 / args.control_hz:g} physics steps per "
         f"control step), {args.steps} steps over {len(seeds)} episodes, study {args.study}, "
-        f"partner {args.partner}"
+        f"partner {args.partner}, env {'gymnasium.make' if args.make else 'TrayCarryEnv'}"
     )
     print(f"gymnasium env.step median: {py_med * 1e6:9.1f} us  (mean {statistics.fmean(py_times) * 1e6:.1f})")
     print(f"rust-only step   median:   {rust_med * 1e6:9.1f} us  (mean {statistics.fmean(rust_times) * 1e6:.1f})")

@@ -62,8 +62,8 @@ class TrayCarryEnv(gymnasium.Env):
     """The robot partner of a tray-carrying dyad (see the module docstring).
 
     Arguments: ``study`` (a TOML file or ``builtin:NAME``, default
-    ``builtin:quick``), ``partner`` (the person: ``hard``, ``soft``,
-    ``follower`` or ``None`` as the study draws it per trial), ``goal`` (the
+    ``builtin:icmi23``), ``partner`` (the person: ``hard`` (default),
+    ``soft``, ``follower`` or ``None`` as the study draws it per trial), ``goal`` (the
     person's goal, 1-based; ``None``: the trial's or a random one),
     ``control_hz`` (the agent's rate, a divisor of the 1 kHz physics rate;
     default 50), ``max_duration`` (time limit, s), ``robot_control_hz``
@@ -74,7 +74,7 @@ class TrayCarryEnv(gymnasium.Env):
 
     def __init__(
         self,
-        study: Optional[str] = "builtin:quick",
+        study: Optional[str] = None,
         partner: Optional[str] = "hard",
         goal: Optional[int] = None,
         control_hz: float = 50.0,

@@ -37,7 +37,8 @@ pub(crate) fn load_study(study: Option<&str>, seed: Option<u64>) -> PyResult<Stu
                 let b = b.strip_suffix(".toml").unwrap_or(b);
                 let all = built_ins();
                 let Some((n, text)) = all.iter().find(|(n, _)| *n == b) else {
-                    let names: Vec<String> = all.iter().map(|(n, _)| format!("builtin:{n}")).collect();
+                    let names: Vec<String> =
+                        all.iter().map(|(n, _)| format!("builtin:{n}")).collect();
                     return Err(err(format!(
                         "study `{name}`: no such built-in study; the built-in ones are {}",
                         names.join(", ")
@@ -49,7 +50,8 @@ pub(crate) fn load_study(study: Option<&str>, seed: Option<u64>) -> PyResult<Stu
         },
     };
     if let Some(seed) = seed {
-        s.set_seed(seed).map_err(|e| err(format!("seed: {}", crate::chain(&e))))?;
+        s.set_seed(seed)
+            .map_err(|e| err(format!("seed: {}", crate::chain(&e))))?;
     }
     Ok(s)
 }
@@ -57,7 +59,10 @@ pub(crate) fn load_study(study: Option<&str>, seed: Option<u64>) -> PyResult<Stu
 /// The names of the built-in studies (`builtin:NAME`).
 #[pyfunction]
 fn builtin_studies() -> Vec<String> {
-    built_ins().iter().map(|(n, _)| format!("{BUILT_IN_PREFIX}{n}")).collect()
+    built_ins()
+        .iter()
+        .map(|(n, _)| format!("{BUILT_IN_PREFIX}{n}"))
+        .collect()
 }
 
 /// A study's summary: `name`, `origin`, `seed`, `interactions`, `goals`
@@ -127,10 +132,23 @@ fn simulate<'py>(
     };
     let n = trials.unwrap_or(s.interactions);
     let summary = py
-        .detach(|| guard("simulate", || run_range(&s, 0..n, &out, &options).map_err(|e| e.to_string()).map_err(err)))
+        .detach(|| {
+            guard("simulate", || {
+                run_range(&s, 0..n, &out, &options)
+                    .map_err(|e| e.to_string())
+                    .map_err(err)
+            })
+        })
         .map_err(|e| {
             // Say which study a failing trial came from, as the binary does.
-            Python::attach(|py| err(format!("study `{}` ({}): {}", s.name, s.origin(), e.value(py))))
+            Python::attach(|py| {
+                err(format!(
+                    "study `{}` ({}): {}",
+                    s.name,
+                    s.origin(),
+                    e.value(py)
+                ))
+            })
         })?;
     let d = PyDict::new(py);
     d.set_item("study", &s.name)?;
@@ -158,7 +176,10 @@ fn columns(rec: &Recording, truth: &GroundTruth) -> Vec<(String, Column)> {
                 1 => &h.position,
                 _ => &h.velocity,
             };
-            cols.push((name.clone(), Column::F(sig.iter().map(|v| v[i % 3]).collect())));
+            cols.push((
+                name.clone(),
+                Column::F(sig.iter().map(|v| v[i % 3]).collect()),
+            ));
         }
     }
     let tray = rec.tray.as_ref();
@@ -215,7 +236,9 @@ fn simulate_trial<'py>(
         )));
     };
     let out = py.detach(|| {
-        guard("simulate_trial", || sim::run_trial(&spec).map_err(|e| rust_err(&e)))
+        guard("simulate_trial", || {
+            sim::run_trial(&spec).map_err(|e| rust_err(&e))
+        })
     })?;
     let meta = serde_json::to_string(&out.meta(&spec)).map_err(|e| rust_err(&e))?;
     let d = PyDict::new(py);
@@ -253,8 +276,14 @@ fn load_trial<'py>(py: Python<'py>, dir: PathBuf, trial: &str) -> PyResult<Bound
     })?;
     let n = rec.len();
     let truth_or_empty = truth.clone().unwrap_or(GroundTruth {
-        intent: [vec![recording::Label::IDLE; n], vec![recording::Label::IDLE; n]],
-        phase: [vec![recording::Phase::Rest; n], vec![recording::Phase::Rest; n]],
+        intent: [
+            vec![recording::Label::IDLE; n],
+            vec![recording::Label::IDLE; n],
+        ],
+        phase: [
+            vec![recording::Phase::Rest; n],
+            vec![recording::Phase::Rest; n],
+        ],
     });
     let d = PyDict::new(py);
     for (name, c) in columns(&rec, &truth_or_empty) {

@@ -188,7 +188,10 @@ impl TrayCarryCore {
         }
         let dt = study.rig.physics_dt;
         let per = 1.0 / (control_hz * dt);
-        if !(control_hz.is_finite() && control_hz > 0.0) || per < 1.0 || (per - per.round()).abs() > 1e-6 {
+        if !(control_hz.is_finite() && control_hz > 0.0)
+            || per < 1.0
+            || (per - per.round()).abs() > 1e-6
+        {
             return Err(err(format!(
                 "control_hz={control_hz}: expected a rate that divides the physics rate {} Hz (e.g. 50, 100, 200)",
                 1.0 / dt
@@ -537,7 +540,13 @@ impl TrayCarryCore {
         py: Python<'py>,
         ax: f64,
         ay: f64,
-    ) -> PyResult<(Bound<'py, numpy::PyArray1<f32>>, f64, bool, bool, Bound<'py, PyDict>)> {
+    ) -> PyResult<(
+        Bound<'py, numpy::PyArray1<f32>>,
+        f64,
+        bool,
+        bool,
+        Bound<'py, PyDict>,
+    )> {
         let out = guard("step", || self.step_inner([ax, ay]))?;
         Ok((
             self.obs_vec().into_pyarray(py),

@@ -28,7 +28,7 @@ mod env;
 mod online;
 
 create_exception!(
-    _core,
+    comanip,
     ComanipError,
     PyValueError,
     "An error of the comanip library (bad study, dataset, model, parameter or a failed simulation); the message is the Rust one, with file, field and line."

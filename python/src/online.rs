@@ -78,7 +78,11 @@ impl PyOnlineRecognizer {
     #[new]
     #[pyo3(signature = (model, goals=None))]
     fn new(py: Python<'_>, model: PathBuf, goals: Option<Vec<(f64, f64)>>) -> PyResult<Self> {
-        let mf = py.detach(|| guard("OnlineRecognizer", || ModelFile::load(&model).map_err(|e| rust_err(&e))))?;
+        let mf = py.detach(|| {
+            guard("OnlineRecognizer", || {
+                ModelFile::load(&model).map_err(|e| rust_err(&e))
+            })
+        })?;
         let goals: Vec<Goal> = match goals {
             None => mf.pipeline.goals.clone(),
             Some(g) => {

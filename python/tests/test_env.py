@@ -1,3 +1,5 @@
+import functools
+
 import numpy as np
 import pytest
 
@@ -28,6 +30,10 @@ def test_make_and_spaces():
     g = np.array([(x, y) for _, x, y in env.unwrapped.goals], dtype=np.float32).ravel()
     np.testing.assert_array_equal(obs[15:], g)
     env.close()
+    # The module:id form imports comanip.gym itself.
+    env2 = gymnasium.make("comanip.gym:" + ENV_ID, study=QUICK, partner="soft")
+    obs2, _ = env2.reset(seed=3)
+    np.testing.assert_array_equal(obs, obs2)
 
 
 def rollout(env, seed, steps=150):
@@ -125,10 +131,11 @@ def test_bad_arguments_raise():
         env.step(np.zeros(3))
 
 
-def test_async_vector_env_matches_single_envs():
-    venv = gymnasium.vector.AsyncVectorEnv(
-        [lambda: TrayCarryEnv(study=QUICK, partner="hard") for _ in range(2)]
-    )
+@pytest.mark.parametrize("context", ["fork", "spawn"])
+def test_async_vector_env_matches_single_envs(context):
+    # spawn pickles the constructors (no state shared with this process).
+    make = functools.partial(TrayCarryEnv, study=QUICK, partner="hard")
+    venv = gymnasium.vector.AsyncVectorEnv([make, make], context=context)
     try:
         obs, infos = venv.reset(seed=[21, 22])
         actions = np.array([[0.5, 0.0], [0.0, 0.5]], dtype=np.float32)
