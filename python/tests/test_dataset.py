@@ -108,3 +108,29 @@ def test_other_bad_input(tmp_path, quick3):
         comanip.read_dataset(tmp_path / "empty")
     with pytest.raises(comanip.ComanipError, match="backend"):
         comanip.read_dataset(out, backend="excel")
+
+
+def test_simulate_is_deterministic_for_any_jobs(tmp_path):
+    a = tmp_path / "a"
+    b = tmp_path / "b"
+    c = tmp_path / "c"
+    comanip.simulate(a, study=QUICK, trials=2, seed=5, jobs=1)
+    comanip.simulate(b, study=QUICK, trials=2, seed=5, jobs=2)
+    comanip.simulate(c, study=QUICK, trials=2, seed=6, jobs=2)
+    files = sorted(p.name for p in (a / "trials").iterdir())
+    assert len(files) == 2
+    for f in files:
+        assert (a / "trials" / f).read_bytes() == (b / "trials" / f).read_bytes()
+    assert (a / "manifest.json").read_bytes() == (b / "manifest.json").read_bytes()
+    assert comanip.read_manifest(a)["seed"] == 5
+    assert (a / "trials" / files[0]).read_bytes() != (c / "trials" / files[0]).read_bytes()
+
+
+def test_study_info_and_builtins():
+    names = comanip.builtin_studies()
+    assert "builtin:icmi23" in names and "builtin:quick" in names
+    info = comanip.study_info(QUICK)
+    assert info["interactions"] == 150 and info["seed"] == 2023
+    assert [g[0] for g in info["goals"]] == ["g1", "g2", "g3"]
+    assert comanip.study_info()["name"] == "icmi23"
+    assert comanip.study_info(QUICK, seed=9)["seed"] == 9
