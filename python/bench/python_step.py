@@ -36,6 +36,13 @@ def main() -> None:
         action="store_true",
         help="step the env made by gymnasium.make (with its checker and order wrappers)",
     )
+    ap.add_argument(
+        "--vector",
+        type=int,
+        default=0,
+        metavar="K",
+        help="also measure gymnasium.vector.AsyncVectorEnv with K workers (throughput)",
+    )
     args = ap.parse_args()
 
     if args.make:
@@ -78,6 +85,37 @@ def main() -> None:
     print(f"rust-only step   median:   {rust_med * 1e6:9.1f} us  (mean {statistics.fmean(rust_times) * 1e6:.1f})")
     print(f"ratio python / rust:       {py_med / rust_med:9.3f}  (target <= 2)")
     print(f"real-time factor (python): {period / (py_med * 1e3):9.1f}x")
+    if args.vector:
+        vector_throughput(args, py_times)
+
+
+def vector_throughput(args: argparse.Namespace, py_times: list) -> None:
+    """Env steps per second of K AsyncVectorEnv workers vs the single env above."""
+    import functools
+
+    import gymnasium
+
+    k = args.vector
+    make = functools.partial(
+        TrayCarryEnv, study=args.study, partner=args.partner, control_hz=args.control_hz
+    )
+    venv = gymnasium.vector.AsyncVectorEnv([make] * k)
+    try:
+        venv.reset(seed=[args.seed + i for i in range(k)])
+        actions = np.zeros((k, 2), dtype=np.float32)
+        n = max(1, args.steps // k)
+        t0 = time.perf_counter()
+        for _ in range(n):
+            venv.step(actions)
+        wall = time.perf_counter() - t0
+    finally:
+        venv.close()
+    single = len(py_times) / sum(py_times)
+    vec = n * k / wall
+    print(
+        f"AsyncVectorEnv x{k}: {vec:9.0f} env steps/s vs {single:.0f} for one env "
+        f"in this process ({vec / single:.2f}x)"
+    )
 
 
 if __name__ == "__main__":
