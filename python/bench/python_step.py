@@ -41,7 +41,7 @@ def main() -> None:
         type=int,
         default=0,
         metavar="K",
-        help="also measure gymnasium.vector.AsyncVectorEnv with K workers (throughput)",
+        help="also measure the throughput of K envs in gymnasium.vector.AsyncVectorEnv and in TrayCarryVectorEnv",
     )
     args = ap.parse_args()
 
@@ -113,8 +113,23 @@ def vector_throughput(args: argparse.Namespace, py_times: list) -> None:
     single = len(py_times) / sum(py_times)
     vec = n * k / wall
     print(
-        f"AsyncVectorEnv x{k}: {vec:9.0f} env steps/s vs {single:.0f} for one env "
+        f"AsyncVectorEnv x{k}:     {vec:9.0f} env steps/s vs {single:.0f} for one env "
         f"in this process ({vec / single:.2f}x)"
+    )
+    from comanip.gym import TrayCarryVectorEnv
+
+    renv = TrayCarryVectorEnv(
+        k, study=args.study, partner=args.partner, control_hz=args.control_hz
+    )
+    renv.reset(seed=args.seed)
+    t0 = time.perf_counter()
+    for _ in range(n):
+        renv.step(actions)
+    wall = time.perf_counter() - t0
+    rv = n * k / wall
+    print(
+        f"TrayCarryVectorEnv x{k}: {rv:9.0f} env steps/s vs {single:.0f} for one env "
+        f"({rv / single:.2f}x; Rust threads, GIL released)"
     )
 
 

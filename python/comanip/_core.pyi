@@ -95,3 +95,23 @@ def bench_rust_steps(
     control_hz: float = 50.0,
 ) -> List[float]: ...
 def predict_offline(model: str, dir: str, trial: str) -> npt.NDArray[np.uint8]: ...
+
+class TrayCarryBatchCore:
+    def __init__(self, n: int, **kwargs: Any) -> None: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def obs_dim(self) -> int: ...
+    def reset(
+        self, indices: List[int], seeds: List[int]
+    ) -> Tuple[npt.NDArray[np.float32], List[Tuple[int, int]]]: ...
+    def step(
+        self, actions: npt.NDArray[np.float64], active: Optional[List[bool]] = None
+    ) -> Tuple[
+        npt.NDArray[np.float32],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.int64],
+        npt.NDArray[np.float64],
+    ]: ...

@@ -52,10 +52,30 @@ try:
 except ImportError as e:  # pragma: no cover - depends on the install
     raise ImportError("comanip.gym needs gymnasium: pip install 'comanip[gym]'") from e
 
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
 from . import _core
 from ._core import ComanipError
 
 ENV_ID = "comanip/TrayCarry-v0"
+
+
+def observation_space(n: int) -> spaces.Box:
+    """The observation space of ``n`` values (15 + 2 per goal), bounds by channel."""
+    high = np.empty(n, dtype=np.float32)
+    high[0:3] = 1e3  # wrist force, N (the arm's limit is 60 N)
+    high[3:6] = 10.0  # handle velocity, m/s
+    high[6:9] = 1e4  # tray position, m
+    high[9] = np.pi  # yaw, rad
+    high[10:13] = 10.0  # tray velocity, m/s (the rig's bound is lower)
+    high[13] = 1e4  # time since the beep, s
+    high[14] = 1.0  # carried
+    high[15:] = 1e4  # goal positions, m
+    low = -high
+    low[14] = 0.0
+    return spaces.Box(low, high, dtype=np.float32)
 
 
 class TrayCarryEnv(gymnasium.Env):
@@ -106,19 +126,7 @@ class TrayCarryEnv(gymnasium.Env):
         )
         self.render_mode = None
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
-        n = self._core.obs_dim
-        high = np.empty(n, dtype=np.float32)
-        high[0:3] = 1e3  # wrist force, N (the arm's limit is 60 N)
-        high[3:6] = 10.0  # handle velocity, m/s
-        high[6:9] = 1e4  # tray position, m
-        high[9] = np.pi  # yaw, rad
-        high[10:13] = 10.0  # tray velocity, m/s (the rig's bound is lower)
-        high[13] = 1e4  # time since the beep, s
-        high[14] = 1.0  # carried
-        high[15:] = 1e4  # goal positions, m
-        low = -high
-        low[14] = 0.0
-        self.observation_space = spaces.Box(low, high, dtype=np.float32)
+        self.observation_space = observation_space(self._core.obs_dim)
         self.goals = self._core.goals
         self.control_hz = self._core.control_hz
         self.lead_speed = self._core.lead_speed
@@ -140,6 +148,99 @@ class TrayCarryEnv(gymnasium.Env):
             raise ComanipError(f"action of shape {np.shape(action)}: expected (2,) (vx, vy)")
         obs, reward, terminated, truncated, info = self._core.step(float(a[0]), float(a[1]))
         return obs, float(reward), bool(terminated), bool(truncated), dict(info)
+
+
+class TrayCarryVectorEnv(VectorEnv):
+    """``num_envs`` TrayCarry environments stepped in parallel in Rust.
+
+    One ``step`` steps every sub-environment on the rayon thread pool with
+    the GIL released (no processes, no pipes), so it scales to the cores.
+    Same arguments as :class:`TrayCarryEnv`. Sub-environment ``i`` is
+    :class:`TrayCarryEnv` reset with seed ``seed + i`` (or ``seed[i]``):
+    the same episodes, bit for bit, including the later ones (each
+    sub-environment draws its next episode's seed from its own generator as
+    the single env does). Autoreset: next step (the step after an episode
+    ended resets that sub-environment and returns its first observation,
+    reward 0). ``infos`` holds ``reached_goal`` (0 = none), ``distance``
+    (to the target goal) and, after a reset, ``person_goal`` (0 for a
+    follower) and ``target_goal``.
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(self, num_envs: int = 2, **kwargs: Any):
+        if num_envs < 1:
+            raise ComanipError(f"num_envs={num_envs}: expected at least 1")
+        probe = TrayCarryEnv(**kwargs)  # validates the arguments, gives the spaces
+        args = dict(
+            study=None if kwargs.get("study") is None else str(kwargs["study"]),
+            partner=kwargs.get("partner", "hard"),
+            goal=kwargs.get("goal"),
+            control_hz=float(kwargs.get("control_hz", 50.0)),
+            max_duration=kwargs.get("max_duration"),
+            robot_control_hz=float(kwargs.get("robot_control_hz", 200.0)),
+        )
+        for w in ("w_progress", "w_stretch", "w_effort", "w_goal", "w_wrong_goal"):
+            if w in kwargs:
+                args[w] = float(kwargs[w])
+        self._core = _core.TrayCarryBatchCore(num_envs, **args)
+        self.num_envs = num_envs
+        self.single_observation_space = probe.observation_space
+        self.single_action_space = probe.action_space
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self.render_mode = None
+        self.goals = probe.goals
+        self._rngs: list = [None] * num_envs
+        self._autoreset = np.zeros(num_envs, dtype=bool)
+        self._obs = np.zeros((num_envs, self.single_observation_space.shape[0]), np.float32)
+
+    def _reset_some(self, idx: list, seeds: list) -> Dict[str, Any]:
+        core_seeds = []
+        for i, s in zip(idx, seeds):
+            if s is not None or self._rngs[i] is None:
+                self._rngs[i], _ = seeding.np_random(s)
+            core_seeds.append(int(self._rngs[i].integers(0, 2**63 - 1)))
+        obs, goals = self._core.reset(idx, core_seeds)
+        self._obs[idx] = obs
+        person = np.zeros(self.num_envs, dtype=np.int64)
+        target = np.zeros(self.num_envs, dtype=np.int64)
+        mask = np.zeros(self.num_envs, dtype=bool)
+        for r, i in enumerate(idx):
+            person[i], target[i] = goals[r]
+            mask[i] = True
+        return {"person_goal": person, "_person_goal": mask, "target_goal": target, "_target_goal": mask}
+
+    def reset(
+        self, *, seed: Any = None, options: Optional[Dict[str, Any]] = None
+    ) -> Tuple[np.ndarray, Dict[str, Any]]:
+        if seed is None:
+            seeds = [None] * self.num_envs
+        elif isinstance(seed, (int, np.integer)):
+            seeds = [int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ComanipError(f"seed: {len(seeds)} seeds for {self.num_envs} sub-environments")
+        info = self._reset_some(list(range(self.num_envs)), seeds)
+        self._autoreset[:] = False
+        return self._obs.copy(), info
+
+    def step(self, actions: Any) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
+        a = np.ascontiguousarray(np.asarray(actions, dtype=np.float64))
+        if a.shape != (self.num_envs, 2):
+            raise ComanipError(f"actions of shape {a.shape}: expected ({self.num_envs}, 2)")
+        info: Dict[str, Any] = {}
+        again = np.flatnonzero(self._autoreset).tolist()
+        if again:
+            info.update(self._reset_some(again, [None] * len(again)))
+        active = (~self._autoreset).tolist()
+        obs, rew, term, trunc, reached, dist = self._core.step(a, active)
+        self._obs[:] = obs
+        self._autoreset = term | trunc
+        info["reached_goal"] = reached
+        info["distance"] = dist
+        return self._obs.copy(), rew, term, trunc, info
 
 
 def register_envs() -> None:

@@ -558,6 +558,212 @@ impl TrayCarryCore {
     }
 }
 
+/// A batch of environments, stepped in parallel on the rayon pool with the
+/// GIL released (`comanip.gym.TrayCarryVectorEnv` wraps it). The caller
+/// resets each sub-environment (`reset(i, seed)`) and steps them all with
+/// one `(n, 2)` action array; a sub-environment masked inactive keeps its
+/// state (the vector env's next-step autoreset).
+#[pyclass(module = "comanip._core")]
+pub struct TrayCarryBatchCore {
+    envs: Vec<TrayCarryCore>,
+}
+
+/// What one batch step returns: observations `(n, d)`, rewards,
+/// terminated, truncated, reached goal (0 = none), distance to the target.
+type BatchOut<'py> = (
+    Bound<'py, numpy::PyArray2<f32>>,
+    Bound<'py, numpy::PyArray1<f64>>,
+    Bound<'py, numpy::PyArray1<bool>>,
+    Bound<'py, numpy::PyArray1<bool>>,
+    Bound<'py, numpy::PyArray1<i64>>,
+    Bound<'py, numpy::PyArray1<f64>>,
+);
+
+#[pymethods]
+impl TrayCarryBatchCore {
+    /// `n` sub-environments, each as `TrayCarryCore(...)` with these
+    /// arguments.
+    #[new]
+    #[pyo3(signature = (n, study=None, partner=None, goal=None, control_hz=50.0, max_duration=None, robot_control_hz=200.0, w_progress=10.0, w_stretch=0.02, w_effort=0.002, w_goal=10.0, w_wrong_goal=5.0))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        n: usize,
+        study: Option<&str>,
+        partner: Option<&str>,
+        goal: Option<usize>,
+        control_hz: f64,
+        max_duration: Option<f64>,
+        robot_control_hz: f64,
+        w_progress: f64,
+        w_stretch: f64,
+        w_effort: f64,
+        w_goal: f64,
+        w_wrong_goal: f64,
+    ) -> PyResult<Self> {
+        if n == 0 {
+            return Err(err("num_envs=0: expected at least 1 sub-environment"));
+        }
+        let envs = (0..n)
+            .map(|_| {
+                guard("TrayCarryBatch", || {
+                    TrayCarryCore::build(
+                        study,
+                        partner,
+                        goal,
+                        control_hz,
+                        max_duration,
+                        robot_control_hz,
+                        [w_progress, w_stretch, w_effort, w_goal, w_wrong_goal],
+                    )
+                })
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        Ok(TrayCarryBatchCore { envs })
+    }
+
+    /// Number of sub-environments.
+    #[getter]
+    fn n(&self) -> usize {
+        self.envs.len()
+    }
+
+    /// Length of one observation vector.
+    #[getter]
+    fn obs_dim(&self) -> usize {
+        OBS_FIXED + 2 * self.envs[0].n_goals()
+    }
+
+    /// Resets sub-environments `indices` with `seeds` (in parallel, GIL
+    /// released); returns their observations, shape `(len(indices), d)`,
+    /// and their `(person_goal or 0, target_goal)`.
+    #[allow(clippy::type_complexity)]
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        indices: Vec<usize>,
+        seeds: Vec<u64>,
+    ) -> PyResult<(Bound<'py, numpy::PyArray2<f32>>, Vec<(usize, usize)>)> {
+        let n = self.envs.len();
+        if indices.len() != seeds.len() {
+            return Err(err(format!(
+                "reset: {} indices and {} seeds",
+                indices.len(),
+                seeds.len()
+            )));
+        }
+        let mut want: Vec<Option<u64>> = vec![None; n];
+        for (&i, &s) in indices.iter().zip(&seeds) {
+            if i >= n {
+                return Err(err(format!("reset: index {i}, expected 0 ..= {}", n - 1)));
+            }
+            want[i] = Some(s);
+        }
+        let d = self.obs_dim();
+        let envs = &mut self.envs;
+        let rows = py.detach(|| {
+            guard("TrayCarryBatch.reset", || {
+                use rayon::prelude::*;
+                envs.par_iter_mut()
+                    .zip(want.par_iter())
+                    .map(|(e, s)| match s {
+                        Some(s) => {
+                            e.reset_inner(*s)?;
+                            let goals = e
+                                .episode()
+                                .as_ref()
+                                .map_or((0, 0), |ep| (ep.person_cfg.goal.unwrap_or(0), ep.target));
+                            Ok(Some((e.obs_vec(), goals)))
+                        }
+                        None => Ok(None),
+                    })
+                    .collect::<PyResult<Vec<_>>>()
+            })
+        })?;
+        let mut obs = numpy::ndarray::Array2::<f32>::zeros((indices.len(), d));
+        let mut goals = Vec::with_capacity(indices.len());
+        for (r, &i) in indices.iter().enumerate() {
+            if let Some((v, g)) = &rows[i] {
+                obs.row_mut(r)
+                    .assign(&numpy::ndarray::ArrayView1::from(&v[..]));
+                goals.push(*g);
+            }
+        }
+        Ok((obs.into_pyarray(py), goals))
+    }
+
+    /// One control step of every sub-environment whose `active` entry is
+    /// true (all when `None`) with its row of `actions` (shape `(n, 2)`), in
+    /// parallel with the GIL released. An inactive one returns its current
+    /// observation, reward 0 and no termination.
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: numpy::PyReadonlyArray2<'py, f64>,
+        active: Option<Vec<bool>>,
+    ) -> PyResult<BatchOut<'py>> {
+        let n = self.envs.len();
+        let a = actions.as_array();
+        if a.nrows() != n || a.ncols() != 2 {
+            return Err(err(format!(
+                "actions: shape ({}, {}), expected ({n}, 2)",
+                a.nrows(),
+                a.ncols()
+            )));
+        }
+        let acts: Vec<[f64; 2]> = a.rows().into_iter().map(|r| [r[0], r[1]]).collect();
+        let active = active.unwrap_or_else(|| vec![true; n]);
+        if active.len() != n {
+            return Err(err(format!(
+                "active: {} entries, expected {n}",
+                active.len()
+            )));
+        }
+        let d = self.obs_dim();
+        let envs = &mut self.envs;
+        let outs = py.detach(|| {
+            guard("TrayCarryBatch.step", || {
+                use rayon::prelude::*;
+                envs.par_iter_mut()
+                    .zip(acts.par_iter())
+                    .zip(active.par_iter())
+                    .map(|((e, act), &on)| {
+                        let out = if on { Some(e.step_inner(*act)?) } else { None };
+                        let dist = e.episode().as_ref().map_or(f64::NAN, |ep| ep.dist);
+                        Ok((e.obs_vec(), out, dist))
+                    })
+                    .collect::<PyResult<Vec<_>>>()
+            })
+        })?;
+        let mut obs = numpy::ndarray::Array2::<f32>::zeros((n, d));
+        let (mut rew, mut term, mut trunc, mut reached, mut dist) = (
+            vec![0.0; n],
+            vec![false; n],
+            vec![false; n],
+            vec![0i64; n],
+            vec![0.0; n],
+        );
+        for (i, (v, out, di)) in outs.into_iter().enumerate() {
+            obs.row_mut(i)
+                .assign(&numpy::ndarray::ArrayView1::from(&v[..]));
+            dist[i] = di;
+            if let Some(o) = out {
+                rew[i] = o.reward;
+                term[i] = o.terminated;
+                trunc[i] = o.truncated;
+                reached[i] = o.reached.map_or(0, |g| g as i64);
+            }
+        }
+        Ok((
+            obs.into_pyarray(py),
+            rew.into_pyarray(py),
+            term.into_pyarray(py),
+            trunc.into_pyarray(py),
+            reached.into_pyarray(py),
+            dist.into_pyarray(py),
+        ))
+    }
+}
+
 /// The Rust-only benchmark loop: an environment built with the same
 /// arguments as `TrayCarryCore(study, partner, control_hz=...)`, reset with
 /// `seeds[0]` (then `seeds[1]`, ... cycling, whenever an episode ends; the
@@ -613,6 +819,7 @@ fn bench_rust_steps(
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<TrayCarryCore>()?;
+    m.add_class::<TrayCarryBatchCore>()?;
     m.add_function(wrap_pyfunction!(bench_rust_steps, m)?)?;
     Ok(())
 }

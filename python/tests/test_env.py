@@ -150,3 +150,47 @@ def test_async_vector_env_matches_single_envs(context):
             o, r, *_ = env.step(actions[i])
         np.testing.assert_array_equal(obs[i], o)
         assert rew[i] == r
+
+
+def test_rust_vector_env_matches_single_envs_across_autoreset():
+    from comanip.gym import TrayCarryVectorEnv
+
+    kw = dict(study=QUICK, partner=None, max_duration=3.0)
+    venv = TrayCarryVectorEnv(3, **kw)
+    assert venv.observation_space.shape == (3, 15 + 2 * len(venv.goals))
+    actions = np.array([[0.5, 0.0], [0.0, 0.5], [-0.3, 0.2]], dtype=np.float32)
+    steps = 160  # the 3 s episodes end after 150 steps: one autoreset each
+    obs, info = venv.reset(seed=40)
+    vtrace = [obs]
+    vrew = []
+    ended = 0
+    for _ in range(steps):
+        obs, rew, term, trunc, info = venv.step(actions)
+        assert venv.observation_space.contains(obs)
+        ended += int((term | trunc).sum())
+        vtrace.append(obs)
+        vrew.append(rew)
+    assert ended == 3
+    vtrace = np.array(vtrace)
+    vrew = np.array(vrew)
+    for i in range(3):
+        env = TrayCarryEnv(**kw)
+        o, _ = env.reset(seed=40 + i)
+        trace = [o]
+        rews = []
+        done = False
+        for _ in range(steps):
+            if done:  # next-step autoreset, as the vector env does it
+                o, _ = env.reset()
+                r, done = 0.0, False
+            else:
+                o, r, te, tr, _ = env.step(actions[i])
+                done = te or tr
+            trace.append(o)
+            rews.append(r)
+        np.testing.assert_array_equal(vtrace[:, i], np.array(trace), err_msg=f"env {i}")
+        np.testing.assert_array_equal(vrew[:, i], np.array(rews), err_msg=f"env {i}")
+    with pytest.raises(comanip.ComanipError, match="shape"):
+        venv.step(np.zeros((2, 2)))
+    with pytest.raises(comanip.ComanipError, match="num_envs"):
+        TrayCarryVectorEnv(0, **kw)
