@@ -238,8 +238,11 @@ class TrayCarryVectorEnv(VectorEnv):
         obs, rew, term, trunc, reached, dist = self._core.step(a, active)
         self._obs[:] = obs
         self._autoreset = term | trunc
+        stepped = np.asarray(active, dtype=bool)
         info["reached_goal"] = reached
+        info["_reached_goal"] = stepped
         info["distance"] = dist
+        info["_distance"] = np.ones(self.num_envs, dtype=bool)
         return self._obs.copy(), rew, term, trunc, info
 
 
