@@ -9,6 +9,8 @@ the online intent recognizer, the robot partner) behind a small Python API:
   frame, the manifest's per-trial fields as columns;
 * :class:`OnlineRecognizer` - the streaming recognizer of ``comanip stream``;
   :func:`train_model` trains a model file as ``comanip train`` does;
+* :func:`replay` - one trial as a 3-D Rerun recording (``.rrd``; also
+  ``python -m comanip.replay``; ``pip install comanip[replay]``);
 * ``comanip.gym`` - the Gymnasium environment ``comanip/TrayCarry-v0``
   (the agent is the robot partner's lead velocity).
 
@@ -27,6 +29,7 @@ from .dataset import (
     train_model,
 )
 from .recognizer import OnlineRecognizer, label_name
+from ._replay import replay
 
 __all__ = [
     "ComanipError",
@@ -38,6 +41,7 @@ __all__ = [
     "label_name",
     "read_dataset",
     "read_manifest",
+    "replay",
     "simulate",
     "simulate_trial",
     "study_info",
