@@ -148,8 +148,9 @@ def _trial_markdown(data_dir: str, meta: Dict[str, Any], n: int, model: Optional
         lines.append(f"* partner {k}: {p['importance']}, goal {goal}")
     oc = meta["outcome"]
     reached = "none" if oc["reached_goal"] is None else f"g{oc['reached_goal']}"
-    lines.append(f"* reached goal: {reached}; timed out: {oc['timed_out']}; conceded at: {oc['conceded_at']}")
-    lines.append(f"* start beep at {meta['beep_time']} s")
+    conceded = ", ".join("-" if c is None else f"{c:.2f} s" for c in oc["conceded_at"])
+    lines.append(f"* reached goal: {reached}; timed out: {oc['timed_out']}; conceded at (partner 1, 2): {conceded}")
+    lines.append(f"* start beep at {meta['beep_time']:.3f} s")
     if model is not None:
         lines.append(f"* recognizer model: `{model}`")
     return "\n".join(lines) + "\n"
@@ -167,7 +168,18 @@ def _blueprint(rr: Any, with_truth: bool, with_model: bool) -> Any:
         texts.append(rrb.TextLogView(origin="/", name="events"))
     right = rrb.Vertical(*(plots + texts))
     return rrb.Blueprint(
-        rrb.Horizontal(rrb.Spatial3DView(origin="world", name="tray carrying"), right, column_shares=[3, 2]),
+        rrb.Horizontal(
+            rrb.Spatial3DView(
+                origin="world",
+                name="tray carrying",
+                # From behind the start table, the goals ahead (+x).
+                eye_controls=rrb.EyeControls3D(
+                    position=[-2.2, -2.6, 2.6], look_target=[1.0, 0.0, 0.5], eye_up=[0.0, 0.0, 1.0]
+                ),
+            ),
+            right,
+            column_shares=[3, 2],
+        ),
         collapse_panels=True,
     )
 
@@ -265,7 +277,7 @@ def _write(
             f"world/person{k}/body",
             rr.Capsules3D(lengths=[BODY_TOP - 2 * BODY_RADIUS], radii=[BODY_RADIUS],
                           translations=[[0.0, 0.0, BODY_RADIUS]], colors=[COLORS[k]],
-                          labels=[f"partner {k}"]),
+                          labels=[f"partner {k}"], fill_mode="solid"),
             static=True,
         )
         rec.log(
