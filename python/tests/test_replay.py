@@ -12,8 +12,9 @@ import comanip
 from comanip import _core
 from comanip._replay import FORCE_SCALE
 
-rerun = pytest.importorskip("rerun", reason="comanip[replay] (rerun-sdk) is not installed")
-from rerun.chunk import RrdReader  # noqa: E402
+if sys.version_info < (3, 10):  # rerun-sdk 0.46 needs 3.10 (the [test] extra skips it there)
+    pytest.skip("rerun-sdk needs CPython >= 3.10", allow_module_level=True)
+from rerun.chunk import RrdReader  # noqa: E402  (a missing rerun-sdk fails here: it is in [test])
 
 STATIC_ENTITIES = {
     "/world",
