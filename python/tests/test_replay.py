@@ -199,6 +199,16 @@ def test_replay_command_line(quick3, tmp_path):
     assert not bad.exists() and leftovers(tmp_path) == []
 
 
+def test_replay_after_importing_the_submodule(quick3, tmp_path):
+    """`import comanip.replay` rebinds the name to the module: it still replays."""
+    import comanip.replay  # noqa: F401
+
+    data, _ = quick3
+    _, meta = conflict_trial(data)
+    out = comanip.replay(data, meta["id"], out=tmp_path / "m.rrd")
+    assert set(read_rrd(out)) >= SAMPLED_ENTITIES
+
+
 def test_replay_errors(quick3, tmp_path):
     data, _ = quick3
     m = comanip.read_manifest(data)
