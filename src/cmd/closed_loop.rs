@@ -119,13 +119,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         mf.as_ref().map(|m| &m.pipeline),
         Some(&args.out),
     )?;
-    print!("{}", report.markdown());
-    println!(
+    out!("{}", report.markdown())?;
+    outln!(
         "\n{} trials x {} controller(s) + human-human in {:.1} s; wrote {}",
         specs.len(),
         options.controllers.len(),
         start.elapsed().as_secs_f64(),
         args.out.display()
-    );
+    )?;
     Ok(())
 }

@@ -36,7 +36,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let trials = recognizer::load_dataset(&args.data)?;
     let prep = Prepared::with_split(&trials, &pipe.params, pipe.seed, args.split)?;
     let m = evaluate(&pipe, &trials, &prep)?;
-    print!("{}", m.table());
+    out!("{}", m.table())?;
     if let Some(path) = &args.json {
         let json = serde_json::to_string_pretty(&m)?;
         recording::atomic::write_atomic(path, json.as_bytes())

@@ -68,10 +68,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     recording::atomic::write_atomic(&args.out, s.as_bytes())
         .with_context(|| format!("cannot write {}", args.out.display()))?;
-    println!(
+    outln!(
         "wrote {n_rows} windows x {} features to {}",
         names.len(),
         args.out.display()
-    );
+    )?;
     Ok(())
 }

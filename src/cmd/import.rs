@@ -65,7 +65,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let samples: usize = summary.manifest.trials.iter().map(|t| t.n_samples).sum();
     // trials = the groups of files (one file each, or one per [[part]])
     let (groups, ungrouped) = import::group_files(&mapping, &files);
-    println!(
+    outln!(
         "imported {} of {} trials ({} samples at {} Hz) into {} in {:.2} s",
         summary.manifest.trials.len(),
         groups.len() + ungrouped.len(),
@@ -73,6 +73,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         summary.manifest.sample_rate_hz,
         args.out.display(),
         start.elapsed().as_secs_f64()
-    );
+    )?;
     Ok(())
 }

@@ -30,12 +30,12 @@ pub struct Args {
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let summary = scenarios::merge_shards(&args.shards, &args.out, args.force)?;
-    println!(
+    outln!(
         "merged {} shards ({} trials) into {} ({} bytes)",
         summary.shards,
         summary.manifest.trials.len(),
         args.out.display(),
         summary.bytes
-    );
+    )?;
     Ok(())
 }

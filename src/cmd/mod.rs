@@ -2,6 +2,22 @@
 
 use clap::{Parser, Subcommand};
 
+/// `print!` / `println!` to stdout that return the write error instead of
+/// panicking: a reader that goes away (`comanip score ... | head`) ends the
+/// command with a broken pipe, which `main` treats as success.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        write!(std::io::stdout().lock(), $($arg)*)
+    }};
+}
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout().lock(), $($arg)*)
+    }};
+}
+
 pub mod closed_loop;
 pub mod evaluate;
 pub mod features;

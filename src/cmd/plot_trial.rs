@@ -94,6 +94,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     trial_plot::write_trial_plot(out, (args.width, args.height), meta, &rec, truth.as_ref())?;
-    println!("wrote {}", out.display());
+    outln!("wrote {}", out.display())?;
     Ok(())
 }

@@ -279,15 +279,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     }
     let pipeline = score(&trials, &args, LabelSource::Pipeline, &streams)?;
-    println!("scored against the pipeline's labels (the paper's annotation):");
-    print!("{}", pipeline.table());
+    outln!("scored against the pipeline's labels (the paper's annotation):")?;
+    out!("{}", pipeline.table())?;
     let truth = if trials.iter().all(|t| t.truth.is_some()) {
         let m = score(&trials, &args, LabelSource::Truth, &streams)?;
-        println!("\nscored against the simulator's true intent:");
-        print!("{}", m.table());
+        outln!("\nscored against the simulator's true intent:")?;
+        out!("{}", m.table())?;
         Some(m)
     } else {
-        println!("\n(no ground truth in this dataset: truth-based metrics skipped)");
+        outln!("\n(no ground truth in this dataset: truth-based metrics skipped)")?;
         None
     };
     if let Some(path) = &args.json {

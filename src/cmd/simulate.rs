@@ -168,7 +168,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ),
         None => format!("{} trials of ", summary.manifest.trials.len()),
     };
-    println!(
+    outln!(
         "simulated {of}study `{}` (seed {}): {} timed out; {:.1} s wall, \
          {:.0} s simulated (real-time factor {:.0}x), {} on disk in {}",
         study.name,
@@ -179,6 +179,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         summary.real_time_factor(),
         human_bytes(summary.bytes),
         args.out.display()
-    );
+    )?;
     Ok(())
 }

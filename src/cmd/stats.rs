@@ -33,11 +33,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let b = args.against.as_ref().map(report).transpose()?;
     let json = match &b {
         None => {
-            print!("{}", a.table());
+            out!("{}", a.table())?;
             serde_json::to_string_pretty(&a)?
         }
         Some(b) => {
-            print!("{}", side_by_side(&a, b));
+            out!("{}", side_by_side(&a, b))?;
             serde_json::to_string_pretty(&serde_json::json!({ "data": a, "against": b }))?
         }
     };

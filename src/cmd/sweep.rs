@@ -41,6 +41,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     )?;
     experiments::report::write_sweep(&args.out, &sweep)
         .with_context(|| format!("writing into {}", args.out.display()))?;
-    println!("{}", sweep.table().to_markdown(None));
+    outln!("{}", sweep.table().to_markdown(None))?;
     Ok(())
 }

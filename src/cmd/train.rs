@@ -93,7 +93,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     ModelFile::new(pipe.clone(), mp)
         .save(&args.out)
         .with_context(|| format!("cannot write model {}", args.out.display()))?;
-    println!(
+    outln!(
         "trained {kind} on {} training interactions ({} held out), {} windows, {} features -> {} ({}); wrote {}",
         trials.len() - n_test,
         n_test,
@@ -102,10 +102,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         pipe.reducer.out_dim(),
         params.reduce,
         args.out.display()
-    );
+    )?;
     // Say what the model's own tuning chose, and when it kept the default.
     if let Some(t) = tuned {
-        println!("{t}");
+        outln!("{t}")?;
     }
     Ok(())
 }

@@ -11,6 +11,7 @@ mod import_cli;
 mod layout_free_cli;
 mod one_trial_and_any_recognizer;
 mod plot_trial;
+mod reader_goes_away;
 mod recognizer_cli_errors;
 mod recognizer_e2e;
 mod regression_recognizer;
