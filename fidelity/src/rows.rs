@@ -164,6 +164,21 @@ fn median_stat(v: &[f64]) -> Stat {
 }
 
 /// Percentage of `v` for which `pred` holds.
+/// Share of latencies within 0.5 s, with their median, p90 and the count
+/// that never came.
+fn latency_stat(v: &[f64]) -> Stat {
+    let mut s = percent_stat(v, |x| x <= 0.5);
+    s.detail = opt_detail(&[
+        ("median_s", median(v)),
+        ("p90_s", quantile(v, 0.9)),
+        (
+            "never",
+            Some(v.iter().filter(|x| x.is_infinite()).count() as f64),
+        ),
+    ]);
+    s
+}
+
 fn percent_stat(v: &[f64], pred: impl Fn(f64) -> bool) -> Stat {
     Stat {
         value: fraction(v, pred).map(|f| 100.0 * f),
@@ -474,19 +489,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             applies: Applies::All,
             range: |_| Some(Range::AtLeast { min: 90.0 }),
             source: "bound; Crago 1976",
-            compute: |ts, _| {
-                let v = flat(ts, |t| truth_of(t).latencies_external.clone());
-                let mut s = percent_stat(&v, |x| x <= 0.5);
-                s.detail = opt_detail(&[
-                    ("median_s", median(&v)),
-                    ("p90_s", quantile(&v, 0.9)),
-                    (
-                        "never",
-                        Some(v.iter().filter(|x| x.is_infinite()).count() as f64),
-                    ),
-                ]);
-                s
-            },
+            compute: |ts, _| latency_stat(&flat(ts, |t| truth_of(t).latencies_external.clone())),
         },
         RowSpec {
             id: "concession_latency_raw",
@@ -497,19 +500,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             applies: Applies::All,
             range: info,
             source: "info: the internal force is shared",
-            compute: |ts, _| {
-                let v = flat(ts, |t| truth_of(t).latencies.clone());
-                let mut s = percent_stat(&v, |x| x <= 0.5);
-                s.detail = opt_detail(&[
-                    ("median_s", median(&v)),
-                    ("p90_s", quantile(&v, 0.9)),
-                    (
-                        "never",
-                        Some(v.iter().filter(|x| x.is_infinite()).count() as f64),
-                    ),
-                ]);
-                s
-            },
+            compute: |ts, _| latency_stat(&flat(ts, |t| truth_of(t).latencies.clone())),
         },
         RowSpec {
             id: "dragged_time",
