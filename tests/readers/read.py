@@ -2,7 +2,7 @@
 Python (pyarrow, polars, duckdb; each optional here, the caller says which
 must be present) and fails loudly when one cannot.
 
-    python read.py --require pyarrow[,polars,duckdb] SIM_DIR IMPORTED_DIR...
+    python read.py --require pyarrow[,polars,duckdb] [--sharded ROOT:WHOLE] SIM_DIR IMPORTED_DIR...
 
 For every dataset: each trial file reads with the manifest's row count; a
 glob over trials/*.parquet keeps which trial a row came from (the `trial`
@@ -11,6 +11,9 @@ column chunk has statistics; `t` is exactly k / sample_rate_hz. Across the
 datasets: simulated and imported files stack without union_by_name (one
 schema, same column order); extra `x_<name>` columns of an import come
 after the 37 standard ones, so stacking selects the standard columns.
+With `--sharded ROOT:WHOLE`: one glob over `ROOT/*/trials/*.parquet` (the
+shard folders of `comanip simulate --shard I/N`, unmerged) gives every
+reader the trials and rows of the unsharded run `WHOLE`.
 """
 import argparse
 import glob
@@ -142,9 +145,42 @@ def with_duckdb(dirs):
     check(n == sum(len(manifest(d)["trials"]) for d in dirs), "duckdb: stacking without union_by_name")
 
 
+def sharded(root, whole, readers):
+    """One glob reads a whole sharded study: the same trials and rows as the
+    unsharded run, with every required reader."""
+    g = os.path.join(root, "*", "trials", "*.parquet")
+    want = {t["id"]: t["n_samples"] for t in manifest(whole)["trials"]}
+    shards = sorted(glob.glob(os.path.join(root, "*", "manifest.json")))
+    check(len(shards) >= 2, f"sharded {root}: {len(shards)} shard folders")
+    for name in readers:
+        if name == "pyarrow":
+            import pyarrow.dataset as pads
+
+            tab = pads.dataset(sorted(glob.glob(g)), format="parquet").to_table(columns=["trial"])
+            ids = tab.column("trial").to_pylist()
+            got = {i: ids.count(i) for i in set(ids)}
+        elif name == "polars":
+            import polars as pl
+
+            df = pl.read_parquet(g, columns=["trial"])
+            got = dict(df.group_by("trial").len().iter_rows())
+        elif name == "duckdb":
+            import duckdb
+
+            got = dict(
+                duckdb.connect().execute(f"select trial, count(*) from read_parquet('{g}') group by trial").fetchall()
+            )
+        else:
+            continue
+        check(got == want, f"{name} one glob over the shards of {root}: {got} != {want}")
+        if got == want:
+            print(f"{name}: one glob over {len(shards)} shards = the unsharded run ({len(want)} trials)")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--require", default="pyarrow")
+    ap.add_argument("--sharded", metavar="ROOT:WHOLE")
     ap.add_argument("dirs", nargs="+")
     a = ap.parse_args()
     readers = {"pyarrow": with_pyarrow, "polars": with_polars, "duckdb": with_duckdb}
@@ -153,6 +189,12 @@ def main():
             readers[name](a.dirs)
         except Exception as e:  # a reader that cannot read the files
             check(False, f"{name}: {type(e).__name__}: {e}")
+    if a.sharded:
+        root, whole = a.sharded.split(":", 1)
+        try:
+            sharded(root, whole, a.require.split(","))
+        except Exception as e:
+            check(False, f"sharded: {type(e).__name__}: {e}")
     if FAILURES:
         print(f"{len(FAILURES)} check(s) failed", file=sys.stderr)
         sys.exit(1)

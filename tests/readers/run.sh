@@ -16,6 +16,10 @@ trap 'rm -rf "$work"' EXIT
 
 [ -x "$bin" ] || (cd "$root" && cargo build --locked --bin comanip)
 "$bin" simulate --study "$root/scenarios/studies/quick.toml" --trials 3 --seed 11 --out "$work/sim" >/dev/null
+# The same run in two shards, left unmerged: one glob reads them all.
+for i in 0 1; do
+  "$bin" simulate --study "$root/scenarios/studies/quick.toml" --trials 3 --seed 11 --shard "$i/2" --out "$work/shards/s$i" >/dev/null
+done
 fx="$root/recording/tests/fixtures"
 "$bin" import --mapping "$fx/kth_style/mapping.toml" --out "$work/kth" \
   "$fx/kth_style/kth01_ft1.csv" "$fx/kth_style/kth01_ft2.csv" "$fx/kth_style/kth01_mocap.csv" >/dev/null
@@ -31,8 +35,8 @@ venv() { # name, pip requirements...
 }
 old="$(venv pyarrow15 'pyarrow==15.*' 'numpy<2')"
 new="$(venv current pyarrow polars duckdb)"
-"$old" "$root/tests/readers/read.py" --require pyarrow "$work/sim" "$work/kth" "$work/lab"
-"$new" "$root/tests/readers/read.py" --require pyarrow,polars,duckdb "$work/sim" "$work/kth" "$work/lab"
+"$old" "$root/tests/readers/read.py" --require pyarrow --sharded "$work/shards:$work/sim" "$work/sim" "$work/kth" "$work/lab"
+"$new" "$root/tests/readers/read.py" --require pyarrow,polars,duckdb --sharded "$work/shards:$work/sim" "$work/sim" "$work/kth" "$work/lab"
 
 # The Python recognizer of docs/scoring.md, scored by `comanip score`.
 "$old" "$root/docs/examples/power_recognizer.py" "$work/sim" "$work/preds.csv"
