@@ -1,6 +1,6 @@
 """Gymnasium step time vs the Rust-only step at the same control rate.
 
-    python python/bench/python_step.py [--steps N] [--control-hz HZ]
+    python bench/python_step.py [--steps N] [--control-hz HZ]
 
 Both loops run in this process, one after the other, on the same episodes:
 the Python loop steps ``comanip.gym.TrayCarryEnv`` (``env.step``: the
