@@ -283,10 +283,7 @@ pub struct RecognizerController<'a> {
     every: usize,
     n: usize,
     recognized: Label,
-    candidate: Label,
-    candidate_since: f64,
-    target: Option<usize>,
-    yielded_from: Option<usize>,
+    commit: Commitment,
     insist: f64,
     lead: LeadProfile,
 }
@@ -321,10 +318,7 @@ impl<'a> RecognizerController<'a> {
             every: ratio.round() as usize,
             n: 0,
             recognized: Label::IDLE,
-            candidate: Label::IDLE,
-            candidate_since: 0.0,
-            target: None,
-            yielded_from: None,
+            commit: Commitment::default(),
             insist: 0.0,
             lead: LeadProfile::default(),
         })
@@ -337,7 +331,8 @@ impl<'a> RecognizerController<'a> {
     }
 }
 
-/// Commits to a recognized goal: the first one that persists for
+/// The goal the robot has committed to, and the recognized goal that may
+/// replace it. [`Commitment::update`] commits to a recognized goal: the first one that persists for
 /// `confirm_time` (the recognizer was trained on the first action phase, and
 /// its first goal is its most reliable one: 86 % right for hard people on
 /// the default study), another one only once it has persisted for
@@ -345,34 +340,51 @@ impl<'a> RecognizerController<'a> {
 /// followed every flip of the label and walked 75 % of hard people to
 /// another goal), and never back to a goal it yielded from. Returns whether
 /// the target changed.
-fn commit(
-    candidate: &mut Label,
-    candidate_since: &mut f64,
-    target: &mut Option<usize>,
-    yielded_from: &mut Option<usize>,
-    tuning: &RecognizerTuning,
-    recognized: Label,
-    t: f64,
-) -> bool {
-    if recognized != *candidate {
-        *candidate = recognized;
-        *candidate_since = t;
+#[derive(Debug, Clone, Copy)]
+struct Commitment {
+    /// The recognized label being timed, and since when it has stood.
+    candidate: Label,
+    since: f64,
+    /// The goal (1-based) the robot leads toward.
+    target: Option<usize>,
+    /// The goal the robot last yielded from (the person insisted).
+    yielded_from: Option<usize>,
+}
+
+impl Default for Commitment {
+    fn default() -> Self {
+        Commitment {
+            candidate: Label::IDLE,
+            since: 0.0,
+            target: None,
+            yielded_from: None,
+        }
     }
-    let Some(g) = candidate.goal_index() else {
-        return false;
-    };
-    let need = if target.is_some() {
-        tuning.switch_time
-    } else {
-        tuning.confirm_time
-    };
-    let held = t - *candidate_since >= need;
-    if held && *target != Some(g) && *yielded_from != Some(g) {
-        *target = Some(g);
-        *yielded_from = None;
-        true
-    } else {
-        false
+}
+
+impl Commitment {
+    /// Takes the label `recognized` at time `t`; returns whether the target
+    /// changed.
+    fn update(&mut self, tuning: &RecognizerTuning, recognized: Label, t: f64) -> bool {
+        if recognized != self.candidate {
+            self.candidate = recognized;
+            self.since = t;
+        }
+        let Some(g) = self.candidate.goal_index() else {
+            return false;
+        };
+        let need = if self.target.is_some() {
+            tuning.switch_time
+        } else {
+            tuning.confirm_time
+        };
+        if t - self.since >= need && self.target != Some(g) && self.yielded_from != Some(g) {
+            self.target = Some(g);
+            self.yielded_from = None;
+            true
+        } else {
+            false
+        }
     }
 }
 
@@ -406,27 +418,19 @@ impl Controller for RecognizerController<'_> {
                 lead: self.lead.step(&self.ctx, obs.tray_position, None),
             };
         }
-        if commit(
-            &mut self.candidate,
-            &mut self.candidate_since,
-            &mut self.target,
-            &mut self.yielded_from,
-            &self.tuning,
-            self.recognized,
-            t,
-        ) {
+        if self.commit.update(&self.tuning, self.recognized, t) {
             self.insist = 0.0;
         }
         // An undecided person: lead to the robot's own goal.
-        if self.target.is_none()
-            && self.yielded_from.is_none()
+        if self.commit.target.is_none()
+            && self.commit.yielded_from.is_none()
             && t - self.ctx.beep_time >= self.tuning.patience
         {
-            self.target = Some(self.ctx.robot_goal);
+            self.commit.target = Some(self.ctx.robot_goal);
         }
         // The person insists against the lead: yield (follow).
         let lead_now = Vector2::from(self.lead.current());
-        if self.target.is_some() && lead_now.norm() > 0.05 {
+        if self.commit.target.is_some() && lead_now.norm() > 0.05 {
             let against = -Vector2::new(obs.partner_force[0], obs.partner_force[1])
                 .dot(&(lead_now / lead_now.norm()));
             if against > self.tuning.insist_force {
@@ -435,17 +439,19 @@ impl Controller for RecognizerController<'_> {
                 self.insist = (self.insist - dt).max(0.0);
             }
             if self.insist >= self.tuning.insist_time {
-                self.yielded_from = self.target.take();
+                self.commit.yielded_from = self.commit.target.take();
                 self.insist = 0.0;
             }
         }
         Command {
-            lead: self.lead.step(&self.ctx, obs.tray_position, self.target),
+            lead: self
+                .lead
+                .step(&self.ctx, obs.tray_position, self.commit.target),
         }
     }
 
     fn target(&self) -> Option<usize> {
-        self.target
+        self.commit.target
     }
 
     fn state_names(&self) -> Vec<&'static str> {
@@ -454,7 +460,7 @@ impl Controller for RecognizerController<'_> {
 
     fn state(&self, out: &mut Vec<f64>) {
         out.push(f64::from(self.recognized.0));
-        out.push(self.yielded_from.map_or(0.0, |g| g as f64));
+        out.push(self.commit.yielded_from.map_or(0.0, |g| g as f64));
         out.push(self.insist);
         out.extend(self.lead.current());
     }
@@ -480,94 +486,40 @@ mod tests {
     #[test]
     fn the_first_goal_is_taken_at_once_and_another_only_after_the_switch_time() {
         let tuning = RecognizerTuning::default();
-        let (mut cand, mut since, mut target, mut yielded) = (Label::IDLE, 0.0, None, None);
-        let mut at = |label: Label, t: f64, target: &mut Option<usize>| {
-            commit(
-                &mut cand,
-                &mut since,
-                target,
-                &mut yielded,
-                &tuning,
-                label,
-                t,
-            )
-        };
+        let mut c = Commitment::default();
         // Idle commits to nothing.
-        assert!(!at(Label::IDLE, 1.0, &mut target));
+        assert!(!c.update(&tuning, Label::IDLE, 1.0));
         // g2 held for the confirm time: taken (targets are 1-based).
-        assert!(!at(Label::goal(2), 1.2, &mut target));
-        assert!(!at(
-            Label::goal(2),
-            1.2 + tuning.confirm_time * 0.5,
-            &mut target
-        ));
-        assert!(at(
-            Label::goal(2),
-            1.2 + tuning.confirm_time + 1e-9,
-            &mut target
-        ));
-        assert_eq!(target, Some(2));
+        assert!(!c.update(&tuning, Label::goal(2), 1.2));
+        assert!(!c.update(&tuning, Label::goal(2), 1.2 + tuning.confirm_time * 0.5));
+        assert!(c.update(&tuning, Label::goal(2), 1.2 + tuning.confirm_time + 1e-9));
+        assert_eq!(c.target, Some(2));
         // A flip to g1 shorter than the switch time changes nothing ...
-        assert!(!at(Label::goal(1), 2.0, &mut target));
-        assert!(!at(
-            Label::goal(1),
-            2.0 + 0.9 * tuning.switch_time,
-            &mut target
-        ));
-        assert!(!at(
-            Label::goal(2),
-            2.0 + 0.95 * tuning.switch_time,
-            &mut target
-        ));
-        assert_eq!(target, Some(2));
+        assert!(!c.update(&tuning, Label::goal(1), 2.0));
+        assert!(!c.update(&tuning, Label::goal(1), 2.0 + 0.9 * tuning.switch_time));
+        assert!(!c.update(&tuning, Label::goal(2), 2.0 + 0.95 * tuning.switch_time));
+        assert_eq!(c.target, Some(2));
         // ... one that persists does.
-        assert!(!at(Label::goal(1), 5.0, &mut target));
-        assert!(at(
-            Label::goal(1),
-            5.0 + tuning.switch_time + 1e-9,
-            &mut target
-        ));
-        assert_eq!(target, Some(1));
+        assert!(!c.update(&tuning, Label::goal(1), 5.0));
+        assert!(c.update(&tuning, Label::goal(1), 5.0 + tuning.switch_time + 1e-9));
+        assert_eq!(c.target, Some(1));
     }
 
     #[test]
     fn a_yielded_goal_is_not_taken_back() {
         let tuning = RecognizerTuning::default();
-        let (mut cand, mut since) = (Label::IDLE, 0.0);
-        let (mut target, mut yielded) = (None, Some(2));
+        let mut c = Commitment {
+            yielded_from: Some(2),
+            ..Commitment::default()
+        };
         for i in 0..1000 {
-            let t = 1.0 + f64::from(i) * 0.005;
-            assert!(!commit(
-                &mut cand,
-                &mut since,
-                &mut target,
-                &mut yielded,
-                &tuning,
-                Label::goal(2),
-                t
-            ));
+            assert!(!c.update(&tuning, Label::goal(2), 1.0 + f64::from(i) * 0.005));
         }
-        assert_eq!(target, None);
+        assert_eq!(c.target, None);
         // Another goal is taken at the confirm time (no target: not a switch).
-        assert!(!commit(
-            &mut cand,
-            &mut since,
-            &mut target,
-            &mut yielded,
-            &tuning,
-            Label::goal(1),
-            7.0
-        ));
-        assert!(commit(
-            &mut cand,
-            &mut since,
-            &mut target,
-            &mut yielded,
-            &tuning,
-            Label::goal(1),
-            7.0 + tuning.confirm_time + 1e-9
-        ));
-        assert_eq!((target, yielded), (Some(1), None));
+        assert!(!c.update(&tuning, Label::goal(1), 7.0));
+        assert!(c.update(&tuning, Label::goal(1), 7.0 + tuning.confirm_time + 1e-9));
+        assert_eq!((c.target, c.yielded_from), (Some(1), None));
     }
 
     #[test]

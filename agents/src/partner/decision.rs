@@ -547,10 +547,11 @@ mod tests {
         None
     }
 
-    #[test]
-    fn soft_partner_concedes_to_a_sustained_opposing_force_and_adopts_the_other_goal() {
-        // Own goal g1; standing still, the partner pushes 8 N toward g1's
-        // side while the other pulls toward g3: it feels 8 N toward g3.
+    /// A soft partner with own goal g1, navigating, standing still from
+    /// 1 s while it pushes 8 N toward g1's side and the other pulls toward
+    /// g3 (it feels 8 N toward g3), run until it concedes: its state and
+    /// the time of the concession.
+    fn conceded_to_g3() -> (DecisionState, PulseState, PhaseState, f64) {
         let mut d = DecisionState::new(Some(0), false, 1.0);
         let (mut pulse, mut phase) = (PulseState::new(), PhaseState::new());
         phase.phase = Phase::Navigate;
@@ -566,6 +567,12 @@ mod tests {
             |d, _| d.conceded_at.is_some(),
         )
         .expect("a soft partner opposed by 8 N concedes");
+        (d, pulse, phase, tc)
+    }
+
+    #[test]
+    fn soft_partner_concedes_to_a_sustained_opposing_force_and_adopts_the_other_goal() {
+        let (mut d, mut pulse, mut phase, tc) = conceded_to_g3();
         // Drive 8 N - 2 N deadband (growing with the urgency) into a
         // 1.5 s leaky integral against a 4 N s threshold: 0.715 s.
         assert!(tc > 1.7 && tc < 1.73, "conceded at {tc}");
@@ -843,22 +850,7 @@ mod tests {
 
     #[test]
     fn a_conceding_partner_agrees_once_the_dyad_heads_for_the_adopted_goal() {
-        // Own goal g1; 8 N felt toward g3 until it concedes and adopts g3.
-        let mut d = DecisionState::new(Some(0), false, 1.0);
-        let (mut pulse, mut phase) = (PulseState::new(), PhaseState::new());
-        phase.phase = Phase::Navigate;
-        let seen = percept(-8.0 * toward(2), Vector2::zeros());
-        let tc = run(
-            &mut d,
-            &mut pulse,
-            &mut phase,
-            Importance::Soft,
-            &seen,
-            1.0,
-            5.0,
-            |d, _| d.conceded_at.is_some(),
-        )
-        .expect("concedes");
+        let (mut d, mut pulse, mut phase, tc) = conceded_to_g3();
         assert_eq!(d.inferred, Some(2));
         // The dyad then heads straight for g3 with no force between the
         // two: past the concession ramp the partner walks toward g3 and
