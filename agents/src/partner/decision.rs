@@ -460,13 +460,25 @@ impl DecisionState {
         }
         if self.following() {
             // A conceding partner has chosen the goal it adopts and assists
-            // toward it at once; a follower assists once confident of where
-            // the dyad is heading.
+            // toward it at once with `follower_assist` of its effort. A
+            // follower assists once confident of where the dyad is heading:
+            // with that share while its belief is untested, with all of its
+            // effort once the tray is seen to head there (the agreement on
+            // the way). It has no goal of its own to hold back for, and a
+            // follower who only half walks is dragged at its admittance's
+            // lag (2-3 N and -1 W over the whole carry). A conceding
+            // partner keeps its share: it has just lost a conflict about the
+            // way, and one in four adopted goals is wrong (with the whole
+            // effort, conflicts resolved in the first round fell from 47 to
+            // 43 %, `docs/agent-model.md`).
+            let share = if self.agreeing {
+                1.0
+            } else {
+                t.follower_assist
+            };
             let target = match (self.inferred, self.conceded_at) {
                 (Some(_), Some(_)) => t.follower_assist * (1.0 - self.a_own),
-                (Some(_), None) if self.confident_timer > 0.3 => {
-                    t.follower_assist * (1.0 - self.a_own)
-                }
+                (Some(_), None) if self.confident_timer > 0.3 => share * (1.0 - self.a_own),
                 _ => 0.0,
             };
             self.a_inf += (target - self.a_inf) * (dt / 0.3);
@@ -781,12 +793,43 @@ mod tests {
             3.0,
             |_, _| false,
         );
-        let assist = PartnerTraits::default().follower_assist;
-        assert!((d.a_inf - assist).abs() < 1e-3, "a_inf {}", d.a_inf);
+        // The tray heads where it believes (within 14 degrees): the
+        // belief is confirmed and it walks there with all its effort.
+        assert!(d.agreeing);
+        assert!((d.a_inf - 1.0).abs() < 1e-3, "a_inf {}", d.a_inf);
         assert_eq!(d.walking_goal(), Some(2));
         // Heading where it believes: no stall, it keeps following.
         assert_eq!(d.own_goal, None);
         assert_eq!(d.stall_timer, 0.0);
+        // The tray veers 20 degrees off the believed goal: the belief is
+        // untested again and the follower assists with its share only.
+        let r = nalgebra::Rotation2::new(20f64.to_radians());
+        let veering = percept(Vector2::zeros(), 0.4 * (r * toward(2)));
+        let t1 = found + 3.0;
+        run(
+            &mut d,
+            &mut pulse,
+            &mut phase,
+            Importance::Follower,
+            &veering,
+            t1,
+            0.3,
+            |_, _| false,
+        );
+        assert!(!d.agreeing);
+        assert_eq!(d.inferred, Some(2));
+        run(
+            &mut d,
+            &mut pulse,
+            &mut phase,
+            Importance::Follower,
+            &veering,
+            t1 + 0.3,
+            3.0,
+            |_, _| false,
+        );
+        let assist = PartnerTraits::default().follower_assist;
+        assert!((d.a_inf - assist).abs() < 1e-3, "a_inf {}", d.a_inf);
     }
 
     #[test]
