@@ -15,10 +15,25 @@
 //!   robot's F/T sensor and the tray's acceleration, the person's handle
 //!   motion from the tray's rigid geometry) and leads toward the recognized
 //!   goal of the person (the first goal it recognizes for `confirm_time`,
-//!   another one only after `switch_time`, see [`RecognizerTuning`]); it
-//!   leads to its own task goal when the person stays
-//!   undecided (idle) past a patience time, and yields (stops leading) when
-//!   the person pushes against the lead (insists).
+//!   another one only after `switch_time`, and none while the tray nears
+//!   the goal it leads to, see [`RecognizerTuning`]); it leads to its own
+//!   task goal when the person stays undecided (idle) past a patience time.
+//!   When the person insists (a force that does not help the lead, against
+//!   it or across it, above `insist_force` for `insist_time`), it yields and
+//!   leads where the person pushes: toward the goal the person's force
+//!   points at best, other than the one it yielded.
+//!
+//! Default study, every interaction with a hard person (251), the
+//! reproduce's AdaBoost FS1 W60 LDA model (`comanip train --seed 2023` on
+//! the default dataset): the person's goal reached in 84.1 % before the
+//! last three rules, 89.2 % with the settling rule, 95.6 % with the
+//! across-the-lead insisting, 96.0 % with leading where the person pushes
+//! (timeouts 7.2 -> 0.8 %). With a model trained on another seed (7) the
+//! same rules give 79.7 -> 86.9 %: that model takes g1 for g2 early, and a
+//! hard g2 person opposes a lead toward the adjacent g1 with less than
+//! `insist_force`. An `insist_force` of 5 N (the paper's perceivable
+//! conflict) made both worse (91.2 and 77.3 %: the robot yielded too
+//! often).
 
 use nalgebra::Vector2;
 use recognizer::classifiers::AnyModel;
@@ -331,6 +346,36 @@ impl<'a> RecognizerController<'a> {
     }
 }
 
+/// How much of the person's force `f` does not help the lead along the unit
+/// vector `l`: the part against it and the part across it. A person who wants
+/// a goal 40 degrees off the lead pulls mostly across the lead, not against
+/// it: measured against the lead alone, a hard person was dragged for 3 s to
+/// a wrong goal before the robot yielded (and, being hard, often gave in
+/// first).
+fn unhelpful_force(f: Vector2<f64>, l: Vector2<f64>) -> f64 {
+    (f - l * f.dot(&l).max(0.0)).norm()
+}
+
+/// The goal (1-based) that the force `f` on the tray at `tray` points at
+/// best, by its projection on the unit vector toward each goal (the paper's
+/// projected force), leaving out `excluded`; `None` when no goal is left.
+fn goal_pointed_at(
+    goals: &[recording::Goal],
+    tray: [f64; 3],
+    f: Vector2<f64>,
+    excluded: Option<usize>,
+) -> Option<usize> {
+    let tray = Vector2::new(tray[0], tray[1]);
+    goals
+        .iter()
+        .enumerate()
+        .map(|(i, g)| (i + 1, Vector2::new(g.position[0], g.position[1]) - tray))
+        .filter(|(i, to)| Some(*i) != excluded && to.norm() > 1e-6)
+        .map(|(i, to)| (i, f.dot(&to) / to.norm()))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(i, _)| i)
+}
+
 /// The goal the robot has committed to, and the recognized goal that may
 /// replace it. [`Commitment::update`] commits to a recognized goal: the first one that persists for
 /// `confirm_time` (the recognizer was trained on the first action phase, and
@@ -364,8 +409,19 @@ impl Default for Commitment {
 
 impl Commitment {
     /// Takes the label `recognized` at time `t`; returns whether the target
-    /// changed.
-    fn update(&mut self, tuning: &RecognizerTuning, recognized: Label, t: f64) -> bool {
+    /// changed. While `settling` (the tray is nearing the goal the robot
+    /// leads to) the target is kept: the label then reads the dyad
+    /// slowing down, which the recognizer never saw in training (it learns
+    /// the first action phase), and on the default study 12 of the 18 hard
+    /// people whose trial timed out had the robot switch away from their
+    /// own, correctly recognized goal in its last metres.
+    fn update(
+        &mut self,
+        tuning: &RecognizerTuning,
+        recognized: Label,
+        t: f64,
+        settling: bool,
+    ) -> bool {
         if recognized != self.candidate {
             self.candidate = recognized;
             self.since = t;
@@ -378,7 +434,11 @@ impl Commitment {
         } else {
             tuning.confirm_time
         };
-        if t - self.since >= need && self.target != Some(g) && self.yielded_from != Some(g) {
+        if t - self.since >= need
+            && self.target != Some(g)
+            && self.yielded_from != Some(g)
+            && !(settling && self.target.is_some())
+        {
             self.target = Some(g);
             self.yielded_from = None;
             true
@@ -418,7 +478,21 @@ impl Controller for RecognizerController<'_> {
                 lead: self.lead.step(&self.ctx, obs.tray_position, None),
             };
         }
-        if self.commit.update(&self.tuning, self.recognized, t) {
+        let settling = self
+            .commit
+            .target
+            .and_then(|g| self.ctx.goals.get(g - 1))
+            .is_some_and(|g| {
+                let to = Vector2::new(
+                    g.position[0] - obs.tray_position[0],
+                    g.position[1] - obs.tray_position[1],
+                );
+                to.norm() < self.ctx.lead_slowdown
+            });
+        if self
+            .commit
+            .update(&self.tuning, self.recognized, t, settling)
+        {
             self.insist = 0.0;
         }
         // An undecided person: lead to the robot's own goal.
@@ -431,8 +505,8 @@ impl Controller for RecognizerController<'_> {
         // The person insists against the lead: yield (follow).
         let lead_now = Vector2::from(self.lead.current());
         if self.commit.target.is_some() && lead_now.norm() > 0.05 {
-            let against = -Vector2::new(obs.partner_force[0], obs.partner_force[1])
-                .dot(&(lead_now / lead_now.norm()));
+            let f = Vector2::new(obs.partner_force[0], obs.partner_force[1]);
+            let against = unhelpful_force(f, lead_now / lead_now.norm());
             if against > self.tuning.insist_force {
                 self.insist += dt;
             } else {
@@ -441,6 +515,17 @@ impl Controller for RecognizerController<'_> {
             if self.insist >= self.tuning.insist_time {
                 self.commit.yielded_from = self.commit.target.take();
                 self.insist = 0.0;
+                // Follow the person's lead: toward the goal its insisting
+                // force points at best (the paper's projected force), other
+                // than the one yielded. A robot that only stopped leading
+                // was a stiff follower (its admittance alone reaches no hard
+                // person's goal on the default study).
+                self.commit.target = goal_pointed_at(
+                    &self.ctx.goals,
+                    obs.tray_position,
+                    f,
+                    self.commit.yielded_from,
+                );
             }
         }
         Command {
@@ -488,21 +573,122 @@ mod tests {
         let tuning = RecognizerTuning::default();
         let mut c = Commitment::default();
         // Idle commits to nothing.
-        assert!(!c.update(&tuning, Label::IDLE, 1.0));
+        assert!(!c.update(&tuning, Label::IDLE, 1.0, false));
         // g2 held for the confirm time: taken (targets are 1-based).
-        assert!(!c.update(&tuning, Label::goal(2), 1.2));
-        assert!(!c.update(&tuning, Label::goal(2), 1.2 + tuning.confirm_time * 0.5));
-        assert!(c.update(&tuning, Label::goal(2), 1.2 + tuning.confirm_time + 1e-9));
+        assert!(!c.update(&tuning, Label::goal(2), 1.2, false));
+        assert!(!c.update(
+            &tuning,
+            Label::goal(2),
+            1.2 + tuning.confirm_time * 0.5,
+            false
+        ));
+        assert!(c.update(
+            &tuning,
+            Label::goal(2),
+            1.2 + tuning.confirm_time + 1e-9,
+            false
+        ));
         assert_eq!(c.target, Some(2));
         // A flip to g1 shorter than the switch time changes nothing ...
-        assert!(!c.update(&tuning, Label::goal(1), 2.0));
-        assert!(!c.update(&tuning, Label::goal(1), 2.0 + 0.9 * tuning.switch_time));
-        assert!(!c.update(&tuning, Label::goal(2), 2.0 + 0.95 * tuning.switch_time));
+        assert!(!c.update(&tuning, Label::goal(1), 2.0, false));
+        assert!(!c.update(
+            &tuning,
+            Label::goal(1),
+            2.0 + 0.9 * tuning.switch_time,
+            false
+        ));
+        assert!(!c.update(
+            &tuning,
+            Label::goal(2),
+            2.0 + 0.95 * tuning.switch_time,
+            false
+        ));
         assert_eq!(c.target, Some(2));
         // ... one that persists does.
-        assert!(!c.update(&tuning, Label::goal(1), 5.0));
-        assert!(c.update(&tuning, Label::goal(1), 5.0 + tuning.switch_time + 1e-9));
+        assert!(!c.update(&tuning, Label::goal(1), 5.0, false));
+        assert!(c.update(
+            &tuning,
+            Label::goal(1),
+            5.0 + tuning.switch_time + 1e-9,
+            false
+        ));
         assert_eq!(c.target, Some(1));
+    }
+
+    #[test]
+    fn a_goal_the_tray_is_nearing_is_kept_whatever_the_label_says() {
+        let tuning = RecognizerTuning::default();
+        let mut c = Commitment::default();
+        assert!(!c.update(&tuning, Label::goal(2), 1.0, false));
+        assert!(c.update(
+            &tuning,
+            Label::goal(2),
+            1.0 + tuning.confirm_time + 1e-9,
+            false
+        ));
+        // Near the goal another label persisting past the switch time does
+        // not move the target ...
+        assert!(!c.update(&tuning, Label::goal(1), 3.0, true));
+        assert!(!c.update(
+            &tuning,
+            Label::goal(1),
+            3.0 + 2.0 * tuning.switch_time,
+            true
+        ));
+        assert_eq!(c.target, Some(2));
+        // ... away from it, the same label does.
+        assert!(c.update(
+            &tuning,
+            Label::goal(1),
+            3.0 + 2.0 * tuning.switch_time + 0.01,
+            false
+        ));
+        assert_eq!(c.target, Some(1));
+        // Settling keeps a target; it does not stop a first commitment.
+        let mut c = Commitment::default();
+        assert!(!c.update(&tuning, Label::goal(3), 1.0, true));
+        assert!(c.update(
+            &tuning,
+            Label::goal(3),
+            1.0 + tuning.confirm_time + 1e-9,
+            true
+        ));
+    }
+
+    #[test]
+    fn a_pull_across_the_lead_counts_as_insisting_and_a_push_along_it_does_not() {
+        let l = Vector2::new(1.0, 0.0);
+        assert_eq!(unhelpful_force(Vector2::new(10.0, 0.0), l), 0.0);
+        assert!((unhelpful_force(Vector2::new(-10.0, 0.0), l) - 10.0).abs() < 1e-12);
+        // 10 N toward a goal 40 degrees off the lead: 6.4 N across it.
+        let r = nalgebra::Rotation2::new(40f64.to_radians());
+        let f = r * Vector2::new(10.0, 0.0);
+        assert!((unhelpful_force(f, l) - 10.0 * 40f64.to_radians().sin()).abs() < 1e-12);
+        // 10 N toward a goal 120 degrees off: all of it.
+        let f = nalgebra::Rotation2::new(120f64.to_radians()) * Vector2::new(10.0, 0.0);
+        assert!((unhelpful_force(f, l) - 10.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn after_yielding_the_robot_leads_where_the_person_pushes() {
+        let c = ctx();
+        let tray = [0.5, 0.0, 0.9];
+        // The goals of the test context lie ahead, to the right and the left.
+        let toward = |g: usize| {
+            let p = c.goals[g - 1].position;
+            Vector2::new(p[0] - tray[0], p[1] - tray[1]).normalize()
+        };
+        for g in 1..=3 {
+            assert_eq!(
+                goal_pointed_at(&c.goals, tray, 6.0 * toward(g), None),
+                Some(g)
+            );
+        }
+        // The goal yielded from is never chosen, even if pushed toward.
+        let other = goal_pointed_at(&c.goals, tray, 6.0 * toward(1), Some(1));
+        assert!(other.is_some() && other != Some(1));
+        let only: Vec<recording::Goal> = c.goals[..1].to_vec();
+        assert_eq!(goal_pointed_at(&only, tray, toward(1), Some(1)), None);
     }
 
     #[test]
@@ -513,12 +699,17 @@ mod tests {
             ..Commitment::default()
         };
         for i in 0..1000 {
-            assert!(!c.update(&tuning, Label::goal(2), 1.0 + f64::from(i) * 0.005));
+            assert!(!c.update(&tuning, Label::goal(2), 1.0 + f64::from(i) * 0.005, false));
         }
         assert_eq!(c.target, None);
         // Another goal is taken at the confirm time (no target: not a switch).
-        assert!(!c.update(&tuning, Label::goal(1), 7.0));
-        assert!(c.update(&tuning, Label::goal(1), 7.0 + tuning.confirm_time + 1e-9));
+        assert!(!c.update(&tuning, Label::goal(1), 7.0, false));
+        assert!(c.update(
+            &tuning,
+            Label::goal(1),
+            7.0 + tuning.confirm_time + 1e-9,
+            false
+        ));
         assert_eq!((c.target, c.yielded_from), (Some(1), None));
     }
 

@@ -42,7 +42,6 @@ fn a_leader_robot_takes_a_follower_person_to_its_goal() {
 }
 
 #[test]
-#[ignore = "target not met yet (session 6): with the model this test trains (60 trials, 5 rounds) the recognizer robot reaches 1 of 3 hard persons' goals; over the default study with the reproduction's model it reaches 88 % since switch_time (results/closed_loop_targets.csv)"]
 fn the_recognizer_robot_reaches_a_hard_persons_goal() {
     // Train on a small human-human study (its own trials, not the test's).
     let study = scenarios::Study::default_study();
