@@ -4,9 +4,11 @@
 
 use classifiers::mlp::MlpParams;
 use classifiers::{Classifier, TrainSet};
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::Criterion;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+
+use crate::shared::bench_fit;
 
 fn windows(n: usize, d: usize, seed: u64) -> TrainSet {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -23,7 +25,7 @@ fn windows(n: usize, d: usize, seed: u64) -> TrainSet {
     TrainSet::new(x, d, y, 4, (0..n).map(|i| (i / 20) as u32).collect()).unwrap()
 }
 
-fn bench(c: &mut Criterion) {
+pub fn bench(c: &mut Criterion) {
     let data = windows(13_000, 10, 1);
     let params = MlpParams::fixed(2.0, 1.6, 1e-5)
         .max_iter(50)
@@ -31,22 +33,14 @@ fn bench(c: &mut Criterion) {
         .unwrap();
     let mut g = c.benchmark_group("mlp");
     g.sample_size(10);
-    g.bench_function("fit_13000x10_50iter", |b| {
-        b.iter(|| {
-            params
-                .fit(&data, &mut ChaCha8Rng::seed_from_u64(0))
-                .unwrap()
-        })
+    let model = bench_fit(&mut g, "fit_13000x10_50iter", || {
+        params
+            .fit(&data, &mut ChaCha8Rng::seed_from_u64(0))
+            .unwrap()
     });
-    let model = params
-        .fit(&data, &mut ChaCha8Rng::seed_from_u64(0))
-        .unwrap();
     let row = data.row(3).to_vec();
     g.bench_function("predict_one_10-20-32-4", |b| {
         b.iter(|| model.predict(std::hint::black_box(&row)))
     });
     g.finish();
 }
-
-criterion_group!(benches, bench);
-criterion_main!(benches);

@@ -3,9 +3,11 @@
 
 use classifiers::svm::{KernelScale, SvmParams};
 use classifiers::{Classifier, TrainSet};
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::Criterion;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+
+use crate::shared::bench_fit;
 
 fn windows(n: usize, seed: u64) -> TrainSet {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -22,27 +24,19 @@ fn windows(n: usize, seed: u64) -> TrainSet {
     TrainSet::new(x, 3, y, 4, (0..n).map(|i| (i / 20) as u32).collect()).unwrap()
 }
 
-fn bench(c: &mut Criterion) {
+pub fn bench(c: &mut Criterion) {
     let data = windows(3000, 1);
     let params = SvmParams::fixed(KernelScale::Auto, 1.0).check().unwrap();
     let mut g = c.benchmark_group("svm");
     g.sample_size(10);
-    g.bench_function("fit_3000x3_4classes", |b| {
-        b.iter(|| {
-            params
-                .fit(&data, &mut ChaCha8Rng::seed_from_u64(0))
-                .unwrap()
-        })
+    let model = bench_fit(&mut g, "fit_3000x3_4classes", || {
+        params
+            .fit(&data, &mut ChaCha8Rng::seed_from_u64(0))
+            .unwrap()
     });
-    let model = params
-        .fit(&data, &mut ChaCha8Rng::seed_from_u64(0))
-        .unwrap();
     let row = data.row(7).to_vec();
     g.bench_function(format!("predict_one_{}sv", model.n_support()), |b| {
         b.iter(|| model.predict(std::hint::black_box(&row)))
     });
     g.finish();
 }
-
-criterion_group!(benches, bench);
-criterion_main!(benches);

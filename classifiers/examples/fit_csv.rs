@@ -95,6 +95,34 @@ fn macro_f1_goals(classes: &[String], truth: &[usize], pred: &[usize]) -> f64 {
     f1s.iter().sum::<f64>() / f1s.len().max(1) as f64
 }
 
+/// The held-out windows a fitted model is scored on.
+struct Eval<'a> {
+    test: &'a Table,
+    y: &'a [usize],
+    classes: &'a [String],
+}
+
+/// Fits one model (timed, drawing from the one seeded RNG in order), prints
+/// its JSON line and returns it.
+fn fit_and_report<M: Classifier>(
+    name: &str,
+    eval: &Eval,
+    rng: &mut ChaCha8Rng,
+    fit: impl FnOnce(&mut ChaCha8Rng) -> classifiers::Result<M>,
+) -> Result<M, String> {
+    let t = Instant::now();
+    let model = fit(rng).map_err(|e| e.to_string())?;
+    report(
+        name,
+        t.elapsed().as_secs_f64(),
+        &model,
+        eval.test,
+        eval.y,
+        eval.classes,
+    );
+    Ok(model)
+}
+
 fn report(
     name: &str,
     fit_s: f64,
@@ -204,89 +232,44 @@ fn run() -> Result<(), String> {
         .collect();
     let data = TrainSet::new(train.x.clone(), train.d, y, classes.len(), groups)
         .map_err(|e| e.to_string())?;
+    let eval = Eval {
+        test: &test,
+        y: &y_test,
+        classes: &classes,
+    };
     let mut rng = ChaCha8Rng::seed_from_u64(0);
 
     let ks = scale.map_or(KernelScale::Auto, KernelScale::Fixed);
-    let t = Instant::now();
-    let svm = SvmParams::fixed(ks, c)
-        .check()
-        .and_then(|p| p.fit(&data, &mut rng))
-        .map_err(|e| e.to_string())?;
-    report(
-        "svm",
-        t.elapsed().as_secs_f64(),
-        &svm,
-        &test,
-        &y_test,
-        &classes,
-    );
+    let svm = fit_and_report("svm", &eval, &mut rng, |rng| {
+        SvmParams::fixed(ks, c).check()?.fit(&data, rng)
+    })?;
     eprintln!("svm: {} support vectors", svm.n_support());
 
-    let t = Instant::now();
-    let mlp = MlpParams::fixed(a.0, a.1, lambda)
-        .check()
-        .and_then(|p| p.fit(&data, &mut rng))
-        .map_err(|e| e.to_string())?;
-    report(
-        "mlp",
-        t.elapsed().as_secs_f64(),
-        &mlp,
-        &test,
-        &y_test,
-        &classes,
-    );
+    let mlp = fit_and_report("mlp", &eval, &mut rng, |rng| {
+        MlpParams::fixed(a.0, a.1, lambda).check()?.fit(&data, rng)
+    })?;
     eprintln!(
         "mlp: widths {:?}, train loss {:.4}",
         mlp.widths(),
         mlp.train_loss()
     );
 
-    let t = Instant::now();
-    let forest = ForestParams::default()
-        .check()
-        .and_then(|p| p.fit(&data, &mut rng))
-        .map_err(|e| e.to_string())?;
-    report(
-        "forest",
-        t.elapsed().as_secs_f64(),
-        &forest,
-        &test,
-        &y_test,
-        &classes,
-    );
+    fit_and_report("forest", &eval, &mut rng, |rng| {
+        ForestParams::default().check()?.fit(&data, rng)
+    })?;
 
     if tuned {
-        let t = Instant::now();
-        let svm = SvmParams::default()
-            .check()
-            .and_then(|p| p.fit(&data, &mut rng))
-            .map_err(|e| e.to_string())?;
-        report(
-            "svm_tuned",
-            t.elapsed().as_secs_f64(),
-            &svm,
-            &test,
-            &y_test,
-            &classes,
-        );
+        let svm = fit_and_report("svm_tuned", &eval, &mut rng, |rng| {
+            SvmParams::default().check()?.fit(&data, rng)
+        })?;
         eprintln!(
             "svm_tuned: scale {:.4}, C {:.4}",
             svm.kernel_scale(),
             svm.box_constraint()
         );
-        let t = Instant::now();
-        let mlp = MlpParams::default()
-            .check()
-            .and_then(|p| p.fit(&data, &mut rng))
-            .map_err(|e| e.to_string())?;
-        report(
-            "mlp_tuned",
-            t.elapsed().as_secs_f64(),
-            &mlp,
-            &test,
-            &y_test,
-            &classes,
-        );
+        let mlp = fit_and_report("mlp_tuned", &eval, &mut rng, |rng| {
+            MlpParams::default().check()?.fit(&data, rng)
+        })?;
         eprintln!(
             "mlp_tuned: widths {:?}, (a1, a2, lambda) {:?}",
             mlp.widths(),

@@ -33,6 +33,18 @@ const SPREAD_BANDS: usize = 4;
 /// `(train indices, validation indices)` of each fold, both increasing.
 pub type Folds = Vec<(Vec<usize>, Vec<usize>)>;
 
+/// Checks the `folds` parameter of a model's tuning cross-validation (the
+/// SVM's and the MLP's): at least 2.
+pub(crate) fn check_tuning_folds(folds: usize) -> Result<()> {
+    if folds < 2 {
+        return Err(Error::InvalidParam {
+            name: "folds",
+            message: format!("must be ≥ 2, got {folds}"),
+        });
+    }
+    Ok(())
+}
+
 /// Splits samples into `k` folds that never share a group and keep class
 /// ratios balanced (see the module doc).
 ///

@@ -55,39 +55,16 @@ impl Default for ForestParams {
     }
 }
 
+/// The forest's own settings have setters; the four of its trees
+/// (`max_depth`, `min_samples_split`, `min_samples_leaf`, `max_features`)
+/// are [`TreeParams`]'s, set as fields (`ForestParams { max_depth: Some(8),
+/// ..Default::default() }`): their setters live once, on [`TreeParams`], and
+/// [`ForestParams::tree`] hands them on.
 impl ForestParams {
     /// Sets the number of trees.
     #[must_use]
     pub fn n_trees(mut self, n: usize) -> Self {
         self.n_trees = n;
-        self
-    }
-
-    /// Sets the maximum depth.
-    #[must_use]
-    pub fn max_depth(mut self, d: Option<usize>) -> Self {
-        self.max_depth = d;
-        self
-    }
-
-    /// Sets the minimum samples to split a node.
-    #[must_use]
-    pub fn min_samples_split(mut self, n: usize) -> Self {
-        self.min_samples_split = n;
-        self
-    }
-
-    /// Sets the minimum samples per leaf.
-    #[must_use]
-    pub fn min_samples_leaf(mut self, n: usize) -> Self {
-        self.min_samples_leaf = n;
-        self
-    }
-
-    /// Sets the features per split.
-    #[must_use]
-    pub fn max_features(mut self, m: MaxFeatures) -> Self {
-        self.max_features = m;
         self
     }
 
@@ -98,6 +75,17 @@ impl ForestParams {
         self
     }
 
+    /// The parameters each tree is grown with.
+    #[must_use]
+    pub fn tree(&self) -> TreeParams {
+        TreeParams {
+            max_depth: self.max_depth,
+            min_samples_split: self.min_samples_split,
+            min_samples_leaf: self.min_samples_leaf,
+            max_features: self.max_features,
+        }
+    }
+
     /// Validates the parameters.
     pub fn check(&self) -> Result<ForestValidParams> {
         if self.n_trees == 0 {
@@ -106,13 +94,7 @@ impl ForestParams {
                 message: "must be at least 1".into(),
             });
         }
-        let tree = TreeParams {
-            max_depth: self.max_depth,
-            min_samples_split: self.min_samples_split,
-            min_samples_leaf: self.min_samples_leaf,
-            max_features: self.max_features,
-        }
-        .check()?;
+        let tree = self.tree().check()?;
         Ok(ForestValidParams {
             params: self.clone(),
             tree,

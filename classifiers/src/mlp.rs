@@ -169,12 +169,7 @@ impl MlpParams {
                     ),
                 });
             }
-            if self.folds < 2 {
-                return Err(Error::InvalidParam {
-                    name: "folds",
-                    message: format!("must be ≥ 2, got {}", self.folds),
-                });
-            }
+            crate::cv::check_tuning_folds(self.folds)?;
         }
         Ok(MlpValidParams(self.clone()))
     }

@@ -286,11 +286,8 @@ impl SvmParams {
                 }
             }
         }
-        if !matches!(self.tuning, SvmTuning::None) && self.folds < 2 {
-            return Err(Error::InvalidParam {
-                name: "folds",
-                message: format!("must be ≥ 2, got {}", self.folds),
-            });
+        if !matches!(self.tuning, SvmTuning::None) {
+            crate::cv::check_tuning_folds(self.folds)?;
         }
         Ok(SvmValidParams(self.clone()))
     }

@@ -1,20 +1,7 @@
 //! Times one simulated trial (hard g1 vs soft g3): `cargo run -p experiments --example sim_timing`.
-use recording::{GoalConfig, Importance};
+use recording::GoalConfig;
 fn main() {
-    let spec = sim::TrialSpec::new(
-        "t0",
-        [
-            GoalConfig {
-                importance: Importance::Hard,
-                goal: Some(1),
-            },
-            GoalConfig {
-                importance: Importance::Soft,
-                goal: Some(3),
-            },
-        ],
-        7,
-    );
+    let spec = sim::TrialSpec::new("t0", [GoalConfig::hard(1), GoalConfig::soft(3)], 7);
     let t = std::time::Instant::now();
     let out = sim::run_trial(&spec).expect("trial runs");
     println!(

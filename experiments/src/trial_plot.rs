@@ -23,6 +23,7 @@
 use std::ops::Range;
 use std::path::Path;
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use recognizer::power::PowerSignals;
@@ -218,6 +219,25 @@ fn beep_dashes(beep: f64, y: &Range<f64>) -> impl Iterator<Item = PathElement<(f
     })
 }
 
+/// Draws the axes of a panel in the one style of these figures: labels in
+/// [`FONT`], no light grid lines, faint bold ones.
+fn draw_mesh<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    x_desc: &str,
+    y_desc: &str,
+) -> DrawResult<()> {
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 16))
+        .light_line_style(WHITE.mix(0.0))
+        .bold_line_style(BLACK.mix(0.08))
+        .draw()
+        .map_err(err)
+}
+
 fn time_range(time: &[f64]) -> Range<f64> {
     let t0 = time.first().copied().unwrap_or(0.0);
     let t1 = time.last().copied().unwrap_or(1.0).max(t0 + 1e-3);
@@ -262,16 +282,11 @@ fn draw_panel<DB: DrawingBackend>(
                 .map_err(err)?;
         }
     }
-    chart
-        .configure_mesh()
-        .x_desc(if show_x_label { "t (s)" } else { "" })
-        .y_desc(panel.unit)
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 16))
-        .light_line_style(WHITE.mix(0.0))
-        .bold_line_style(BLACK.mix(0.08))
-        .draw()
-        .map_err(err)?;
+    draw_mesh(
+        &mut chart,
+        if show_x_label { "t (s)" } else { "" },
+        panel.unit,
+    )?;
     if ylo < 0.0 && yhi > 0.0 {
         chart
             .draw_series(LineSeries::new([(t0, 0.0), (t1, 0.0)], BLACK.mix(0.35)))
@@ -592,16 +607,7 @@ fn draw_top_view<DB: DrawingBackend>(
         .y_label_area_size(TOP_Y_LABELS)
         .build_cartesian_2d(xr, yr)
         .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("x (m), forward →")
-        .y_desc("y (m), left →")
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 16))
-        .light_line_style(WHITE.mix(0.0))
-        .bold_line_style(BLACK.mix(0.08))
-        .draw()
-        .map_err(err)?;
+    draw_mesh(&mut chart, "x (m), forward →", "y (m), left →")?;
     let n = rec.len();
     let step = ((SNAPSHOT_PERIOD * rec.sample_rate_hz).round() as usize).max(1);
     let mut snapshots: Vec<usize> = (0..n).step_by(step).collect();
@@ -684,16 +690,7 @@ fn draw_yaw<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, rec: &Recording) 
         .y_label_area_size(62)
         .build_cartesian_2d(time_range(&rec.time), y.clone())
         .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("t (s)")
-        .y_desc("degrees")
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 16))
-        .light_line_style(WHITE.mix(0.0))
-        .bold_line_style(BLACK.mix(0.08))
-        .draw()
-        .map_err(err)?;
+    draw_mesh(&mut chart, "t (s)", "degrees")?;
     let tr = time_range(&rec.time);
     chart
         .draw_series(LineSeries::new(
@@ -938,28 +935,10 @@ mod tests {
 
     #[test]
     fn writes_png_and_svg_and_leaves_no_temporary_file() {
-        use recording::{GoalConfig, Outcome};
+        use recording::GoalConfig;
         let rec = recording(0.3, true);
-        let meta = TrialMeta {
-            id: "t".into(),
-            index: 0,
-            dyad: "d00".into(),
-            partners: [
-                GoalConfig {
-                    importance: Importance::Hard,
-                    goal: Some(1),
-                },
-                GoalConfig {
-                    importance: Importance::Follower,
-                    goal: None,
-                },
-            ],
-            beep_time: rec.beep_time,
-            n_samples: rec.len(),
-            goals: rec.goals.clone(),
-            outcome: Outcome::default(),
-            has_truth: false,
-        };
+        let partners = [GoalConfig::hard(1), GoalConfig::follower()];
+        let meta = TrialMeta::for_recording(&rec, 0, "d00", partners);
         let d = tempfile::tempdir().unwrap();
         for name in ["p.png", "p.svg"] {
             write_trial_plot(&d.path().join(name), (1200, 1500), &meta, &rec, None).unwrap();

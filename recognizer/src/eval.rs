@@ -449,36 +449,15 @@ impl Metrics {
             "test interactions: {}   test windows: {}   training windows: {}",
             self.n_test_trials, self.n_test_windows, self.n_train_windows
         );
-        let _ = writeln!(
-            s,
-            "\n{:<8} {:>9} {:>9} {:>9} {:>8}",
-            "class", "precision", "recall", "f1", "support"
-        );
-        for l in &self.confusion.labels {
-            let c = &self.per_class[l];
-            let _ = writeln!(
-                s,
-                "{:<8} {:>9.4} {:>9.4} {:>9.4} {:>8}",
-                l, c.precision, c.recall, c.f1, c.support
-            );
-        }
+        s.push('\n');
+        write_class_table(&mut s, 8, &self.confusion, &self.per_class);
         let _ = writeln!(
             s,
             "\nmacro-F1 (goals): {:.4}   accuracy: {:.4}",
             self.macro_f1_goals, self.accuracy
         );
-        let _ = write!(s, "\nconfusion (rows: true, columns: predicted)\n{:<8}", "");
-        for l in &self.confusion.labels {
-            let _ = write!(s, " {l:>7}");
-        }
-        let _ = writeln!(s);
-        for (l, row) in self.confusion.labels.iter().zip(&self.confusion.counts) {
-            let _ = write!(s, "{l:<8}");
-            for c in row {
-                let _ = write!(s, " {c:>7}");
-            }
-            let _ = writeln!(s);
-        }
+        s.push('\n');
+        write_confusion(&mut s, 8, &self.confusion);
         let _ = writeln!(
             s,
             "\nsuccessful transition rate: {:.4} ({}/{})",
@@ -506,33 +485,49 @@ impl Metrics {
                 "\nintent strength (first {:.2} s of the action phase, {} test instances): macro-F1 {:.4}",
                 st.horizon_s, st.n, st.macro_f1
             );
-            let _ = writeln!(
-                s,
-                "{:<9} {:>9} {:>9} {:>9} {:>8}",
-                "class", "precision", "recall", "f1", "support"
-            );
-            for l in &st.confusion.labels {
-                let c = &st.per_class[l];
-                let _ = writeln!(
-                    s,
-                    "{:<9} {:>9.4} {:>9.4} {:>9.4} {:>8}",
-                    l, c.precision, c.recall, c.f1, c.support
-                );
-            }
-            let _ = write!(s, "confusion (rows: true, columns: predicted)\n{:<9}", "");
-            for l in &st.confusion.labels {
-                let _ = write!(s, " {l:>8}");
-            }
-            let _ = writeln!(s);
-            for (l, row) in st.confusion.labels.iter().zip(&st.confusion.counts) {
-                let _ = write!(s, "{l:<9}");
-                for c in row {
-                    let _ = write!(s, " {c:>8}");
-                }
-                let _ = writeln!(s);
-            }
+            write_class_table(&mut s, 9, &st.confusion, &st.per_class);
+            write_confusion(&mut s, 9, &st.confusion);
         }
         s
+    }
+}
+
+/// Writes the per-class table of [`Metrics::table`] (precision, recall, F1,
+/// support; one row per class of `confusion`), the class column `w` wide.
+/// The window-level and the intent-strength tables share it.
+fn write_class_table(s: &mut String, w: usize, confusion: &Confusion, per_class: &PerClass) {
+    use std::fmt::Write;
+    let _ = writeln!(
+        s,
+        "{:<w$} {:>9} {:>9} {:>9} {:>8}",
+        "class", "precision", "recall", "f1", "support"
+    );
+    for l in &confusion.labels {
+        let c = &per_class[l];
+        let _ = writeln!(
+            s,
+            "{:<w$} {:>9.4} {:>9.4} {:>9.4} {:>8}",
+            l, c.precision, c.recall, c.f1, c.support
+        );
+    }
+}
+
+/// Writes a confusion matrix (rows: true, columns: predicted), the label
+/// column `w` wide and each count column `w - 1` wide plus a space.
+fn write_confusion(s: &mut String, w: usize, confusion: &Confusion) {
+    use std::fmt::Write;
+    let cw = w - 1;
+    let _ = write!(s, "confusion (rows: true, columns: predicted)\n{:<w$}", "");
+    for l in &confusion.labels {
+        let _ = write!(s, " {l:>cw$}");
+    }
+    let _ = writeln!(s);
+    for (l, row) in confusion.labels.iter().zip(&confusion.counts) {
+        let _ = write!(s, "{l:<w$}");
+        for c in row {
+            let _ = write!(s, " {c:>cw$}");
+        }
+        let _ = writeln!(s);
     }
 }
 

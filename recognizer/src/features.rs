@@ -318,6 +318,29 @@ impl FeatureParams {
     }
 }
 
+/// What every feature set is made of, at one sample, for partner `k`: its
+/// own force and velocity, and the dyad's summed and difference forces
+/// (horizontal: z = 0).
+struct Raw {
+    f: [f64; 3],
+    v: [f64; 3],
+    fsum: [f64; 3],
+    fstr: [f64; 3],
+}
+
+impl Raw {
+    #[inline]
+    fn of(k: usize, s: &DyadSample) -> Raw {
+        let (f, v, other) = (s[k].force, s[k].velocity, s[1 - k].force);
+        Raw {
+            f,
+            v,
+            fsum: [f[0] + other[0], f[1] + other[1], 0.0],
+            fstr: [f[0] - other[0], f[1] - other[1], 0.0],
+        }
+    }
+}
+
 /// Writes partner `k`'s base signals of `set` at one sample into `out`
 /// (`out.len() == set.n_signals(goals.len())`). Allocation free.
 #[inline]
@@ -333,11 +356,7 @@ pub fn base_signals(
         return;
     }
     let me = &s[k];
-    let other = &s[1 - k];
-    let f = me.force;
-    let v = me.velocity;
-    let fsum = [f[0] + other.force[0], f[1] + other.force[1], 0.0];
-    let fstr = [f[0] - other.force[0], f[1] - other.force[1], 0.0];
+    let Raw { f, v, fsum, fstr } = Raw::of(k, s);
     let p = f[0] * v[0] + f[1] * v[1];
     let n = goals.len();
     let mut o = 0;
@@ -385,11 +404,7 @@ const MAX_GOALS: usize = 64;
 fn relative_signals(k: usize, s: &DyadSample, goals: &[[f64; 2]], out: &mut [f64]) {
     const R: usize = RELATIVE_SIGNALS;
     let me = &s[k];
-    let other = &s[1 - k];
-    let f = me.force;
-    let v = me.velocity;
-    let fsum = [f[0] + other.force[0], f[1] + other.force[1], 0.0];
-    let fstr = [f[0] - other.force[0], f[1] - other.force[1], 0.0];
+    let Raw { f, v, fsum, fstr } = Raw::of(k, s);
     let speed = v[0].hypot(v[1]);
     let fmag = f[0].hypot(f[1]);
     let praw = f[0] * v[0] + f[1] * v[1];

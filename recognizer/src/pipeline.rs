@@ -794,23 +794,6 @@ fn candidate_rows(
     (x, y, groups, RELATIVE_CLASSES.len())
 }
 
-/// Fits scaler, reducer and classifier on a training window set
-/// ([`Reduced::fit`], then [`Reduced::fit_model`]).
-pub fn fit_pipeline<M, F>(
-    windows: &WindowSet,
-    goals: Vec<Goal>,
-    sample_rate_hz: f64,
-    params: &PipelineParams,
-    seed: u64,
-    fit: F,
-) -> Result<Pipeline<M>>
-where
-    M: Classifier,
-    F: FnOnce(&TrainSet, &mut ChaCha8Rng) -> Result<M>,
-{
-    Reduced::fit(windows, goals.len(), params)?.fit_model(goals, sample_rate_hz, params, seed, fit)
-}
-
 /// Which interactions are scored: the seeded 85/15 split of training
 /// (`seeded`, the default: a model is evaluated on the interactions it was
 /// not trained on), or every interaction as a test interaction (`none`: for
@@ -948,8 +931,7 @@ where
         Use::Train,
     )?;
     let first = &trials[train_pos[0]].recording;
-    let p = fit_pipeline(
-        &ws,
+    let p = Reduced::fit(&ws, first.goals.len(), params)?.fit_model(
         first.goals.clone(),
         first.sample_rate_hz,
         params,

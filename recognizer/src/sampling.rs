@@ -194,23 +194,19 @@ mod tests {
     #[test]
     fn sampling_is_seeded() {
         let p = SamplingParams::default();
-        let a = sample_instance(
-            &inst(),
-            Label(2),
-            60,
-            200.0,
-            &p,
-            &mut ChaCha8Rng::seed_from_u64(5),
-        );
-        let b = sample_instance(
-            &inst(),
-            Label(2),
-            60,
-            200.0,
-            &p,
-            &mut ChaCha8Rng::seed_from_u64(5),
-        );
-        assert_eq!(a, b);
+        let draw = |seed| {
+            sample_instance(
+                &inst(),
+                Label(2),
+                60,
+                200.0,
+                &p,
+                &mut ChaCha8Rng::seed_from_u64(seed),
+            )
+        };
+        let a = draw(5);
+        assert_eq!(a, draw(5));
+        assert_ne!(a, draw(6), "another seed draws other windows");
         assert_eq!(a.len(), 11);
     }
 }

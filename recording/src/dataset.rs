@@ -1401,7 +1401,7 @@ fn finish_read(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Goal, GoalConfig, Importance, Outcome};
+    use crate::{Goal, GoalConfig, Outcome};
 
     fn goals() -> Vec<Goal> {
         (1..=3)
@@ -1458,30 +1458,19 @@ mod tests {
         (rec, truth)
     }
 
+    /// The partners of the test trials: a hard partner toward g1 and a
+    /// follower.
+    pub(crate) const PARTNERS: [GoalConfig; 2] = [GoalConfig::hard(1), GoalConfig::follower()];
+
     pub(crate) fn meta_for(rec: &Recording, index: usize, has_truth: bool) -> TrialMeta {
         TrialMeta {
-            id: rec.trial_id.clone(),
-            index,
-            dyad: "d00".into(),
-            partners: [
-                GoalConfig {
-                    importance: Importance::Hard,
-                    goal: Some(1),
-                },
-                GoalConfig {
-                    importance: Importance::Follower,
-                    goal: None,
-                },
-            ],
-            beep_time: rec.beep_time,
-            n_samples: rec.len(),
-            goals: rec.goals.clone(),
             outcome: Outcome {
                 reached_goal: Some(1),
                 timed_out: false,
                 conceded_at: [None, Some(1.25)],
             },
             has_truth,
+            ..TrialMeta::for_recording(rec, index, "d00", PARTNERS)
         }
     }
 
@@ -1756,6 +1745,17 @@ mod tests {
         w.close().unwrap();
     }
 
+    /// Rewrites trial `t1` of `dir` with column `name` replaced by what `f`
+    /// makes of the batch and the old column.
+    fn replace_column(dir: &Path, name: &str, f: impl FnOnce(&RecordBatch, &ArrayRef) -> ArrayRef) {
+        rewrite_with(dir, |b| {
+            let i = b.schema().index_of(name).unwrap();
+            let mut cols = b.columns().to_vec();
+            cols[i] = f(&b, &cols[i]);
+            RecordBatch::try_new(b.schema(), cols).unwrap()
+        });
+    }
+
     #[test]
     fn missing_or_bad_columns_are_named() {
         let tmp = tempfile::tempdir().unwrap();
@@ -1768,11 +1768,7 @@ mod tests {
             }
         };
         rewrite_with(&dir, drop_col("v2_y"));
-        let e = Dataset::open(&dir)
-            .unwrap()
-            .load(0)
-            .unwrap_err()
-            .to_string();
+        let e = open_and_load_error(&dir);
         assert!(
             e.contains("t1.parquet") && e.contains("missing column `v2_y`"),
             "{e}"
@@ -1780,25 +1776,14 @@ mod tests {
 
         let dir2 = one_trial_dataset(&tmp.path().join("b"));
         rewrite_with(&dir2, drop_col("imu_wz"));
-        let e = Dataset::open(&dir2)
-            .unwrap()
-            .load(0)
-            .unwrap_err()
-            .to_string();
+        let e = open_and_load_error(&dir2);
         assert!(e.contains("missing column `imu_wz`"), "{e}");
 
         let dir3 = one_trial_dataset(&tmp.path().join("c"));
-        rewrite_with(&dir3, |b| {
-            let i = b.schema().index_of("truth_intent2").unwrap();
-            let mut cols = b.columns().to_vec();
-            cols[i] = Arc::new(UInt8Array::from(vec![9u8; b.num_rows()]));
-            RecordBatch::try_new(b.schema(), cols).unwrap()
+        replace_column(&dir3, "truth_intent2", |b, _| {
+            Arc::new(UInt8Array::from(vec![9u8; b.num_rows()]))
         });
-        let e = Dataset::open(&dir3)
-            .unwrap()
-            .load(0)
-            .unwrap_err()
-            .to_string();
+        let e = open_and_load_error(&dir3);
         assert!(
             e.contains("trials[0].goals") && e.contains("truth_intent2") && e.contains("goal 9"),
             "{e}"
@@ -1900,18 +1885,15 @@ mod tests {
         {
             let bad = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY][j % 3];
             let row = 7 + j;
-            rewrite_with(&dir, |b| {
-                let c = b.schema().index_of(name).unwrap();
-                let mut cols = b.columns().to_vec();
-                let mut v = cols[c]
+            replace_column(&dir, name, |_, col| {
+                let mut v = col
                     .as_any()
                     .downcast_ref::<Float64Array>()
                     .unwrap()
                     .values()
                     .to_vec();
                 v[row] = bad;
-                cols[c] = Arc::new(Float64Array::from(v));
-                RecordBatch::try_new(b.schema(), cols).unwrap()
+                Arc::new(Float64Array::from(v))
             });
             let e = open_and_load_error(&dir);
             // `t` with a NaN is caught by the order check first.
@@ -2058,13 +2040,10 @@ mod tests {
             }
         }
         // the trial column must match the manifest
-        rewrite_with(&dir, |b| {
-            let i = b.schema().index_of("trial").unwrap();
-            let mut cols = b.columns().to_vec();
+        replace_column(&dir, "trial", |b, _| {
             let mut ids = vec!["t1"; b.num_rows()];
             ids[5] = "t8";
-            cols[i] = Arc::new(StringArray::from(ids));
-            RecordBatch::try_new(b.schema(), cols).unwrap()
+            Arc::new(StringArray::from(ids))
         });
         let e = open_and_load_error(&dir);
         assert!(e.contains("column `trial`: row 5 holds `t8`"), "{e}");
@@ -2074,12 +2053,9 @@ mod tests {
     fn a_partly_null_group_is_refused() {
         let tmp = tempfile::tempdir().unwrap();
         let dir = one_trial_dataset(tmp.path());
-        rewrite_with(&dir, |b| {
-            let i = b.schema().index_of("imu_ay").unwrap();
-            let mut cols = b.columns().to_vec();
+        replace_column(&dir, "imu_ay", |b, _| {
             let v: Vec<Option<f64>> = (0..b.num_rows()).map(|r| (r != 3).then_some(1.0)).collect();
-            cols[i] = Arc::new(Float64Array::from(v));
-            RecordBatch::try_new(b.schema(), cols).unwrap()
+            Arc::new(Float64Array::from(v))
         });
         let e = open_and_load_error(&dir);
         assert!(e.contains("column `imu_ay`: null value at row 3"), "{e}");

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::Goal;
+use crate::{Goal, Recording};
 
 /// Version of the dataset directory format written by this crate. A reader
 /// refuses a manifest with another major version.
@@ -27,6 +27,35 @@ pub struct GoalConfig {
     pub importance: Importance,
     /// The assigned goal, 1-based; `None` for a follower.
     pub goal: Option<usize>,
+}
+
+impl GoalConfig {
+    /// A hard partner toward goal `goal` (1-based).
+    #[must_use]
+    pub const fn hard(goal: usize) -> GoalConfig {
+        GoalConfig {
+            importance: Importance::Hard,
+            goal: Some(goal),
+        }
+    }
+
+    /// A soft partner toward goal `goal` (1-based).
+    #[must_use]
+    pub const fn soft(goal: usize) -> GoalConfig {
+        GoalConfig {
+            importance: Importance::Soft,
+            goal: Some(goal),
+        }
+    }
+
+    /// A follower (no goal of its own).
+    #[must_use]
+    pub const fn follower() -> GoalConfig {
+        GoalConfig {
+            importance: Importance::Follower,
+            goal: None,
+        }
+    }
 }
 
 /// How a trial ended. Filled by the simulator; for imported real data only
@@ -64,6 +93,33 @@ pub struct TrialMeta {
     pub outcome: Outcome,
     /// Whether the sample file carries simulator ground-truth columns.
     pub has_truth: bool,
+}
+
+impl TrialMeta {
+    /// The metadata of trial `index` of dyad `dyad` recorded as `rec`: the
+    /// id, beep time, sample count and goals are the recording's (the reader
+    /// refuses a manifest that disagrees with its trial file); the outcome is
+    /// unknown and there is no ground truth (set `outcome` and `has_truth`
+    /// when there is).
+    #[must_use]
+    pub fn for_recording(
+        rec: &Recording,
+        index: usize,
+        dyad: impl Into<String>,
+        partners: [GoalConfig; 2],
+    ) -> TrialMeta {
+        TrialMeta {
+            id: rec.trial_id.clone(),
+            index,
+            dyad: dyad.into(),
+            partners,
+            beep_time: rec.beep_time,
+            n_samples: rec.len(),
+            goals: rec.goals.clone(),
+            outcome: Outcome::default(),
+            has_truth: false,
+        }
+    }
 }
 
 /// The manifest of a dataset directory (`manifest.json`).

@@ -13,7 +13,7 @@
 //! 200 Hz inside the loop). The bound is 1.2x. The robot's side is
 //! cheaper than a virtual person's, and the recognizer costs what it saves.
 use criterion::{criterion_group, criterion_main, Criterion};
-use recording::{GoalConfig, Importance};
+use recording::GoalConfig;
 use robot::closed_loop::build_controller;
 use robot::{ControllerSpec, Robot, RobotParams};
 use sim::{HandDriver, TrialSim, TrialSpec};
@@ -47,20 +47,7 @@ fn closed_loop(
 fn bench(c: &mut Criterion) {
     let study = scenarios::Study::default_study();
     let pipe = robot::model::train_on_human_trials(&study.trial_specs(Some(40)), 1).unwrap();
-    let spec = TrialSpec::new(
-        "bench",
-        [
-            GoalConfig {
-                importance: Importance::Hard,
-                goal: Some(1),
-            },
-            GoalConfig {
-                importance: Importance::Soft,
-                goal: Some(3),
-            },
-        ],
-        7,
-    );
+    let spec = TrialSpec::new("bench", [GoalConfig::hard(1), GoalConfig::soft(3)], 7);
     c.bench_function("open_loop_6s", |b| {
         b.iter(|| open_loop(std::hint::black_box(&spec)))
     });

@@ -7,7 +7,7 @@ use recognizer::ModelFile;
 use robot::run::{run_closed_loop, RunOptions};
 use robot::{ControllerSpec, RobotParams};
 
-use crate::cmd::simulate::{check_jobs, load_study};
+use crate::cmd::simulate::{check_jobs, check_trials, load_study};
 
 /// Arguments of `comanip closed-loop`.
 #[derive(Debug, clap::Args)]
@@ -58,16 +58,7 @@ pub struct Args {
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let study = load_study(args.study.as_ref(), args.seed, &[])?;
-    if let Some(n) = args.trials {
-        if n == 0 || n > study.interactions {
-            anyhow::bail!(
-                "--trials {n}: expected 1 ..= {} (the study `{}` has {} interactions)",
-                study.interactions,
-                study.name,
-                study.interactions
-            );
-        }
-    }
+    check_trials(args.trials, &study)?;
     let mut controllers = Vec::new();
     for c in &args.controller {
         let cs = ControllerSpec::parse(c).context("--controller")?;

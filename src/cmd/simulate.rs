@@ -77,6 +77,22 @@ pub fn load_study(
     Ok(study)
 }
 
+/// Checks `--trials N` against the study: 1 ..= its interactions. Shared
+/// with `closed-loop`.
+pub fn check_trials(trials: Option<usize>, study: &Study) -> anyhow::Result<()> {
+    if let Some(n) = trials {
+        if n == 0 || n > study.interactions {
+            anyhow::bail!(
+                "--trials {n}: expected 1 ..= {} (the study `{}` has {} interactions)",
+                study.interactions,
+                study.name,
+                study.interactions
+            );
+        }
+    }
+    Ok(())
+}
+
 /// Worker threads per available core that `--jobs` may ask for. A trial is
 /// compute-bound (one rapier world, no I/O wait), so more threads than cores
 /// only add memory (each a stack) and contention; a few times the cores still
@@ -118,16 +134,7 @@ fn human_bytes(b: u64) -> String {
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let study = load_study(args.study.as_ref(), args.seed, &args.set)?;
-    if let Some(n) = args.trials {
-        if n == 0 || n > study.interactions {
-            anyhow::bail!(
-                "--trials {n}: expected 1 ..= {} (the study `{}` has {} interactions)",
-                study.interactions,
-                study.name,
-                study.interactions
-            );
-        }
-    }
+    check_trials(args.trials, &study)?;
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
     let jobs = check_jobs(args.jobs, cores)?;
     let options = RunOptions {

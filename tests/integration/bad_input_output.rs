@@ -3,23 +3,16 @@
 
 use std::process::{Command, Output};
 
+use super::common::{comanip, names};
+
 fn simulate(args: &[&std::ffi::OsStr]) -> (Output, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
+    let o = comanip()
         .args(["simulate", "--trials", "1", "--jobs", "1"])
         .args(args)
         .output()
         .unwrap();
     let e = String::from_utf8_lossy(&o.stderr).into_owned();
     (o, e)
-}
-
-fn names(dir: &std::path::Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .collect();
-    v.sort();
-    v
 }
 
 #[test]
@@ -83,7 +76,7 @@ fn force_replaces_a_dataset() {
 fn bad_run_options() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out");
-    let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
+    let o = comanip()
         .args(["simulate", "--trials", "100000", "--out"])
         .arg(&out)
         .output()
@@ -91,14 +84,14 @@ fn bad_run_options() {
     assert!(!o.status.success());
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("--trials") && e.contains("619"), "{e}");
-    let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
+    let o = comanip()
         .args(["simulate", "--trials", "1", "--jobs", "0", "--out"])
         .arg(&out)
         .output()
         .unwrap();
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--jobs"));
-    let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
+    let o = comanip()
         .args(["simulate", "--study", "/nonexistent/x.toml", "--out"])
         .arg(&out)
         .output()
@@ -110,7 +103,7 @@ fn bad_run_options() {
 
 /// Runs `comanip args`, killing it and failing the test after `limit`.
 fn run_with_deadline(args: &[&std::ffi::OsStr], limit: std::time::Duration) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_comanip"))
+    let mut child = comanip()
         .args(args)
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
@@ -158,7 +151,7 @@ fn a_hundred_thousand_jobs_are_refused_at_once() {
 fn interrupted_run_leaves_nothing(signal: &str) {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_comanip"))
+    let mut child = comanip()
         .args(["simulate", "--trials", "60", "--jobs", "1", "--out"])
         .arg(&out)
         .stdout(std::process::Stdio::null())

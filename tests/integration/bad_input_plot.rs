@@ -1,20 +1,17 @@
 //! `plot-trial` refuses a missing dataset, an unknown trial id and a bad
 //! output name with a clear error, and writes nothing.
 
-use std::process::Command;
+use super::common::{comanip, simulate_default, stderr};
 
 fn plot(data: &std::path::Path, trial: &str, out: &std::path::Path) -> (bool, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
+    let o = comanip()
         .args(["plot-trial", "--data"])
         .arg(data)
         .args(["--trial", trial, "--out"])
         .arg(out)
         .output()
         .unwrap();
-    (
-        o.status.success(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
+    (o.status.success(), stderr(&o))
 }
 
 #[test]
@@ -34,12 +31,7 @@ fn missing_dataset() {
 fn unknown_trial_and_bad_output() {
     let tmp = tempfile::tempdir().unwrap();
     let data = tmp.path().join("d");
-    let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
-        .args(["simulate", "--trials", "1", "--jobs", "1", "--out"])
-        .arg(&data)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    simulate_default(1, &data);
     let (ok, e) = plot(&data, "t9999", &tmp.path().join("p.png"));
     assert!(!ok);
     assert!(

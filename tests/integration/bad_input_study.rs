@@ -1,8 +1,9 @@
 //! A bad study file gets one error line naming the file, the key and the
 //! line, and leaves nothing behind.
 
+use super::common::comanip;
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 /// A complete study file (no `base`), edited by each test.
 const STUDY: &str = include_str!("../../scenarios/studies/icmi23.toml");
@@ -10,7 +11,7 @@ const STUDY: &str = include_str!("../../scenarios/studies/icmi23.toml");
 fn run_with_study(dir: &Path, text: &str) -> (Output, String) {
     let study = dir.join("bad.toml");
     std::fs::write(&study, text).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
+    let o = comanip()
         .arg("simulate")
         .arg("--study")
         .arg(&study)
@@ -77,7 +78,7 @@ fn unknown_set_parameter_names_the_nearest_valid_ones_on_short_lines() {
         ("traits.stifness_vertical", "`traits.stiffness_vertical`"),
         ("rig.physics_td", "`rig.physics_dt`"),
     ] {
-        let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
+        let o = comanip()
             .args(["simulate", "--trials", "1", "--set"])
             .arg(format!("{typo}=1"))
             .arg("--out")
@@ -98,7 +99,7 @@ fn unknown_set_parameter_names_the_nearest_valid_ones_on_short_lines() {
 fn a_physics_blow_up_is_one_sentence_naming_the_first_trial_and_the_override() {
     let tmp = tempfile::tempdir().unwrap();
     for run in 0..3 {
-        let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
+        let o = comanip()
             .args([
                 "simulate",
                 "--trials",
@@ -155,10 +156,7 @@ fn an_operating_system_error_is_printed_once() {
         ],
     ];
     for args in cases {
-        let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
-            .args(&args)
-            .output()
-            .unwrap();
+        let o = comanip().args(&args).output().unwrap();
         assert!(!o.status.success());
         let e = String::from_utf8_lossy(&o.stderr);
         assert_eq!(e.matches("(os error").count(), 1, "{args:?}: {e}");

@@ -2,30 +2,28 @@
 //! the datasets, the controller logs and the report; bad arguments get a
 //! clear error, a non-zero exit and leave no output folder.
 
-use std::process::Command;
+use std::path::Path;
+use std::process::Output;
 
-fn comanip() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_comanip"))
+use super::common::comanip;
+
+/// Runs `comanip closed-loop --trials N --controller C EXTRA --out OUT`.
+fn closed_loop(trials: u32, controller: &str, extra: &[&str], out: &Path) -> Output {
+    comanip()
+        .args(["closed-loop", "--trials", &trials.to_string()])
+        .args(["--controller", controller])
+        .args(extra)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
 }
 
 #[test]
 fn closed_loop_writes_datasets_logs_and_report() {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("cl");
-    let o = comanip()
-        .args([
-            "closed-loop",
-            "--trials",
-            "4",
-            "--controller",
-            "follower,leader:wrong",
-            "--jobs",
-            "2",
-            "--out",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o = closed_loop(4, "follower,leader:wrong", &["--jobs", "2"], &out);
     let stderr = String::from_utf8_lossy(&o.stderr);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "closed-loop failed:\n{stderr}");
@@ -39,18 +37,7 @@ fn closed_loop_writes_datasets_logs_and_report() {
     }
     assert!(out.join("report.md").is_file() && out.join("report.json").is_file());
     // The same output again without --force is refused.
-    let o = comanip()
-        .args([
-            "closed-loop",
-            "--trials",
-            "4",
-            "--controller",
-            "follower",
-            "--out",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o = closed_loop(4, "follower", &[], &out);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--force"));
 }
@@ -59,53 +46,18 @@ fn closed_loop_writes_datasets_logs_and_report() {
 fn bad_controller_and_missing_model_are_clear_errors() {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("cl");
-    let o = comanip()
-        .args([
-            "closed-loop",
-            "--trials",
-            "2",
-            "--controller",
-            "lead",
-            "--out",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o = closed_loop(2, "lead", &[], &out);
     assert!(!o.status.success());
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(
         e.contains("unknown controller `lead`") && e.contains("recognizer"),
         "{e}"
     );
-    let o = comanip()
-        .args([
-            "closed-loop",
-            "--trials",
-            "2",
-            "--controller",
-            "recognizer",
-            "--out",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o = closed_loop(2, "recognizer", &[], &out);
     assert!(!o.status.success());
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("--model"), "{e}");
-    let o = comanip()
-        .args([
-            "closed-loop",
-            "--trials",
-            "2",
-            "--controller",
-            "follower",
-            "--control-rate",
-            "500",
-            "--out",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o = closed_loop(2, "follower", &["--control-rate", "500"], &out);
     assert!(!o.status.success());
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("control_rate_hz"), "{e}");

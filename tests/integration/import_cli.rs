@@ -4,14 +4,13 @@
 
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 fn fixtures() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("recording/tests/fixtures")
 }
 
 fn comanip(args: &[&OsStr]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_comanip"))
+    super::common::comanip()
         .arg("import")
         .args(args)
         .output()

@@ -5,26 +5,7 @@
 //! start heading and a goal behind the dyad simulates, and `comanip stats`
 //! runs on it.
 
-use std::process::Command;
-
-fn comanip(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_comanip"))
-        .args(args)
-        .output()
-        .expect("run comanip")
-}
-
-fn ok(args: &[&str]) -> String {
-    let o = comanip(args);
-    assert!(
-        o.status.success(),
-        "comanip {args:?} failed:\n{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-const STUDIES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/studies/");
+use super::common::{comanip, ok, run, succeeded, with_stdin, STUDIES};
 
 #[test]
 fn layout_free_model_runs_on_another_goal_count_and_paper_sets_refuse() {
@@ -81,7 +62,7 @@ fn layout_free_model_runs_on_another_goal_count_and_paper_sets_refuse() {
     assert_eq!(m["confusion"]["labels"].as_array().unwrap().len(), 6);
     // Feature set 1 refuses both directions, with an error and no panic.
     for (model, data, n_data, n_model) in [(&fs1, &five, 5, 3), (&fs1_five, &three, 3, 5)] {
-        let o = comanip(&["evaluate", "--data", data, "--model", model]);
+        let o = run(&["evaluate", "--data", data, "--model", model]);
         let e = String::from_utf8_lossy(&o.stderr);
         assert!(!o.status.success(), "{e}");
         assert!(
@@ -92,7 +73,6 @@ fn layout_free_model_runs_on_another_goal_count_and_paper_sets_refuse() {
         );
     }
     // The layout-free model streams with any goal list.
-    use std::io::Write;
     let header = recording::dataset::column_names(false, false).join(",");
     let mut input = format!("{header}\n");
     for i in 0..400 {
@@ -107,28 +87,17 @@ fn layout_free_model_runs_on_another_goal_count_and_paper_sets_refuse() {
         input.push_str(&row.join(","));
         input.push('\n');
     }
-    let mut child = Command::new(env!("CARGO_BIN_EXE_comanip"))
-        .args([
+    let o = with_stdin(
+        comanip().args([
             "stream",
             "--model",
             &rel,
             "--goals",
             "2,1;2.4,0;2,-1;0,2.4;0,-2.4",
-        ])
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.as_bytes())
-        .unwrap();
-    let o = child.wait_with_output().unwrap();
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        ]),
+        &input,
+    );
+    let out = succeeded(&o);
     assert!(out.contains("partner=1, intent=idle"), "{out}");
     assert!(
         out.contains("intent=g2"),
@@ -168,7 +137,7 @@ fn a_turned_study_with_a_goal_behind_simulates_and_stats_runs() {
         to_four == 0 || behind > 0,
         "{to_four} trials toward g4, none reached it"
     );
-    let o = comanip(&["stats", "--data", data.to_str().unwrap()]);
+    let o = run(&["stats", "--data", data.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("PASS") || out.contains("FAIL"), "{out}");

@@ -2,6 +2,8 @@
 //! one behaviour (formerly one test binary each; every binary linked the
 //! whole dependency tree, so one binary links once).
 
+mod common;
+
 mod bad_input_output;
 mod bad_input_plot;
 mod bad_input_study;

@@ -17,26 +17,10 @@
 
 use std::fmt::Write as _;
 use std::path::Path;
-use std::process::{Command, Output};
 
 use recording::dataset::Dataset;
 
-fn comanip(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_comanip"))
-        .args(args)
-        .output()
-        .expect("run comanip")
-}
-
-fn ok(args: &[&str]) -> String {
-    let o = comanip(args);
-    assert!(
-        o.status.success(),
-        "comanip {args:?} failed:\n{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
+use super::common::{ok, run};
 
 fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
@@ -148,7 +132,7 @@ fn imported_and_simulated_share_the_filter_one_trial_is_scored_and_any_recognize
     ok(&[
         "train", "--data", &data, "--model", "adaboost", "--seed", "1", "--out", &model,
     ]);
-    let o = comanip(&["evaluate", "--data", &real, "--model", &model]);
+    let o = run(&["evaluate", "--data", &real, "--model", &model]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("--split none"), "{err}");
     let table = ok(&[
@@ -224,7 +208,7 @@ fn imported_and_simulated_share_the_filter_one_trial_is_scored_and_any_recognize
 
     // a bad predictions file is named with its line
     std::fs::write(&pfile, "trial,t,partner,label\nnope,0.0,1,g1\n").unwrap();
-    let o = comanip(&["score", "--data", &data, "--predictions", &pfile]);
+    let o = run(&["score", "--data", &data, "--predictions", &pfile]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         !o.status.success() && err.contains("line 2") && err.contains("no trial `nope`"),

@@ -1,27 +1,22 @@
 //! `plot-trial` draws a trial of a simulated dataset as PNG and SVG.
 
-use std::process::Command;
+use super::common::{comanip, simulate_default, succeeded};
 
 #[test]
 fn plots_png_and_svg() {
     let tmp = tempfile::tempdir().unwrap();
     let data = tmp.path().join("d");
-    let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
-        .args(["simulate", "--trials", "1", "--jobs", "1", "--out"])
-        .arg(&data)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    simulate_default(1, &data);
     for (name, trial) in [("p.png", "t0000"), ("p.svg", "#0")] {
         let out = tmp.path().join(name);
-        let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
+        let o = comanip()
             .args(["plot-trial", "--data"])
             .arg(&data)
             .args(["--trial", trial, "--out"])
             .arg(&out)
             .output()
             .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        succeeded(&o);
         let bytes = std::fs::read(&out).unwrap();
         if name.ends_with(".png") {
             assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");

@@ -3,20 +3,21 @@
 //! the broken pipe instead of panicking in `println!` (found by the guide's
 //! test, where `comanip score ... | head` panicked).
 
+use super::common::comanip;
 use std::io::Read;
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 
 #[test]
 fn a_closed_stdout_is_not_a_panic() {
     let tmp = tempfile::tempdir().unwrap();
     let sim = tmp.path().join("sim");
-    let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
+    let o = comanip()
         .args(["simulate", "--trials", "3", "--out"])
         .arg(&sim)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let mut child = Command::new(env!("CARGO_BIN_EXE_comanip"))
+    let mut child = comanip()
         .args(["stats", "--data"])
         .arg(&sim)
         .stdout(Stdio::piped())

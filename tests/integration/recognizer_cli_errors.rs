@@ -2,10 +2,8 @@
 //! exit code, never a panic: missing dataset, damaged or foreign model file,
 //! unknown feature set, window < 2, bad --reduce, unknown model.
 
-use std::process::Command;
-
 fn comanip(args: &[&str]) -> (bool, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_comanip"))
+    let out = super::common::comanip()
         .args(args)
         .output()
         .expect("run comanip");

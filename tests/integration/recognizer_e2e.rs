@@ -3,17 +3,7 @@
 //! and export features. AdaBoost must beat chance (1/3 for three goals) by a
 //! wide margin.
 
-use std::process::Command;
-
-fn run(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_comanip"))
-        .args(args)
-        .output()
-        .expect("run comanip");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "comanip {args:?} failed:\n{stderr}");
-    String::from_utf8_lossy(&out.stdout).to_string()
-}
+use super::common::{comanip, ok as run, stderr, with_stdin};
 
 #[test]
 fn simulate_train_evaluate_beats_chance() {
@@ -64,29 +54,13 @@ fn simulate_train_evaluate_beats_chance() {
 
     // The same model refuses a 5-goal layout's data and bad streams.
     let stream = |goals: Option<&str>, input: &str| {
-        use std::io::Write;
-        let mut cmd = Command::new(env!("CARGO_BIN_EXE_comanip"));
+        let mut cmd = comanip();
         cmd.args(["stream", "--model", m]);
         if let Some(g) = goals {
             cmd.args(["--goals", g]);
         }
-        let mut child = cmd
-            .stdin(std::process::Stdio::piped())
-            .stdout(std::process::Stdio::piped())
-            .stderr(std::process::Stdio::piped())
-            .spawn()
-            .unwrap();
-        child
-            .stdin
-            .take()
-            .unwrap()
-            .write_all(input.as_bytes())
-            .unwrap();
-        let o = child.wait_with_output().unwrap();
-        (
-            o.status.success(),
-            String::from_utf8_lossy(&o.stderr).into_owned(),
-        )
+        let o = with_stdin(&mut cmd, input);
+        (o.status.success(), stderr(&o))
     };
     let header = recording::dataset::column_names(false, false).join(",");
     let row = |t: f64| {

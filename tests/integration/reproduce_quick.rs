@@ -3,11 +3,7 @@
 //! per table, the figures as PNG and SVG, and the regression reference; bad
 //! arguments get a clear error.
 
-use std::process::Command;
-
-fn comanip() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_comanip"))
-}
+use super::common::comanip;
 
 #[test]
 fn quick_reproduction_writes_tables_figures_and_reference() {

@@ -5,26 +5,9 @@
 //! clear message and leave nothing behind.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
-const QUICK: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/studies/quick.toml");
-
-fn comanip(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_comanip"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn ok(o: &Output) -> String {
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn fails(o: &Output) -> String {
-    assert!(!o.status.success(), "expected a failure, got success");
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use super::common::{comanip, failed, names, run, succeeded, QUICK};
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
@@ -49,20 +32,11 @@ fn tree(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
     out
 }
 
-fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .collect();
-    v.sort();
-    v
-}
-
 #[test]
 fn four_shards_in_separate_processes_merge_to_the_unsharded_bytes() {
     let tmp = tempfile::tempdir().unwrap();
     let full = tmp.path().join("full");
-    ok(&comanip(&[
+    succeeded(&run(&[
         "simulate",
         "--study",
         QUICK,
@@ -77,7 +51,7 @@ fn four_shards_in_separate_processes_merge_to_the_unsharded_bytes() {
     let study_dir = tmp.path().join("study");
     let children: Vec<_> = (0..4)
         .map(|i| {
-            Command::new(env!("CARGO_BIN_EXE_comanip"))
+            comanip()
                 .args([
                     "simulate", "--study", QUICK, "--trials", "10", "--jobs", "1",
                 ])
@@ -92,7 +66,7 @@ fn four_shards_in_separate_processes_merge_to_the_unsharded_bytes() {
         })
         .collect();
     for (i, c) in children.into_iter().enumerate() {
-        let out = ok(&c.wait_with_output().unwrap());
+        let out = succeeded(&c.wait_with_output().unwrap());
         assert!(out.contains(&format!("simulated shard {i}/4")), "{out}");
     }
     // Each shard is a dataset of its own block (10 trials in 4: 2, 3, 2, 3).
@@ -140,7 +114,7 @@ fn four_shards_in_separate_processes_merge_to_the_unsharded_bytes() {
     let order = [3, 1, 0, 2].map(|i| study_dir.join(format!("shard-{i}")));
     let mut args = vec!["merge", "--out", s(&merged)];
     args.extend(order.iter().map(|p| s(p)));
-    let out = ok(&comanip(&args));
+    let out = succeeded(&run(&args));
     assert!(out.contains("merged 4 shards (10 trials)"), "{out}");
     let merged_tree = tree(&merged);
     assert_eq!(
@@ -157,10 +131,10 @@ fn four_shards_in_separate_processes_merge_to_the_unsharded_bytes() {
     }
     assert_eq!(names(tmp.path()), ["full", "merged", "study"]);
     // A second merge onto the dataset needs --force, and gives the same bytes.
-    let again = fails(&comanip(&args));
+    let again = failed(&run(&args));
     assert!(again.contains("--force"), "{again}");
     args.insert(1, "--force");
-    ok(&comanip(&args));
+    succeeded(&run(&args));
     assert!(tree(&merged) == full_tree);
 }
 
@@ -177,7 +151,7 @@ fn bad_shard_specs_and_incomplete_or_mixed_merges_are_refused() {
         ("two/4", "I `two` is not a whole number"),
         ("1", "expected I/N"),
     ] {
-        let e = fails(&comanip(&[
+        let e = failed(&run(&[
             "simulate",
             "--study",
             QUICK,
@@ -190,7 +164,7 @@ fn bad_shard_specs_and_incomplete_or_mixed_merges_are_refused() {
         ]));
         assert!(e.contains("--shard") && e.contains(expect), "{spec}: {e}");
     }
-    let e = fails(&comanip(&[
+    let e = failed(&run(&[
         "simulate",
         "--study",
         QUICK,
@@ -207,7 +181,7 @@ fn bad_shard_specs_and_incomplete_or_mixed_merges_are_refused() {
     // Two runs of 2 trials in 2 shards, with different seeds.
     let shard = |seed: &str, i: usize| {
         let dir = tmp.path().join(format!("s{seed}-{i}"));
-        ok(&comanip(&[
+        succeeded(&run(&[
             "simulate",
             "--study",
             QUICK,
@@ -228,7 +202,7 @@ fn bad_shard_specs_and_incomplete_or_mixed_merges_are_refused() {
     let merge = |dirs: &[&Path]| {
         let mut args = vec!["merge", "--out", s(&out)];
         args.extend(dirs.iter().map(|d| s(d)));
-        fails(&comanip(&args))
+        failed(&run(&args))
     };
     let e = merge(&[&a0]);
     assert!(e.contains("1 of 2 shards given; missing shard 1"), "{e}");
@@ -260,16 +234,9 @@ fn bad_shard_specs_and_incomplete_or_mixed_merges_are_refused() {
         "{e}"
     );
     // The output may not be one of the shards.
-    let e = fails(&comanip(&[
-        "merge",
-        "--force",
-        "--out",
-        s(&a0),
-        s(&a0),
-        s(&a1),
-    ]));
+    let e = failed(&run(&["merge", "--force", "--out", s(&a0), s(&a0), s(&a1)]));
     assert!(e.contains("must lie outside every shard folder"), "{e}");
-    let e = fails(&comanip(&["merge", "--out", s(&out)]));
+    let e = failed(&run(&["merge", "--out", s(&out)]));
     assert!(e.contains("SHARD"), "{e}");
     assert!(!out.exists(), "a refused merge left {}", out.display());
     assert!(
@@ -309,12 +276,12 @@ fn the_cluster_scripts_take_the_shard_from_each_engines_variables() {
         ("SLURM_ARRAY_TASK_ID", "0"),
         ("SLURM_ARRAY_TASK_COUNT", "2"),
     ];
-    let out = ok(&script(&slurm, "run-shard.sh"));
+    let out = succeeded(&script(&slurm, "run-shard.sh"));
     assert!(out.contains("simulated shard 0/2"), "{out}");
     let k8s = [("JOB_COMPLETION_INDEX", "1"), ("SHARDS", "2")];
-    let out = ok(&script(&k8s, "run-shard.sh"));
+    let out = succeeded(&script(&k8s, "run-shard.sh"));
     assert!(out.contains("simulated shard 1/2"), "{out}");
-    let again = ok(&script(&slurm, "run-shard.sh"));
+    let again = succeeded(&script(&slurm, "run-shard.sh"));
     assert!(again.contains("already complete"), "{again}");
     let e = script(&[], "run-shard.sh");
     assert!(!e.status.success());
@@ -328,9 +295,9 @@ fn the_cluster_scripts_take_the_shard_from_each_engines_variables() {
         .env("DATASET", &merged)
         .output()
         .unwrap();
-    assert!(ok(&o).contains("merged 2 shards (4 trials)"));
+    assert!(succeeded(&o).contains("merged 2 shards (4 trials)"));
     let full = tmp.path().join("full");
-    ok(&comanip(&[
+    succeeded(&run(&[
         "simulate",
         "--study",
         QUICK,

@@ -2,13 +2,11 @@
 //! datasets with 1 or 2 threads, and `--trials N` gives the first N trials of
 //! the longer run, byte for byte.
 
+use super::common::{comanip, QUICK};
 use std::path::Path;
-use std::process::Command;
-
-const QUICK: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/studies/quick.toml");
 
 fn simulate(out: &Path, trials: usize, jobs: usize) {
-    let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
+    let o = comanip()
         .args(["simulate", "--study", QUICK, "--trials"])
         .arg(trials.to_string())
         .arg("--jobs")

@@ -1,8 +1,7 @@
 //! A study with five goals runs end to end and its dataset carries the five
 //! goals and labels up to g5.
 
-use std::process::Command;
-
+use super::common::comanip;
 use recording::dataset::Dataset;
 
 const FIVE: &str = concat!(
@@ -14,7 +13,7 @@ const FIVE: &str = concat!(
 fn five_goal_study_runs() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("five");
-    let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
+    let o = comanip()
         .args([
             "simulate", "--study", FIVE, "--trials", "2", "--jobs", "2", "--out",
         ])

@@ -1,13 +1,11 @@
 //! `--seed` overrides the study seed and is recorded in the manifest; the
 //! study text the manifest records reproduces the dataset.
 
+use super::common::{comanip, QUICK};
 use std::path::Path;
-use std::process::Command;
-
-const QUICK: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/studies/quick.toml");
 
 fn simulate(study: &Path, extra: &[&str], out: &Path) {
-    let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
+    let o = comanip()
         .arg("simulate")
         .arg("--study")
         .arg(study)

@@ -4,25 +4,10 @@
 //! is a clear error with a non-zero exit.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
 use recording::dataset::{Dataset, DatasetWriter};
 
-fn comanip(args: &[&std::ffi::OsStr]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_comanip"))
-        .args(args)
-        .output()
-        .expect("run comanip")
-}
-
-fn ok(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
+use super::common::{comanip, run, succeeded};
 
 /// Copies a dataset without its ground truth (`has_truth = false`).
 fn strip_truth(from: &Path, to: &Path) {
@@ -42,15 +27,15 @@ fn strip_truth(from: &Path, to: &Path) {
 fn stats_reports_a_simulated_study_and_the_same_study_without_truth() {
     let tmp = tempfile::tempdir().unwrap();
     let sim = tmp.path().join("sim");
-    let o = Command::new(env!("CARGO_BIN_EXE_comanip"))
+    let o = comanip()
         .args(["simulate", "--trials", "12", "--out"])
         .arg(&sim)
         .output()
         .unwrap();
-    ok(&o);
+    succeeded(&o);
 
     let json = tmp.path().join("report.json");
-    let out = ok(&comanip(&[
+    let out = succeeded(&run(&[
         "stats".as_ref(),
         "--data".as_ref(),
         sim.as_os_str(),
@@ -98,7 +83,7 @@ fn stats_reports_a_simulated_study_and_the_same_study_without_truth() {
     let real = tmp.path().join("real");
     strip_truth(&sim, &real);
     let json2 = tmp.path().join("real.json");
-    let out = ok(&comanip(&[
+    let out = succeeded(&run(&[
         "stats".as_ref(),
         "--data".as_ref(),
         real.as_os_str(),
@@ -131,7 +116,7 @@ fn stats_reports_a_simulated_study_and_the_same_study_without_truth() {
     );
 
     // Side by side.
-    let out = ok(&comanip(&[
+    let out = succeeded(&run(&[
         "stats".as_ref(),
         "--data".as_ref(),
         sim.as_os_str(),
@@ -149,7 +134,7 @@ fn stats_reports_a_simulated_study_and_the_same_study_without_truth() {
 fn bad_input_is_a_clear_error() {
     let tmp = tempfile::tempdir().unwrap();
     let missing = tmp.path().join("nowhere");
-    let o = comanip(&["stats".as_ref(), "--data".as_ref(), missing.as_os_str()]);
+    let o = run(&["stats".as_ref(), "--data".as_ref(), missing.as_os_str()]);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
@@ -160,20 +145,22 @@ fn bad_input_is_a_clear_error() {
 
     let notds = tmp.path().join("notds");
     std::fs::create_dir(&notds).unwrap();
-    let o = comanip(&["stats".as_ref(), "--data".as_ref(), notds.as_os_str()]);
+    let o = run(&["stats".as_ref(), "--data".as_ref(), notds.as_os_str()]);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("manifest.json"), "{err}");
 
     // A good dataset against a bad one: refused, nothing printed or written.
     let sim = tmp.path().join("sim");
-    ok(&Command::new(env!("CARGO_BIN_EXE_comanip"))
-        .args(["simulate", "--trials", "1", "--jobs", "1", "--out"])
-        .arg(&sim)
-        .output()
-        .unwrap());
+    succeeded(
+        &comanip()
+            .args(["simulate", "--trials", "1", "--jobs", "1", "--out"])
+            .arg(&sim)
+            .output()
+            .unwrap(),
+    );
     let json = tmp.path().join("r.json");
-    let o = comanip(&[
+    let o = run(&[
         "stats".as_ref(),
         "--data".as_ref(),
         sim.as_os_str(),
@@ -199,13 +186,15 @@ fn bad_input_is_a_clear_error() {
 fn the_default_study_passes_the_fidelity_rows_it_meets() {
     let tmp = tempfile::tempdir().unwrap();
     let sim = tmp.path().join("sim");
-    ok(&Command::new(env!("CARGO_BIN_EXE_comanip"))
-        .args(["simulate", "--trials", "40", "--out"])
-        .arg(&sim)
-        .output()
-        .unwrap());
+    succeeded(
+        &comanip()
+            .args(["simulate", "--trials", "40", "--out"])
+            .arg(&sim)
+            .output()
+            .unwrap(),
+    );
     let json = tmp.path().join("report.json");
-    ok(&comanip(&[
+    succeeded(&run(&[
         "stats".as_ref(),
         "--data".as_ref(),
         sim.as_os_str(),

@@ -2,6 +2,8 @@
 //! one behaviour (formerly one test binary each; every binary linked the
 //! whole dependency tree, so one binary links once).
 
+mod common;
+
 mod adaboost_m2;
 mod bayesopt_minimises;
 mod grouped_cv;

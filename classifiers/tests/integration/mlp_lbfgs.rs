@@ -7,6 +7,8 @@ use classifiers::{AnyModel, Classifier, TrainSet};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use super::common::accuracy;
+
 /// Two concentric rings (class 0 inside, class 1 outside) and a third class
 /// in one quadrant of the outer ring: not linearly separable.
 fn rings(n: usize, seed: u64) -> TrainSet {
@@ -29,13 +31,6 @@ fn rings(n: usize, seed: u64) -> TrainSet {
     }
     let groups = (0..n).map(|i| (i / 8) as u32).collect();
     TrainSet::new(x, 3, y, 3, groups).unwrap()
-}
-
-fn accuracy(m: &dyn Classifier, d: &TrainSet) -> f64 {
-    (0..d.len())
-        .filter(|&i| m.predict(d.row(i)) == d.y[i])
-        .count() as f64
-        / d.len() as f64
 }
 
 #[test]

@@ -152,5 +152,10 @@ fn serde_round_trip_gives_identical_predictions() {
 #[test]
 fn bad_params_are_errors() {
     assert!(ForestParams::default().n_trees(0).check().is_err());
-    assert!(ForestParams::default().min_samples_leaf(0).check().is_err());
+    assert!(ForestParams {
+        min_samples_leaf: 0,
+        ..Default::default()
+    }
+    .check()
+    .is_err());
 }

@@ -7,6 +7,9 @@ use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use super::common::accuracy;
+use classifiers::argmax;
+
 /// `k` Gaussian blobs on a circle of radius `r` in 2-D plus one noise
 /// feature; groups of 10 consecutive windows.
 fn blobs(n: usize, k: usize, r: f64, seed: u64) -> TrainSet {
@@ -26,17 +29,6 @@ fn blobs(n: usize, k: usize, r: f64, seed: u64) -> TrainSet {
     }
     let groups = (0..n).map(|i| (i / 10) as u32).collect();
     TrainSet::new(x, 3, y, k, groups).unwrap()
-}
-
-fn argmax(v: &[f64]) -> usize {
-    (0..v.len()).fold(0, |b, i| if v[i] > v[b] { i } else { b })
-}
-
-fn accuracy(m: &dyn Classifier, d: &TrainSet) -> f64 {
-    (0..d.len())
-        .filter(|&i| m.predict(d.row(i)) == d.y[i])
-        .count() as f64
-        / d.len() as f64
 }
 
 #[test]

@@ -12,6 +12,15 @@ fn line_of(text: &str, needle: &str) -> usize {
     text.lines().position(|l| l.contains(needle)).unwrap() + 1
 }
 
+/// Asserts that the default study with `from` replaced by `to` is refused
+/// with an error holding every one of `needles`.
+fn refused(from: &str, to: &str, needles: &[&str]) {
+    let e = err(&replace(from, to));
+    for n in needles {
+        assert!(e.contains(n), "`{n}` not in: {e}");
+    }
+}
+
 /// The default study (a complete file: no `base`) with one edit.
 fn replace(from: &str, to: &str) -> String {
     assert!(ICMI23_TOML.contains(from), "{from}");
@@ -99,14 +108,10 @@ fn out_of_range_value_is_named_with_its_line() {
         "{e}"
     );
 
-    let t = replace(
+    refused(
         "angles_deg = [-40.0, 0.0, 40.0]",
         "angles_deg = [-40.0, 0.0, 190.0]",
-    );
-    let e = err(&t);
-    assert!(
-        e.contains("`goals.angles_deg[2]`") && e.contains("190") && e.contains("-180 ..= 180"),
-        "{e}"
+        &["`goals.angles_deg[2]`", "190", "-180 ..= 180"],
     );
     // Goals 4 degrees apart across the ±180 seam are too close.
     let t = replace(
@@ -118,44 +123,38 @@ fn out_of_range_value_is_named_with_its_line() {
 
 #[test]
 fn bad_start_and_goal_positions_are_named() {
-    let t = replace("[goals]", "[start]\nheading_deg = 135.0\n\n[goals]");
-    let e = err(&t);
-    assert!(e.contains("start.heading_deg") && e.contains("80"), "{e}");
-    let t = replace("[goals]", "[start]\nposition = [1.0]\n\n[goals]");
-    let e = err(&t);
-    assert!(e.contains("position"), "{e}");
+    refused(
+        "[goals]",
+        "[start]\nheading_deg = 135.0\n\n[goals]",
+        &["start.heading_deg", "80"],
+    );
+    refused(
+        "[goals]",
+        "[start]\nposition = [1.0]\n\n[goals]",
+        &["position"],
+    );
     // Angles and positions at once.
-    let t = replace(
+    refused(
         "angles_deg = [-40.0, 0.0, 40.0]",
         "angles_deg = [-40.0, 0.0, 40.0]\npositions = [[2.0, 0.0], [0.0, 2.0]]",
+        &["`goals`", "one way"],
     );
-    let e = err(&t);
-    assert!(e.contains("`goals`") && e.contains("one way"), "{e}");
     // Positions too close to each other and to the start.
-    let t = replace(
+    refused(
         "angles_deg = [-40.0, 0.0, 40.0]",
         "positions = [[2.0, 0.0], [2.1, 0.0]]",
+        &["`goals.positions[1]`", "apart"],
     );
-    let e = err(&t);
-    assert!(
-        e.contains("`goals.positions[1]`") && e.contains("apart"),
-        "{e}"
-    );
-    let t = replace(
+    refused(
         "angles_deg = [-40.0, 0.0, 40.0]",
         "positions = [[0.1, 0.0], [2.1, 0.0]]",
-    );
-    let e = err(&t);
-    assert!(
-        e.contains("`goals.positions[0]`") && e.contains("from the start"),
-        "{e}"
+        &["`goals.positions[0]`", "from the start"],
     );
     // A layout file named in text that is not a file.
-    let t = replace("angles_deg = [-40.0, 0.0, 40.0]", "file = \"room.toml\"");
-    let e = err(&t);
-    assert!(
-        e.contains("goals.file") && e.contains("read from a file"),
-        "{e}"
+    refused(
+        "angles_deg = [-40.0, 0.0, 40.0]",
+        "file = \"room.toml\"",
+        &["goals.file", "read from a file"],
     );
 }
 
@@ -196,23 +195,15 @@ fn out_of_range_in_sim_tables_is_named() {
 
 #[test]
 fn unbounded_or_bad_trait_distribution_is_refused() {
-    let t = replace(
+    refused(
         "peak_speed = { uniform = [0.6, 1.0] }",
         "peak_speed = { normal = [0.8, 0.5] }",
+        &["traits.peak_speed", "min/max"],
     );
-    let e = err(&t);
-    assert!(
-        e.contains("traits.peak_speed") && e.contains("min/max"),
-        "{e}"
-    );
-    let t = replace(
+    refused(
         "peak_speed = { uniform = [0.6, 1.0] }",
         "peak_speed = { uniform = [1.0, 0.6] }",
-    );
-    let e = err(&t);
-    assert!(
-        e.contains("traits.peak_speed") && e.contains("lo <= hi"),
-        "{e}"
+        &["traits.peak_speed", "lo <= hi"],
     );
     let t = replace(
         "peak_speed = { uniform = [0.6, 1.0] }",
@@ -241,16 +232,12 @@ fn wrong_type_is_named_with_its_line() {
         "{e}"
     );
 
-    let t = replace("seed = 2023", "seed = -1");
-    let e = err(&t);
-    assert!(e.contains("seed"), "{e}");
+    refused("seed = 2023", "seed = -1", &["seed"]);
 }
 
 #[test]
 fn missing_key_and_syntax_error() {
-    let t = replace("interactions = 619\n", "");
-    let e = err(&t);
-    assert!(e.contains("interactions") && e.contains("missing"), "{e}");
+    refused("interactions = 619\n", "", &["interactions", "missing"]);
     let t = replace("seed = 2023", "seed = = 2023");
     let e = err(&t);
     assert!(

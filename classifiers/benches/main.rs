@@ -1,0 +1,24 @@
+//! The classifiers' benchmarks, one binary (as for the tests: every bench
+//! binary links the crate and criterion once): fit and scoring times of
+//! AdaBoost.M2, the random forest, the MLP and the SVM-ECOC on synthetic sets
+//! the recognizer's shape. `shared` holds the data generator and the
+//! fit-then-score pattern the modules share.
+//!
+//! `cargo bench -p classifiers` (all), or one group by criterion's filter:
+//! `cargo bench -p classifiers -- forest`.
+
+mod adaboost;
+mod fit;
+mod mlp;
+mod shared;
+mod svm;
+
+criterion::criterion_group!(
+    benches,
+    adaboost::bench,
+    fit::adaboost,
+    fit::forest,
+    mlp::bench,
+    svm::bench
+);
+criterion::criterion_main!(benches);
