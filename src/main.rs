@@ -18,7 +18,7 @@ fn main() -> ExitCode {
     // SIGTERM remove the temporary files and folders being written (a
     // `simulate --out X` writes into `X.tmp-<pid>`), then exit.
     let handler = ctrlc::set_handler(|| {
-        let left = recording::atomic::remove_registered();
+        let left = dataset::atomic::remove_registered();
         for p in left {
             eprintln!("error: could not remove the temporary {}", p.display());
         }

@@ -7,23 +7,12 @@ use std::path::PathBuf;
 /// of the simulator or recognizer (named).
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// An I/O error on a file or folder.
-    #[error("{path}: {error}")]
-    Io {
-        /// The file or folder.
-        path: PathBuf,
-        /// The underlying error (printed in the text, so not returned by
-        /// `source()`: a cause is printed once).
-        error: std::io::Error,
-    },
-    /// A file whose content is not what was expected.
-    #[error("{path}: {message}")]
-    Format {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong, naming the key where known.
-        message: String,
-    },
+    /// An I/O error on a file or folder, or a file whose content is not what
+    /// was expected: the dataset crate's error, whose text names the path
+    /// and prints the cause once (one error type for files in the workspace,
+    /// not a copy of its variants here).
+    #[error(transparent)]
+    File(#[from] dataset::Error),
     /// A figure could not be drawn.
     #[error("figure {path}: {message}")]
     Plot {
@@ -52,10 +41,12 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 impl Error {
     /// An I/O error on `path`.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Error::Io {
-            path: path.into(),
-            error: source,
-        }
+        Error::File(dataset::Error::io(path, source))
+    }
+
+    /// A format error on `path`: its content is not what was expected.
+    pub fn format(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
+        Error::File(dataset::Error::format(path, message))
     }
 
     /// A failing stage.

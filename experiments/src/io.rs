@@ -1,5 +1,5 @@
 //! Atomic file writes of the results, through the workspace's one helper
-//! ([`recording::atomic`]: temporary sibling `.<name>.tmp-<pid>.<ext>`,
+//! ([`dataset::atomic`]: temporary sibling `.<name>.tmp-<pid>.<ext>`,
 //! `sync_all`, rename), with this crate's errors naming the file.
 
 use crate::{Error, Result};
@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 /// bitmap backend picks the image format from the extension).
 #[must_use]
 pub fn temp_sibling(path: &Path) -> PathBuf {
-    recording::atomic::temp_sibling(path)
+    dataset::atomic::temp_sibling(path)
 }
 
 /// Creates `dir` and its parents.
@@ -19,21 +19,19 @@ pub fn create_dir(dir: &Path) -> Result<()> {
 
 /// Writes `bytes` to `path` through a temporary sibling and a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    recording::atomic::write_atomic(path, bytes).map_err(|e| Error::io(path, e))
+    dataset::atomic::write_atomic(path, bytes).map_err(|e| Error::io(path, e))
 }
 
 /// Flushes a finished temporary file and renames it over `path` (removing
 /// it on failure).
 pub fn finish_atomic(tmp: &Path, path: &Path) -> Result<()> {
-    recording::atomic::finish_atomic(tmp, path).map_err(|e| Error::io(path, e))
+    dataset::atomic::finish_atomic(tmp, path).map_err(|e| Error::io(path, e))
 }
 
 /// Serialises `value` as pretty JSON (trailing newline) to `path`, atomically.
 pub fn write_json<T: serde::Serialize + ?Sized>(path: &Path, value: &T) -> Result<()> {
-    let mut s = serde_json::to_string_pretty(value).map_err(|e| Error::Format {
-        path: path.to_owned(),
-        message: e.to_string(),
-    })?;
+    let mut s = serde_json::to_string_pretty(value)
+        .map_err(|e| Error::format(path.to_owned(), e.to_string()))?;
     s.push('\n');
     write_atomic(path, s.as_bytes())
 }

@@ -64,18 +64,20 @@ impl Reference {
     /// Reads a reference file; a missing file is an error naming it.
     pub fn load(path: &Path) -> Result<Reference> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let r: Reference = serde_json::from_str(&text).map_err(|e| Error::Format {
-            path: path.to_owned(),
-            message: format!("line {}, column {}: {e}", e.line(), e.column()),
+        let r: Reference = serde_json::from_str(&text).map_err(|e| {
+            Error::format(
+                path.to_owned(),
+                format!("line {}, column {}: {e}", e.line(), e.column()),
+            )
         })?;
         if r.format_version != REFERENCE_VERSION {
-            return Err(Error::Format {
-                path: path.to_owned(),
-                message: format!(
+            return Err(Error::format(
+                path.to_owned(),
+                format!(
                     "format_version {} is not supported (expected {REFERENCE_VERSION})",
                     r.format_version
                 ),
-            });
+            ));
         }
         Ok(r)
     }

@@ -187,10 +187,8 @@ impl Table {
     /// `source = ours`, then the paper's rows (if given) with `source = paper`.
     pub fn to_csv(&self, paper: Option<&Table>) -> Result<String> {
         let mut w = csv::Writer::from_writer(Vec::new());
-        let csv_err = |e: csv::Error| crate::Error::Format {
-            path: format!("{}.csv", self.name).into(),
-            message: e.to_string(),
-        };
+        let csv_err =
+            |e: csv::Error| crate::Error::format(format!("{}.csv", self.name), e.to_string());
         let mut header = vec!["source".to_owned(), self.row_header.clone()];
         header.extend(self.columns.iter().cloned());
         w.write_record(&header).map_err(csv_err)?;
@@ -214,10 +212,9 @@ impl Table {
         if let Some(p) = paper {
             emit("paper", p)?;
         }
-        let bytes = w.into_inner().map_err(|e| crate::Error::Format {
-            path: format!("{}.csv", self.name).into(),
-            message: e.to_string(),
-        })?;
+        let bytes = w
+            .into_inner()
+            .map_err(|e| crate::Error::format(format!("{}.csv", self.name), e.to_string()))?;
         Ok(String::from_utf8(bytes).expect("csv writer emits UTF-8"))
     }
 

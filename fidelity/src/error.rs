@@ -8,7 +8,7 @@ pub enum Error {
     /// The dataset could not be opened or a trial could not be loaded (the
     /// message of the recording crate names the file and field).
     #[error(transparent)]
-    Dataset(#[from] recording::Error),
+    Dataset(#[from] dataset::Error),
     /// A trial whose signals cannot be measured (inconsistent lengths,
     /// non-finite samples, no goals...).
     #[error("trial `{trial}`: {message}")]

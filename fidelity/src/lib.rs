@@ -47,8 +47,8 @@ pub mod truth;
 
 use std::path::Path;
 
+use dataset::Dataset;
 use rayon::prelude::*;
-use recording::dataset::Dataset;
 
 pub use class::{Block, ClassKind, ConfigClass};
 pub use defs::Definitions;

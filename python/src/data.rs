@@ -163,12 +163,12 @@ fn simulate<'py>(
 }
 
 /// One trial's signal columns, named and ordered as in a dataset file
-/// (`recording::dataset::column_names(true, true)`).
+/// (`dataset::column_names(true, true)`).
 fn columns(rec: &Recording, truth: &GroundTruth) -> Vec<(String, Column)> {
     let n = rec.len();
     let mut cols: Vec<(String, Column)> = vec![("t".into(), Column::F(rec.time.clone()))];
     for k in 0..2 {
-        let names = recording::dataset::handle_columns(k + 1);
+        let names = dataset::handle_columns(k + 1);
         let h = &rec.handles[k];
         for (i, name) in names.iter().enumerate() {
             let sig = match i / 3 {
@@ -183,7 +183,7 @@ fn columns(rec: &Recording, truth: &GroundTruth) -> Vec<(String, Column)> {
         }
     }
     let tray = rec.tray.as_ref();
-    for (i, name) in recording::dataset::TRAY_COLUMNS.iter().enumerate() {
+    for (i, name) in dataset::TRAY_COLUMNS.iter().enumerate() {
         let v: Vec<f64> = match tray {
             None => vec![f64::NAN; n],
             Some(t) => match i {
@@ -257,7 +257,7 @@ fn simulate_trial<'py>(
 fn read_manifest(py: Python<'_>, dir: PathBuf) -> PyResult<String> {
     py.detach(|| {
         guard("read_manifest", || {
-            let ds = recording::dataset::Dataset::open(&dir).map_err(|e| rust_err(&e))?;
+            let ds = dataset::Dataset::open(&dir).map_err(|e| rust_err(&e))?;
             serde_json::to_string(ds.manifest()).map_err(|e| rust_err(&e))
         })
     })
@@ -270,7 +270,7 @@ fn read_manifest(py: Python<'_>, dir: PathBuf) -> PyResult<String> {
 fn load_trial<'py>(py: Python<'py>, dir: PathBuf, trial: &str) -> PyResult<Bound<'py, PyDict>> {
     let (rec, truth) = py.detach(|| {
         guard("load_trial", || {
-            let ds = recording::dataset::Dataset::open(&dir).map_err(|e| rust_err(&e))?;
+            let ds = dataset::Dataset::open(&dir).map_err(|e| rust_err(&e))?;
             ds.load_id(trial).map_err(|e| rust_err(&e))
         })
     })?;

@@ -57,9 +57,9 @@ fn sample_of(v: &[f64]) -> DyadSample {
 
 fn check_finite(v: &[f64], row: Option<usize>) -> PyResult<()> {
     if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-        let names: Vec<String> = recording::dataset::handle_columns(1)
+        let names: Vec<String> = dataset::handle_columns(1)
             .into_iter()
-            .chain(recording::dataset::handle_columns(2))
+            .chain(dataset::handle_columns(2))
             .collect();
         let at = row.map_or(String::new(), |r| format!("row {r}, "));
         return Err(err(format!(
@@ -241,7 +241,7 @@ fn predict_offline<'py>(
     let out = py.detach(|| {
         guard("predict_offline", || {
             let mf = ModelFile::load(&model).map_err(|e| rust_err(&e))?;
-            let ds = recording::dataset::Dataset::open(&dir).map_err(|e| rust_err(&e))?;
+            let ds = dataset::Dataset::open(&dir).map_err(|e| rust_err(&e))?;
             let (rec, _) = ds.load_id(trial).map_err(|e| rust_err(&e))?;
             let pipe = &mf.pipeline;
             let raw = pipe.predict_stream(&rec).map_err(|e| rust_err(&e))?;

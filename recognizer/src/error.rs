@@ -24,7 +24,7 @@ pub enum Error {
         context: String,
         /// The recording crate's error, when there is one.
         #[source]
-        error: Option<recording::Error>,
+        error: Option<dataset::Error>,
     },
     /// A recording that the pipeline cannot use (inconsistent lengths, no
     /// goals, non-finite samples...).

@@ -82,7 +82,7 @@ impl ModelFile {
         let sum = payload_checksum(&v).map_err(ser)?;
         v[CHECKSUM_FIELD] = sum.into();
         let json = serde_json::to_vec(&v).map_err(ser)?;
-        recording::atomic::write_atomic(path, &json).map_err(io)
+        dataset::atomic::write_atomic(path, &json).map_err(io)
     }
 
     /// Sets the `checksum` of a model file's JSON value to that of its

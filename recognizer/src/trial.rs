@@ -24,7 +24,7 @@ pub struct Trial {
 /// signals are dropped: the recognizer does not use them. The one loader of
 /// the command-line front ends (`train`, `evaluate`, `features`).
 pub fn load_dataset(dir: &Path) -> Result<Vec<Trial>> {
-    let ds = recording::dataset::Dataset::open(dir).map_err(|e| Error::Dataset {
+    let ds = dataset::Dataset::open(dir).map_err(|e| Error::Dataset {
         context: format!("cannot open dataset {}", dir.display()),
         error: Some(e),
     })?;

@@ -53,7 +53,7 @@ pub enum Error {
     Sim(#[from] sim::Error),
     /// Writing the dataset failed.
     #[error(transparent)]
-    Recording(#[from] recording::Error),
+    Recording(#[from] dataset::Error),
     /// A file could not be written.
     #[error("{}: {message}", path.display())]
     Io {

@@ -21,10 +21,10 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
+use dataset::DatasetWriter;
 use rayon::prelude::*;
 use recognizer::classifiers::AnyModel;
 use recognizer::Pipeline;
-use recording::dataset::DatasetWriter;
 use recording::DatasetManifest;
 use sim::TrialSpec;
 
@@ -97,7 +97,7 @@ pub fn run_closed_loop(
             .collect::<Result<_, _>>()
     })?;
     let tmp = out.map(|o| prepare_out(o, options.force)).transpose()?;
-    let _guard = tmp.as_ref().map(|t| recording::atomic::TempGuard::new(t));
+    let _guard = tmp.as_ref().map(|t| dataset::atomic::TempGuard::new(t));
     let result = (|| -> Result<Report, Error> {
         let mut robot = Vec::new();
         let mut limits = Vec::new();
@@ -203,7 +203,7 @@ fn prepare_out(out: &Path, force: bool) -> Result<PathBuf, Error> {
         _ => PathBuf::from("."),
     };
     fs::create_dir_all(&parent).map_err(|e| io(&parent, &e))?;
-    recording::atomic::remove_stale_temp_dirs(&parent, &name);
+    dataset::atomic::remove_stale_temp_dirs(&parent, &name);
     let tmp = parent.join(format!("{name}.tmp-{}", std::process::id()));
     if tmp.exists() {
         fs::remove_dir_all(&tmp).map_err(|e| io(&tmp, &e))?;

@@ -67,7 +67,7 @@ pub enum Error {
     },
     /// Writing the dataset failed.
     #[error(transparent)]
-    Dataset(#[from] recording::Error),
+    Dataset(#[from] dataset::Error),
     /// The worker threads could not be started.
     #[error("cannot start {jobs} worker threads: {message}")]
     Threads {

@@ -3,7 +3,7 @@
 //! dyads and the distributions of their traits, sensor noise, artifact
 //! scales, timing, seed. [`Study`] reads and validates it and expands it into
 //! one [`sim::TrialSpec`] per interaction; [`run_study`] simulates the specs
-//! in parallel and writes a dataset directory (`recording::dataset`).
+//! in parallel and writes a dataset directory (`dataset`).
 //!
 //! ```text
 //! icmi23.toml ──► Study::from_file ──► study.trial_specs(n) ──► run_study ──► DIR/

@@ -8,11 +8,11 @@ use toml::Spanned;
 use crate::error::Location;
 
 /// 1-based line and column (in characters) of byte `offset` in `text`
-/// ([`recording::import::mapping::line_col`], the workspace's one
+/// ([`dataset::import::mapping::line_col`], the workspace's one
 /// conversion).
 #[must_use]
 pub fn line_col(text: &str, offset: usize) -> Location {
-    let (line, column) = recording::import::mapping::line_col(text, offset);
+    let (line, column) = dataset::import::mapping::line_col(text, offset);
     Location { line, column }
 }
 

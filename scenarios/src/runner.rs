@@ -13,8 +13,8 @@ use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
+use dataset::{size_on_disk, DatasetWriter};
 use rayon::prelude::*;
-use recording::dataset::{size_on_disk, DatasetWriter};
 use recording::{DatasetManifest, TrialMeta};
 
 use crate::error::{Error, Result};

@@ -53,7 +53,7 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use recording::dataset::{size_on_disk, Dataset, DatasetWriter, MANIFEST_FILE};
+use dataset::{size_on_disk, Dataset, DatasetWriter, MANIFEST_FILE};
 use recording::DatasetManifest;
 use serde::{Deserialize, Serialize};
 
@@ -164,10 +164,10 @@ impl ShardInfo {
     pub fn write_into(&self, dir: &Path) -> Result<()> {
         let path = dir.join(SHARD_FILE);
         let mut text = serde_json::to_string_pretty(self).map_err(|e| {
-            recording::Error::format(&path, format!("cannot serialise shard info: {e}"))
+            dataset::Error::format(&path, format!("cannot serialise shard info: {e}"))
         })?;
         text.push('\n');
-        fs::write(&path, text).map_err(|e| recording::Error::io(&path, e))?;
+        fs::write(&path, text).map_err(|e| dataset::Error::io(&path, e))?;
         Ok(())
     }
 
@@ -186,7 +186,7 @@ impl ShardInfo {
                     ),
                 ));
             }
-            Err(e) => return Err(recording::Error::io(&path, e).into()),
+            Err(e) => return Err(dataset::Error::io(&path, e).into()),
         };
         let info: ShardInfo = serde_json::from_str(&text).map_err(|e| {
             format_error(
@@ -231,7 +231,7 @@ impl ShardInfo {
 }
 
 fn format_error(path: &Path, message: impl Into<String>) -> Error {
-    recording::Error::format(path, message).into()
+    dataset::Error::format(path, message).into()
 }
 
 /// Simulates shard `shard` of the run of the study's first `trials` trials
@@ -290,7 +290,7 @@ impl ShardIn {
         let info = ShardInfo::read_from(dir)?;
         let dataset = Dataset::open(dir)?;
         let path = dir.join(MANIFEST_FILE);
-        let text = fs::read_to_string(&path).map_err(|e| recording::Error::io(&path, e))?;
+        let text = fs::read_to_string(&path).map_err(|e| dataset::Error::io(&path, e))?;
         if printed(dataset.manifest(), &path)? != text {
             return Err(format_error(
                 &path,

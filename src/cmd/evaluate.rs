@@ -39,7 +39,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     out!("{}", m.table())?;
     if let Some(path) = &args.json {
         let json = serde_json::to_string_pretty(&m)?;
-        recording::atomic::write_atomic(path, json.as_bytes())
+        dataset::atomic::write_atomic(path, json.as_bytes())
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
     Ok(())

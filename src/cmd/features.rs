@@ -66,7 +66,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         n_rows += ws.len();
     }
-    recording::atomic::write_atomic(&args.out, s.as_bytes())
+    dataset::atomic::write_atomic(&args.out, s.as_bytes())
         .with_context(|| format!("cannot write {}", args.out.display()))?;
     outln!(
         "wrote {n_rows} windows x {} features to {}",

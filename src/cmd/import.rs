@@ -1,10 +1,10 @@
 //! `comanip import`: real recordings (one CSV per trial + a mapping TOML) into
-//! a dataset directory, through `recording::import` (see `docs/importing.md`).
+//! a dataset directory, through `dataset::import` (see `docs/importing.md`).
 
 use std::path::PathBuf;
 
 use anyhow::Context as _;
-use recording::import::{self, ImportOptions, Mapping};
+use dataset::import::{self, ImportOptions, Mapping};
 
 /// Arguments of `comanip import`.
 #[derive(Debug, clap::Args)]

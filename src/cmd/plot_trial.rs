@@ -5,8 +5,8 @@
 use std::path::PathBuf;
 
 use anyhow::{bail, Context};
+use dataset::Dataset;
 use experiments::trial_plot::{self, ImageFormat};
-use recording::dataset::Dataset;
 
 /// Arguments of `comanip plot-trial`.
 #[derive(Debug, clap::Args)]

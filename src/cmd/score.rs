@@ -295,7 +295,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "pipeline": pipeline,
             "truth": truth,
         }))?;
-        recording::atomic::write_atomic(path, json.as_bytes())
+        dataset::atomic::write_atomic(path, json.as_bytes())
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
     Ok(())

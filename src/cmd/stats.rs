@@ -42,7 +42,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     };
     if let Some(path) = &args.json {
-        recording::atomic::write_atomic(path, format!("{json}\n").as_bytes())
+        dataset::atomic::write_atomic(path, format!("{json}\n").as_bytes())
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
     Ok(())

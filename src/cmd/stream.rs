@@ -86,7 +86,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     // velocity; x, y, z).
     let mut idx = [[[0usize; 3]; 3]; 2];
     for (k, ik) in idx.iter_mut().enumerate() {
-        let names = recording::dataset::handle_columns(k + 1);
+        let names = dataset::handle_columns(k + 1);
         for (i, name) in names.iter().enumerate() {
             ik[i / 3][i % 3] = find(name)?;
         }

@@ -4,7 +4,7 @@
 # PATH, ```python blocks in the Python package's venv (the one
 # tests/python/run.sh makes: target/python-venv, or $PYTHON_VENV_DIR), all in
 # one scratch folder that links the repository's scenarios/, docs/ and
-# recording/. ```text blocks are shown, not run. Fails on the first block
+# dataset/. ```text blocks are shown, not run. Fails on the first block
 # that fails, naming its line in the guide.
 #   tests/guide/run.sh [path/to/comanip]
 set -euo pipefail
@@ -18,7 +18,7 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 work="$(mktemp -d "${TMPDIR:-/tmp}/comanip-guide.XXXXXX")"
 trap 'rm -rf "$work"' EXIT
-for d in scenarios docs recording; do ln -s "$root/$d" "$work/$d"; done
+for d in scenarios docs dataset; do ln -s "$root/$d" "$work/$d"; done
 mkdir "$work/bin"
 ln -s "$(cd "$(dirname "$bin")" && pwd)/$(basename "$bin")" "$work/bin/comanip"
 cd "$work"

@@ -113,8 +113,8 @@ fn root() -> &'static Path {
 #[test]
 #[ignore = "fuzzing run: FUZZ_CASES=100000 cargo test --test integration fuzz -- --ignored"]
 fn fuzz_csv_import() {
-    use recording::import::{import_csv, Mapping};
-    let fixtures = root().join("recording/tests/fixtures");
+    use dataset::import::{import_csv, Mapping};
+    let fixtures = root().join("dataset/tests/fixtures");
     let mapping = Mapping::from_file(fixtures.join("mapping.toml")).unwrap();
     let base = std::fs::read(fixtures.join("good_small.csv")).unwrap();
     let tmp = tempfile::tempdir().unwrap();
@@ -143,11 +143,11 @@ fn fuzz_study_and_mapping_toml() {
             }
         }
     });
-    let fixtures = root().join("recording/tests/fixtures");
+    let fixtures = root().join("dataset/tests/fixtures");
     let mapping = std::fs::read(fixtures.join("mapping.toml")).unwrap();
     fuzz("mapping toml", &mapping, |input| {
         let text = String::from_utf8_lossy(input);
-        recording::import::Mapping::from_toml(&text, "fuzz.toml").is_ok()
+        dataset::import::Mapping::from_toml(&text, "fuzz.toml").is_ok()
     });
 }
 
@@ -177,7 +177,7 @@ fn fuzz_dataset_manifest() {
     let base = std::fs::read(&mpath).unwrap();
     fuzz("manifest", &base, |input| {
         std::fs::write(&mpath, input).unwrap();
-        match recording::dataset::Dataset::open(&dir) {
+        match dataset::Dataset::open(&dir) {
             Ok(ds) => (0..ds.len()).all(|i| ds.load(i).is_ok()),
             Err(_) => false,
         }
@@ -192,7 +192,7 @@ fn fuzz_model_file() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("ds");
     small_dataset(&dir, 12);
-    let ds = recording::dataset::Dataset::open(&dir).unwrap();
+    let ds = dataset::Dataset::open(&dir).unwrap();
     let trials: Vec<Trial> = (0..ds.len())
         .map(|i| {
             let (recording, truth) = ds.load(i).unwrap();

@@ -6,7 +6,7 @@ use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 
 fn fixtures() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("recording/tests/fixtures")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("dataset/tests/fixtures")
 }
 
 fn comanip(args: &[&OsStr]) -> std::process::Output {
@@ -42,7 +42,7 @@ fn import_writes_a_dataset_that_loads_back() {
     );
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("imported 1 of 1 trials"), "{stdout}");
-    let ds = recording::dataset::Dataset::open(&out).unwrap();
+    let ds = dataset::Dataset::open(&out).unwrap();
     assert_eq!(ds.len(), 1);
     assert_eq!(ds.manifest().source, "import");
     let (rec, truth) = ds.load_id("good_small").unwrap();
@@ -61,7 +61,7 @@ fn import_writes_a_dataset_that_loads_back() {
     // again without --force: refused, dataset kept
     let o = comanip(&base);
     assert!(!o.status.success());
-    assert!(recording::dataset::Dataset::open(&out).is_ok());
+    assert!(dataset::Dataset::open(&out).is_ok());
     // with --force: replaced
     let mut forced = base.to_vec();
     forced.push(os("--force"));
@@ -118,7 +118,7 @@ fn two_bad_files_are_both_named_and_nothing_is_written() {
         err.contains("skipped 2 bad file(s)") && err.contains("gap.csv"),
         "{err}"
     );
-    assert_eq!(recording::dataset::Dataset::open(&out).unwrap().len(), 1);
+    assert_eq!(dataset::Dataset::open(&out).unwrap().len(), 1);
 }
 
 #[test]
@@ -145,7 +145,7 @@ fn csv_dir_imports_every_csv_in_name_order() {
         "stderr: {}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let ds = recording::dataset::Dataset::open(&out).unwrap();
+    let ds = dataset::Dataset::open(&out).unwrap();
     let ids: Vec<(&str, usize)> = ds
         .trials()
         .iter()

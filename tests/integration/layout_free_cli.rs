@@ -73,7 +73,7 @@ fn layout_free_model_runs_on_another_goal_count_and_paper_sets_refuse() {
         );
     }
     // The layout-free model streams with any goal list.
-    let header = recording::dataset::column_names(false, false).join(",");
+    let header = dataset::column_names(false, false).join(",");
     let mut input = format!("{header}\n");
     for i in 0..400 {
         let t = i as f64 / 200.0;
@@ -119,7 +119,7 @@ fn a_turned_study_with_a_goal_behind_simulates_and_stats_runs() {
         "--out",
         data.to_str().unwrap(),
     ]);
-    let ds = recording::dataset::Dataset::open(&data).unwrap();
+    let ds = dataset::Dataset::open(&data).unwrap();
     assert_eq!(ds.len(), 12);
     assert!(ds.trials().iter().all(|t| t.goals.len() == 4));
     // Goal 4 lies behind the dyad (it faces 20 degrees): reached at least once.

@@ -18,7 +18,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use recording::dataset::Dataset;
+use dataset::Dataset;
 
 use super::common::{ok, run};
 

@@ -62,7 +62,7 @@ fn simulate_train_evaluate_beats_chance() {
         let o = with_stdin(&mut cmd, input);
         (o.status.success(), stderr(&o))
     };
-    let header = recording::dataset::column_names(false, false).join(",");
+    let header = dataset::column_names(false, false).join(",");
     let row = |t: f64| {
         let mut v = vec![t.to_string()];
         v.extend(std::iter::repeat_n("0.5".to_string(), 18));

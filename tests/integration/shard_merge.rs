@@ -73,7 +73,7 @@ fn four_shards_in_separate_processes_merge_to_the_unsharded_bytes() {
     let blocks = [0..2, 2..5, 5..7, 7..10];
     for (i, block) in blocks.iter().enumerate() {
         let dir = study_dir.join(format!("shard-{i}"));
-        let ds = recording::dataset::Dataset::open(&dir).unwrap();
+        let ds = dataset::Dataset::open(&dir).unwrap();
         let idx: Vec<usize> = ds.trials().iter().map(|t| t.index).collect();
         assert_eq!(idx, block.clone().collect::<Vec<_>>());
         ds.load(0).unwrap();

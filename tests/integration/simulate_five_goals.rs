@@ -2,7 +2,7 @@
 //! goals and labels up to g5.
 
 use super::common::comanip;
-use recording::dataset::Dataset;
+use dataset::Dataset;
 
 const FIVE: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use recording::dataset::{Dataset, DatasetWriter};
+use dataset::{Dataset, DatasetWriter};
 
 use super::common::{comanip, run, succeeded};
 

@@ -20,7 +20,7 @@ trap 'rm -rf "$work"' EXIT
 for i in 0 1; do
   "$bin" simulate --study "$root/scenarios/studies/quick.toml" --trials 3 --seed 11 --shard "$i/2" --out "$work/shards/s$i" >/dev/null
 done
-fx="$root/recording/tests/fixtures"
+fx="$root/dataset/tests/fixtures"
 "$bin" import --mapping "$fx/kth_style/mapping.toml" --out "$work/kth" \
   "$fx/kth_style/kth01_ft1.csv" "$fx/kth_style/kth01_ft2.csv" "$fx/kth_style/kth01_mocap.csv" >/dev/null
 "$bin" import --mapping "$fx/mapping.toml" --out "$work/lab" "$fx/good_small.csv" >/dev/null

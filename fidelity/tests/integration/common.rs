@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
+use dataset::DatasetWriter;
 use fidelity::synthetic::{icmi_goals, Carry, Push};
-use recording::dataset::DatasetWriter;
 use recording::{DatasetManifest, GoalConfig, Importance, FORMAT_VERSION};
 
 pub fn cfg(importance: Importance, goal: Option<usize>) -> GoalConfig {

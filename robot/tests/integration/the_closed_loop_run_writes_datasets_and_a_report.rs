@@ -29,7 +29,7 @@ fn datasets_logs_and_report_are_written_deterministically() {
     let rb = run_closed_loop(&study, &specs, &opts(2), None, Some(&b)).unwrap();
     assert_eq!(ra, rb);
     for sub in ["follower", "leader"] {
-        let ds = recording::dataset::Dataset::open(a.join(sub)).unwrap();
+        let ds = dataset::Dataset::open(a.join(sub)).unwrap();
         assert_eq!(ds.len(), 6);
         for (i, m) in ds.trials().iter().enumerate() {
             let csv = std::fs::read_to_string(

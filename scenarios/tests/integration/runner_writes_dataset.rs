@@ -1,7 +1,7 @@
 //! `run_study` writes a readable dataset in study order, and a failing trial
 //! aborts the run naming the trial, leaving nothing behind.
 
-use recording::dataset::Dataset;
+use dataset::Dataset;
 use scenarios::{run_study, RunOptions, Study, QUICK_TOML};
 
 fn options(jobs: usize) -> RunOptions {

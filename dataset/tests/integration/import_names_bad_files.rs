@@ -3,8 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
-use recording::import::{import_batch, import_csv, Mapping};
-use recording::Error;
+use dataset::import::{import_batch, import_csv, Mapping};
+use dataset::Error;
 
 fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -11,8 +11,8 @@
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
-use recording::dataset::Dataset;
-use recording::import::{import_batch, import_to_dataset, ImportOptions, Mapping};
+use dataset::import::{import_batch, import_to_dataset, ImportOptions, Mapping};
+use dataset::Dataset;
 
 fn dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/kth_style")

@@ -17,7 +17,8 @@ use toml::Spanned;
 
 use super::filter::VelocityFilterParams;
 use super::units::{Accel, AngVel, Force, Length, Time, Unit, Velocity};
-use crate::{Error, Goal, GoalConfig, Importance, Result};
+use crate::{Error, Result};
+use recording::{Goal, GoalConfig, Importance};
 
 /// `[csv]`: how the CSV files are written.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -960,8 +961,7 @@ impl Mapping {
         let entry = self.trial_entry(stem);
         let d = &self.file.defaults;
         if let Some(id) = entry.and_then(|e| e.id.as_deref()) {
-            crate::dataset::check_trial_id(id)
-                .map_err(|m| format!("[[trial]] file = `{stem}`: id: {m}"))?;
+            crate::check_trial_id(id).map_err(|m| format!("[[trial]] file = `{stem}`: id: {m}"))?;
         }
         let dyad = entry
             .and_then(|e| e.dyad.clone())

@@ -4,9 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
-use recording::dataset::Dataset;
-use recording::import::{import_csv, import_to_dataset, ImportOptions, Mapping};
-use recording::Error;
+use dataset::import::{import_csv, import_to_dataset, ImportOptions, Mapping};
+use dataset::Dataset;
+use dataset::Error;
 
 fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

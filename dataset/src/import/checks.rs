@@ -2,7 +2,7 @@
 //! without refusing the data: each returns warnings (printed by `comanip
 //! import`, kept in [`super::BatchReport::warnings`]).
 
-use crate::{Goal, HandleSignals};
+use recording::{Goal, HandleSignals};
 
 /// Median of `x` (NaN-free), 0 for an empty slice.
 fn median(mut x: Vec<f64>) -> f64 {

@@ -45,8 +45,8 @@
 
 pub mod checks;
 pub mod mapping;
-/// The filters (the one implementation of the workspace, in [`crate::filter`]).
-pub use crate::filter;
+/// The filters (the one implementation of the workspace, in [`recording::filter`]).
+pub use recording::filter;
 mod steps;
 mod table;
 pub mod units;
@@ -56,8 +56,9 @@ use std::path::{Path, PathBuf};
 pub use filter::VelocityFilterParams;
 pub use mapping::{Beep, ForceFrame, Mapping, MappingFile, QuatOrder, ResolvedMeta};
 
-use crate::dataset::DatasetWriter;
-use crate::{DatasetManifest, Error, Outcome, Recording, Result, TrialMeta, FORMAT_VERSION};
+use crate::DatasetWriter;
+use crate::{Error, Result};
+use recording::{DatasetManifest, Outcome, Recording, TrialMeta, FORMAT_VERSION};
 
 /// One imported trial.
 #[derive(Debug, Clone, PartialEq)]

@@ -44,9 +44,10 @@ use parquet::file::metadata::KeyValue;
 use parquet::file::properties::{EnabledStatistics, WriterProperties};
 use parquet::schema::types::ColumnPath;
 
-use crate::{
-    DatasetManifest, Error, GroundTruth, HandleSignals, Importance, Label, Phase, Recording,
-    Result, TraySignals, TrialMeta, FORMAT_VERSION,
+use crate::{Error, Result};
+use recording::{
+    DatasetManifest, GroundTruth, HandleSignals, Importance, Label, Phase, Recording, TraySignals,
+    TrialMeta, FORMAT_VERSION,
 };
 
 /// Name of the manifest file inside a dataset directory.
@@ -954,15 +955,20 @@ impl Dataset {
         }
     }
 
-    /// The extra columns (`x_<name>`, float64) of trial `index`, as
-    /// `(name, values)` in file order; none for a file without them.
-    pub fn load_extra(&self, index: usize) -> Result<Vec<(String, Vec<f64>)>> {
-        let meta = self.manifest.trials.get(index).ok_or_else(|| {
+    /// The manifest entry of trial `index`, or an error naming the manifest.
+    fn trial_meta(&self, index: usize) -> Result<&TrialMeta> {
+        self.manifest.trials.get(index).ok_or_else(|| {
             Error::format(
                 self.dir.join(MANIFEST_FILE),
                 format!("trial index {index} out of range ({} trials)", self.len()),
             )
-        })?;
+        })
+    }
+
+    /// The extra columns (`x_<name>`, float64) of trial `index`, as
+    /// `(name, values)` in file order; none for a file without them.
+    pub fn load_extra(&self, index: usize) -> Result<Vec<(String, Vec<f64>)>> {
+        let meta = self.trial_meta(index)?;
         let path = self.trial_path(index);
         let batch = read_batch(&path, meta.n_samples)?;
         let cols = Columns {
@@ -986,12 +992,7 @@ impl Dataset {
     /// differs from the manifest, times that do not increase, truth codes
     /// out of range.
     pub fn load(&self, index: usize) -> Result<(Recording, Option<GroundTruth>)> {
-        let meta = self.manifest.trials.get(index).ok_or_else(|| {
-            Error::format(
-                self.dir.join(MANIFEST_FILE),
-                format!("trial index {index} out of range ({} trials)", self.len()),
-            )
-        })?;
+        let meta = self.trial_meta(index)?;
         let path = self.trial_path(index);
         let manifest = ManifestField {
             path: &self.dir.join(MANIFEST_FILE),
@@ -1401,7 +1402,7 @@ fn finish_read(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Goal, GoalConfig, Outcome};
+    use recording::{Goal, GoalConfig, Outcome};
 
     fn goals() -> Vec<Goal> {
         (1..=3)

@@ -3,8 +3,8 @@
 //! for bit, with and without tray and truth; and a recording holding a NaN or
 //! an infinity anywhere is refused by the writer, naming the column and row.
 
+use dataset::{Dataset, DatasetWriter};
 use proptest::prelude::*;
-use recording::dataset::{Dataset, DatasetWriter};
 use recording::{
     DatasetManifest, Goal, GoalConfig, GroundTruth, HandleSignals, Importance, Label, Outcome,
     Phase, Recording, TraySignals, TrialMeta, FORMAT_VERSION,

@@ -6,8 +6,8 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use dataset::import::{import_csv, Mapping};
 use proptest::prelude::*;
-use recording::import::{import_csv, Mapping};
 
 const MAPPING: &str = r#"
 [time]

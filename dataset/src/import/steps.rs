@@ -11,7 +11,8 @@ use super::filter;
 use super::mapping::{ForceFrame, Mapping, QuatOrder};
 use super::table::{self, BeepColumn, Table, Wanted};
 use super::{Beep, ResolvedMeta};
-use crate::{Error, HandleSignals, Result, TraySignals};
+use crate::{Error, Result};
+use recording::{HandleSignals, TraySignals};
 
 /// A column of one part: `part` indexes the trial's files, `slot` the
 /// part's wanted columns.

@@ -8,7 +8,7 @@ use std::f64::consts::PI;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use recording::import::{import_csv, Mapping};
+use dataset::import::{import_csv, Mapping};
 
 const FS: f64 = 1000.0;
 const DUR: f64 = 4.0;
