@@ -45,7 +45,8 @@ pub const PALETTE: [RGBColor; 10] = [
 pub struct Series {
     /// Legend name.
     pub name: String,
-    /// `(x, y)` points, drawn in order; non-finite points are skipped.
+    /// `(x, y)` points, drawn in order; a non-finite point breaks the line
+    /// (a gap in the data is drawn as one).
     pub points: Vec<(f64, f64)>,
     /// Index into [`PALETTE`].
     pub color: usize,
@@ -351,13 +352,22 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> D
     }
     for s in &p.series {
         let c = PALETTE[s.color % PALETTE.len()];
-        let pts: Vec<(f64, f64)> = s
+        let finite = |&(x, y): &(f64, f64)| x.is_finite() && y.is_finite();
+        let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(finite).collect();
+        // A non-finite point breaks the line: each run of finite points is
+        // drawn on its own, so a missing value is a gap, not a bridge.
+        let runs: Vec<&[(f64, f64)]> = s
             .points
-            .iter()
-            .copied()
-            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .split(|q| !finite(q))
+            .filter(|r| !r.is_empty())
             .collect();
-        let anno = chart.draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))?;
+        for r in runs.iter().skip(1) {
+            chart.draw_series(LineSeries::new(r.to_vec(), c.stroke_width(2)))?;
+        }
+        // The first run carries the legend entry (drawn last: the label
+        // borrows the chart).
+        let first = runs.first().map_or_else(Vec::new, |r| r.to_vec());
+        let anno = chart.draw_series(LineSeries::new(first, c.stroke_width(2)))?;
         if p.legend != Legend::None && !s.name.is_empty() {
             anno.label(s.name.clone()).legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))

@@ -1,9 +1,17 @@
 //! The transfer experiment (issue 12): does a recognizer trained on the
 //! default study recognize intent in a goal layout it has never seen?
 //!
-//! Trained once on the run's study (AdaBoost, window 60, LDA, the run's
-//! seed): feature sets 1-3 and the layout-free set
-//! ([`recognizer::FeatureSet::Relative`]). Each held-out layout
+//! Trained once per classifier of [`MODELS`] on the run's study (window 60,
+//! the run's seed; LDA for sets 1-3, no reduction for the layout-free set:
+//! [`recognizer::reduce::ReduceSpec::default_for`]): feature sets 1-3 and the
+//! layout-free set ([`recognizer::FeatureSet::Relative`]). Two classifiers,
+//! because the layout-free scorer is one shared model over (window,
+//! candidate) rows and its need of feature interactions differs from a
+//! per-layout model's: AdaBoost's stumps add one feature at a time, the
+//! forest's trees combine them (measured, session 8: relative trained on the
+//! default study, four-goal layout 0.686 with AdaBoost, 0.710 with the
+//! forest; feature set 2 in the layout 0.768 and 0.743). Each comparison is
+//! within one classifier. Each held-out layout
 //! ([`scenarios::HELD_OUT`]: other spacings, 2, 4 and 5 goals, a rotated
 //! start heading) is simulated with its own seed (so its people are not the
 //! training study's) and split 85/15 with the run's seed; every model is
@@ -31,12 +39,18 @@ use serde::{Deserialize, Serialize};
 /// layout-free one.
 pub const RECOGNIZERS: [&str; 4] = ["fs1", "fs2", "fs3", "relative"];
 
-/// The classifier of the experiment (the paper's best, window 60, LDA).
+/// The paper's best classifier (the first of [`MODELS`]; the intent-strength
+/// experiment uses it too).
 pub const MODEL: &str = "adaboost";
+
+/// The classifiers of the experiment, each compared with itself.
+pub const MODELS: [&str; 2] = [MODEL, "forest"];
 
 /// One layout's scores.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TransferRow {
+    /// Classifier of every model of this row.
+    pub model: String,
     /// Layout (study) name.
     pub layout: String,
     /// Its description.
@@ -77,9 +91,9 @@ pub struct Transfer {
     pub trained_on: String,
     /// Its seed (the run's).
     pub seed: u64,
-    /// The classifier.
-    pub model: String,
-    /// The first row is the training study itself (its own test split),
+    /// The classifiers ([`MODELS`]).
+    pub models: Vec<String>,
+    /// Per classifier: the training study itself (its own test split),
     /// then one row per held-out layout.
     pub rows: Vec<TransferRow>,
 }
@@ -111,19 +125,22 @@ fn params_of(recognizer: &str) -> Result<PipelineParams> {
         .trim_start_matches("fs")
         .parse()
         .map_err(|e| Error::stage(format!("transfer {recognizer}"), e))?;
+    p.reduce = recognizer::reduce::ReduceSpec::default_for(p.features.set);
     Ok(p)
 }
 
-/// Trains one recognizer (AdaBoost, window 60, LDA) on `trials`.
+/// Trains one recognizer (classifier `model`, window 60, the set's default
+/// reduction) on `trials`.
 pub fn train_one(
     trials: &[Trial],
+    model: &str,
     recognizer: &str,
     mp: &ModelParams,
     seed: u64,
 ) -> Result<Pipeline<AnyModel>> {
-    let stage = format!("transfer: train {MODEL} {recognizer}");
+    let stage = format!("transfer: train {model} {recognizer}");
     let params = params_of(recognizer)?;
-    let kind = run::model_kind(MODEL)?;
+    let kind = run::model_kind(model)?;
     let (pipe, _) = recognizer::pipeline::train(trials, &params, seed, |ts, rng| {
         classifiers::fit(kind, mp, ts, rng)
             .map_err(|e| recognizer::Error::NotEnoughData(format!("fitting {kind}: {e}")))
@@ -154,7 +171,7 @@ fn n_test(trials: &[Trial], seed: u64) -> u64 {
 
 /// Runs the experiment: `trials` are the training study's (already
 /// simulated). Returns the experiment and the models of [`RECOGNIZERS`]
-/// trained on `trials`.
+/// trained on `trials` with the first classifier of [`MODELS`].
 pub fn run_transfer(
     train_name: &str,
     trials: &[Trial],
@@ -163,15 +180,21 @@ pub fn run_transfer(
     seed: u64,
     progress: &Progress,
 ) -> Result<(Transfer, Vec<Pipeline<AnyModel>>)> {
-    progress.say(format!(
-        "transfer: training {MODEL} fs1-3 and relative on `{train_name}`"
-    ));
-    let models: Vec<Pipeline<AnyModel>> = RECOGNIZERS
-        .iter()
-        .map(|r| train_one(trials, r, mp, seed))
-        .collect::<Result<_>>()?;
-    let mut rows = Vec::new();
-    let own = |name: &str,
+    let mut trained: Vec<Vec<Pipeline<AnyModel>>> = Vec::new();
+    for model in MODELS {
+        progress.say(format!(
+            "transfer: training {model} fs1-3 and relative on `{train_name}`"
+        ));
+        trained.push(
+            RECOGNIZERS
+                .iter()
+                .map(|r| train_one(trials, model, r, mp, seed))
+                .collect::<Result<_>>()?,
+        );
+    }
+    let own = |model: &str,
+               models: &[Pipeline<AnyModel>],
+               name: &str,
                description: &str,
                data: &[Trial],
                layout_seed: u64,
@@ -179,7 +202,7 @@ pub fn run_transfer(
      -> Result<TransferRow> {
         let mut trained_on_default = Vec::new();
         let mut refused = Vec::new();
-        for m in &models {
+        for m in models {
             match score(m, data)? {
                 Ok(f1) => {
                     trained_on_default.push(Some(f1));
@@ -192,6 +215,7 @@ pub fn run_transfer(
             }
         }
         Ok(TransferRow {
+            model: model.to_owned(),
             layout: name.to_owned(),
             description: description.to_owned(),
             n_goals: data.first().map_or(0, |t| t.recording.n_goals()),
@@ -204,18 +228,24 @@ pub fn run_transfer(
             relative_in_layout: in_layout[1],
         })
     };
-    // The training study itself: its in-layout models are the trained ones.
-    let in_default = [
-        score(&models[1], trials)?.map_err(|m| Error::stage("transfer", m))?,
-        score(&models[3], trials)?.map_err(|m| Error::stage("transfer", m))?,
-    ];
-    rows.push(own(
-        train_name,
-        "the training study (its own test interactions)",
-        trials,
-        seed,
-        in_default,
-    )?);
+    // Rows per classifier, in [`MODELS`] order, each starting with the
+    // training study itself (its in-layout models are the trained ones).
+    let mut per_model: Vec<Vec<TransferRow>> = Vec::new();
+    for (model, models) in MODELS.iter().zip(&trained) {
+        let in_default = [
+            score(&models[1], trials)?.map_err(|m| Error::stage("transfer", m))?,
+            score(&models[3], trials)?.map_err(|m| Error::stage("transfer", m))?,
+        ];
+        per_model.push(vec![own(
+            model,
+            models,
+            train_name,
+            "the training study (its own test interactions)",
+            trials,
+            seed,
+            in_default,
+        )?]);
+    }
     for layout in layouts {
         progress.say(format!(
             "transfer: simulating `{}` ({} interactions, seed {})",
@@ -224,43 +254,49 @@ pub fn run_transfer(
             layout.seed()
         ));
         let data = study::simulate(layout, layout.seed(), &progress.silenced())?;
-        let fs2 = train_one(&data, "fs2", mp, seed)?;
-        let rel = train_one(&data, "relative", mp, seed)?;
-        let in_layout = [
-            score(&fs2, &data)?.map_err(|m| Error::stage("transfer", m))?,
-            score(&rel, &data)?.map_err(|m| Error::stage("transfer", m))?,
-        ];
-        let row = own(
-            &layout.name,
-            &layout.study.description,
-            &data,
-            layout.seed(),
-            in_layout,
-        )?;
-        progress.say(format!(
-            "transfer: `{}`: relative {} (fs2 in layout {:.4})",
-            row.layout,
-            row.trained_on_default[3].map_or("refused".to_owned(), |v| format!("{v:.4}")),
-            row.fs2_in_layout
-        ));
-        rows.push(row);
+        for ((model, models), rows) in MODELS.iter().zip(&trained).zip(&mut per_model) {
+            let fs2 = train_one(&data, model, "fs2", mp, seed)?;
+            let rel = train_one(&data, model, "relative", mp, seed)?;
+            let in_layout = [
+                score(&fs2, &data)?.map_err(|m| Error::stage("transfer", m))?,
+                score(&rel, &data)?.map_err(|m| Error::stage("transfer", m))?,
+            ];
+            let row = own(
+                model,
+                models,
+                &layout.name,
+                &layout.study.description,
+                &data,
+                layout.seed(),
+                in_layout,
+            )?;
+            progress.say(format!(
+                "transfer: `{}` ({model}): relative {} (fs2 in layout {:.4})",
+                row.layout,
+                row.trained_on_default[3].map_or("refused".to_owned(), |v| format!("{v:.4}")),
+                row.fs2_in_layout
+            ));
+            rows.push(row);
+        }
     }
+    let first = trained.into_iter().next().unwrap_or_default();
     Ok((
         Transfer {
             trained_on: train_name.to_owned(),
             seed,
-            model: MODEL.to_owned(),
-            rows,
+            models: MODELS.iter().map(|m| (*m).to_owned()).collect(),
+            rows: per_model.into_iter().flatten().collect(),
         },
-        models,
+        first,
     ))
 }
 
 impl Transfer {
-    /// The table: one row per layout; macro-F1 of the goal classes.
+    /// The table: one row per (layout, classifier); macro-F1 of the goal
+    /// classes.
     #[must_use]
     pub fn table(&self) -> Table {
-        let mut cols: Vec<String> = vec!["goals".into()];
+        let mut cols: Vec<String> = vec!["model".into(), "goals".into()];
         cols.extend(
             RECOGNIZERS
                 .iter()
@@ -272,67 +308,101 @@ impl Transfer {
         let mut t = Table::new(
             "transfer",
             format!(
-                "Transfer to held-out layouts: macro-F1 of the goal classes ({MODEL}, window 60, LDA; trained on `{}`, seed {})",
-                self.trained_on, self.seed
+                "Transfer to held-out layouts: macro-F1 of the goal classes ({}, window 60, LDA for sets 1-3, no reduction for relative; trained on `{}`, seed {})",
+                self.models.join(" and "),
+                self.trained_on,
+                self.seed
             ),
             "layout",
             cols,
         );
         for r in &self.rows {
-            let mut cells = vec![Cell::Num(r.n_goals as f64)];
+            let mut cells = vec![Cell::Text(r.model.clone()), Cell::Num(r.n_goals as f64)];
             for v in &r.trained_on_default {
                 cells.push(v.map_or_else(|| Cell::Text("refused".into()), Cell::Num));
             }
             cells.push(Cell::Num(r.fs2_in_layout));
             cells.push(Cell::Num(r.relative_in_layout));
             cells.push(r.gap().into());
-            t.push(r.layout.clone(), cells);
+            t.push(format!("{} {}", r.layout, r.model), cells);
         }
         t
     }
 
-    /// The figure: macro-F1 per layout (x = layout number in table order).
+    /// The rows of one classifier, in layout order.
+    fn rows_of<'a>(&'a self, model: &'a str) -> impl Iterator<Item = &'a TransferRow> + 'a {
+        self.rows.iter().filter(move |r| r.model == model)
+    }
+
+    /// Issue 12's bounds, per classifier: the layout-free model trained on
+    /// the training study within 0.03 of feature set 2 on that study and
+    /// within 0.05 of feature set 2 trained in each held-out layout.
+    /// `(model, worst held-out gap, own-study gap, met)`.
+    #[must_use]
+    pub fn bounds(&self) -> Vec<(String, f64, f64, bool)> {
+        self.models
+            .iter()
+            .map(|m| {
+                let mut rows = self.rows_of(m);
+                let own = rows.next().and_then(TransferRow::gap).unwrap_or(f64::NAN);
+                let worst = rows
+                    .filter_map(TransferRow::gap)
+                    .fold(f64::INFINITY, f64::min);
+                let met = own >= -0.03 && worst >= -0.05;
+                (m.clone(), worst, own, met)
+            })
+            .collect()
+    }
+
+    /// The figure: macro-F1 per layout (x = layout number in table order),
+    /// one panel per classifier.
     #[must_use]
     pub fn figure(&self) -> Figure {
-        let names: Vec<String> = self
-            .rows
+        let panels: Vec<Panel> = self
+            .models
             .iter()
-            .enumerate()
-            .map(|(i, r)| format!("{i} {}", r.layout))
+            .map(|m| {
+                let rows: Vec<&TransferRow> = self.rows_of(m).collect();
+                let names: Vec<String> = rows
+                    .iter()
+                    .enumerate()
+                    .map(|(i, r)| format!("{i} {}", r.layout))
+                    .collect();
+                let mut p = Panel::new(
+                    format!("{m}, trained on {}", self.trained_on),
+                    format!("layout: {}", names.join(", ")),
+                    "macro-F1 (goals)",
+                )
+                .legend(Legend::LowerLeft)
+                .y_range(0.0, 1.0);
+                for (c, name) in RECOGNIZERS.iter().enumerate() {
+                    // A refused model is a gap in its line.
+                    let pts: Vec<(f64, f64)> = rows
+                        .iter()
+                        .enumerate()
+                        .map(|(i, r)| (i as f64, r.trained_on_default[c].unwrap_or(f64::NAN)))
+                        .collect();
+                    p = p.series(
+                        Series::new(format!("{name} trained on {}", self.trained_on), pts, c)
+                            .with_markers(),
+                    );
+                }
+                let pts: Vec<(f64, f64)> = rows
+                    .iter()
+                    .enumerate()
+                    .map(|(i, r)| (i as f64, r.fs2_in_layout))
+                    .collect();
+                p.series(Series::new("fs2 trained in the layout", pts, 4).with_markers())
+            })
             .collect();
-        let mut p = Panel::new(
-            format!("trained on {}", self.trained_on),
-            format!("layout: {}", names.join(", ")),
-            "macro-F1 (goals)",
-        )
-        .legend(Legend::LowerLeft)
-        .y_range(0.0, 1.0);
-        for (c, name) in RECOGNIZERS.iter().enumerate() {
-            let pts: Vec<(f64, f64)> = self
-                .rows
-                .iter()
-                .enumerate()
-                .filter_map(|(i, r)| r.trained_on_default[c].map(|v| (i as f64, v)))
-                .collect();
-            p = p.series(
-                Series::new(format!("{name} trained on {}", self.trained_on), pts, c)
-                    .with_markers(),
-            );
-        }
-        let pts: Vec<(f64, f64)> = self
-            .rows
-            .iter()
-            .enumerate()
-            .map(|(i, r)| (i as f64, r.fs2_in_layout))
-            .collect();
-        p = p.series(Series::new("fs2 trained in the layout", pts, 4).with_markers());
+        let n = panels.len().max(1);
         Figure::grid(
             "Transfer of the recognizer to held-out goal layouts",
+            n,
             1,
-            1,
-            vec![p],
+            panels,
         )
-        .size(1100, 520)
+        .size(1100, 420 * n as u32)
     }
 
     /// The Markdown section of `results/README.md`.
@@ -341,7 +411,19 @@ impl Transfer {
         let mut s = String::new();
         s.push_str(&self.table().to_markdown(None));
         s.push('\n');
+        for (m, worst, own, met) in self.bounds() {
+            s.push_str(&format!(
+                "- {m}: relative trained on `{}` minus fs2 trained in the layout: {own:+.3} on `{}` itself (bound -0.03), worst held-out layout {worst:+.3} (bound -0.05): {}\n",
+                self.trained_on,
+                self.trained_on,
+                if met { "met" } else { "not met" }
+            ));
+        }
+        let mut seen = std::collections::BTreeSet::new();
         for r in &self.rows {
+            if !seen.insert(r.layout.clone()) {
+                continue;
+            }
             s.push_str(&format!(
                 "- `{}`: {} ({} interactions, seed {}, {} test interactions)\n",
                 r.layout, r.description, r.n_trials, r.seed, r.n_test_trials
@@ -357,6 +439,7 @@ mod tests {
 
     fn row(name: &str, rel: Option<f64>, fs2: f64) -> TransferRow {
         TransferRow {
+            model: MODEL.into(),
             layout: name.into(),
             description: String::new(),
             n_goals: 3,
@@ -375,21 +458,36 @@ mod tests {
         let t = Transfer {
             trained_on: "icmi23".into(),
             seed: 3,
-            model: MODEL.into(),
-            rows: vec![row("a", Some(0.72), 0.75), row("b", None, 0.7)],
+            models: vec![MODEL.into()],
+            rows: vec![
+                row("a", Some(0.72), 0.75),
+                row("b", None, 0.7),
+                row("c", Some(0.6), 0.66),
+            ],
         };
         let tab = t.table();
         assert_eq!(
-            tab.get("a", "fs2 trained on icmi23"),
+            tab.get("a adaboost", "fs2 trained on icmi23"),
             Some(&Cell::Text("refused".into()))
         );
-        let gap = tab.value("a", "relative - fs2 in layout").unwrap();
+        let gap = tab.value("a adaboost", "relative - fs2 in layout").unwrap();
         assert!((gap + 0.03).abs() < 1e-12, "{gap}");
         assert_eq!(
-            tab.get("b", "relative - fs2 in layout"),
+            tab.get("b adaboost", "relative - fs2 in layout"),
             Some(&Cell::Missing)
         );
-        assert_eq!(t.figure().panels[0].series[3].points.len(), 1);
+        // Every layout has a point; a refused model's is a gap (NaN).
+        let rel = &t.figure().panels[0].series[3].points;
+        assert_eq!(rel.len(), 3);
+        assert!(
+            (rel[0].1 - 0.72).abs() < 1e-12 && rel[1].1.is_nan() && (rel[2].1 - 0.6).abs() < 1e-12
+        );
+        // Own study -0.03 (at the bound), worst held-out -0.06 (past it).
+        let b = t.bounds();
+        assert_eq!(b.len(), 1);
+        assert!((b[0].1 + 0.06).abs() < 1e-12 && (b[0].2 + 0.03).abs() < 1e-12);
+        assert!(!b[0].3, "{b:?}");
+        assert!(t.markdown().contains("not met"));
     }
 
     #[test]

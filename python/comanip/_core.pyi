@@ -31,7 +31,7 @@ def train_model(
     model: str = "adaboost",
     feature_set: str = "1",
     window: int = 60,
-    reduce: str = "lda",
+    reduce: str = "auto",
     labels: str = "pipeline",
     seed: int = 0,
     strength_horizon: float = 0.0,

@@ -299,7 +299,7 @@ fn load_trial<'py>(py: Python<'py>, dir: PathBuf, trial: &str) -> PyResult<Bound
 /// Trains an intent recognizer on the dataset `data` and writes the model
 /// file `out`, as `comanip train` does; returns a one-line summary.
 #[pyfunction]
-#[pyo3(signature = (data, out, model="adaboost", feature_set="1", window=60, reduce="lda", labels="pipeline", seed=0, strength_horizon=0.0))]
+#[pyo3(signature = (data, out, model="adaboost", feature_set="1", window=60, reduce="auto", labels="pipeline", seed=0, strength_horizon=0.0))]
 #[allow(clippy::too_many_arguments)]
 fn train_model(
     py: Python<'_>,

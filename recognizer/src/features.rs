@@ -46,6 +46,17 @@
 //! | `v`, `F`, `Fsum`, `Fstr`, `P` | the projections of set 2 on goal i |
 //! | `v_lead`, `F_lead`, `Fsum_lead`, `P_lead` | the same minus the largest over the *other* goals (how much goal i beats its best rival) |
 //! | `speed`, `Fmag`, `Praw`, `Fstr_mag` | goal-free magnitudes (horizontal speed, force, raw power, stretch): what tells idle from acting |
+//! | `v_lead2`, `F_lead2`, `Fsum_lead2`, `P_lead2` | the projection minus the *second* largest over the other goals (the best rival when there is only one) |
+//!
+//! The second lead tells a goal in the middle of a layout from one at its
+//! edge, which the first lead cannot: moving straight at the middle of
+//! three goals 40° apart leads both rivals by `1 - cos 40° = 0.23` of the
+//! speed, moving at an edge goal leads its neighbour by 0.23 and the far
+//! goal by `1 - cos 80° = 0.83`; a set-2 model knows this from its
+//! per-goal columns. Measured (session 8, AdaBoost, no reduction, default
+//! study seed 2023, macro-F1 of the goal classes on its test
+//! interactions): 13 signals 0.693, 17 signals 0.706; on the four-goal
+//! held-out layout 0.652 -> 0.686 (the five-goal one 0.622 -> 0.616).
 //!
 //! A window of a layout with N goals has `RELATIVE_SIGNALS x N` base
 //! signals laid out candidate by candidate, so the `8 x 13` window features
@@ -88,7 +99,7 @@ pub enum FeatureSet {
 }
 
 /// Base signals per candidate goal of [`FeatureSet::Relative`].
-pub const RELATIVE_SIGNALS: usize = 13;
+pub const RELATIVE_SIGNALS: usize = 17;
 
 /// Names of the [`FeatureSet::Relative`] signals of one candidate, in order.
 pub const RELATIVE_NAMES: [&str; RELATIVE_SIGNALS] = [
@@ -105,6 +116,10 @@ pub const RELATIVE_NAMES: [&str; RELATIVE_SIGNALS] = [
     "Fmag",
     "Praw",
     "Fstr_mag",
+    "v_lead2",
+    "F_lead2",
+    "Fsum_lead2",
+    "P_lead2",
 ];
 
 impl std::str::FromStr for FeatureSet {
@@ -412,7 +427,8 @@ fn relative_signals(k: usize, s: &DyadSample, goals: &[[f64; 2]], out: &mut [f64
     let n = goals.len().min(MAX_GOALS);
     // Best and second best of each projected family (v, F, Fsum, P), with
     // the index of the best, for "max over the other goals" in O(N).
-    let mut best = [(f64::NEG_INFINITY, usize::MAX, f64::NEG_INFINITY); 4];
+    // Top three of each family: (value, index) sorted descending.
+    let mut best = [[(f64::NEG_INFINITY, usize::MAX); 3]; 4];
     for (i, g) in goals.iter().take(n).enumerate() {
         let u = goal_unit(&me.position, g);
         let vi = proj(&v, &u);
@@ -426,10 +442,12 @@ fn relative_signals(k: usize, s: &DyadSample, goals: &[[f64; 2]], out: &mut [f64
         row[3] = proj(&fstr, &u);
         row[4] = pi;
         for (b, x) in best.iter_mut().zip([vi, fi, si, pi]) {
-            if x > b.0 {
-                *b = (x, i, b.0);
-            } else if x > b.2 {
-                b.2 = x;
+            if x > b[0].0 {
+                *b = [(x, i), b[0], b[1]];
+            } else if x > b[1].0 {
+                *b = [b[0], (x, i), b[1]];
+            } else if x > b[2].0 {
+                b[2] = (x, i);
             }
         }
     }
@@ -437,10 +455,15 @@ fn relative_signals(k: usize, s: &DyadSample, goals: &[[f64; 2]], out: &mut [f64
         let row = &mut out[R * i..R * (i + 1)];
         for (c, b) in best.iter().enumerate() {
             let src = [0, 1, 2, 4][c];
-            let rival = if b.1 == i { b.2 } else { b.0 };
+            // The best and the second best of the *other* goals.
+            let mut others = b.iter().filter(|e| e.1 != i).map(|e| e.0);
+            let r1 = others.next().unwrap_or(f64::NEG_INFINITY);
+            let r2 = others.next().unwrap_or(r1);
             // With a single goal there is no rival: the lead is the value.
-            let rival = if rival.is_finite() { rival } else { 0.0 };
-            row[5 + c] = row[src] - rival;
+            let r1 = if r1.is_finite() { r1 } else { 0.0 };
+            let r2 = if r2.is_finite() { r2 } else { r1 };
+            row[5 + c] = row[src] - r1;
+            row[13 + c] = row[src] - r2;
         }
         row[9] = speed;
         row[10] = fmag;

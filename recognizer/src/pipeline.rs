@@ -17,13 +17,21 @@
 //! `other` (the window acts toward another goal). Scaler, reducer and
 //! classifier — any of the four kinds — are fitted on those rows, so they
 //! know nothing of the number or order of the goals. To classify a window
-//! the model scores each candidate; the window's *idle score* is the mean
-//! of the candidates' `idle` scores, goal i's score is candidate i's
-//! `target` score, and the prediction is the arg-max of `[idle score, goal
-//! scores]` (ties to the lower label). The `other` scores vote for no one:
-//! they only take mass away from a candidate. The same model therefore
-//! runs on 2, 3, 5 or 20 goals anywhere; `evaluate` and the online
-//! recognizer accept any goal count for it.
+//! the model scores each candidate; goal i's score is candidate i's margin
+//! `target - other`, the window's *idle score* the mean over the
+//! candidates of `idle - other`, and the prediction is the arg-max of
+//! `[idle score, goal scores]` (ties to the lower label). The same model
+//! therefore runs on 2, 3, 5 or 20 goals anywhere; `evaluate` and the
+//! online recognizer accept any goal count for it.
+//!
+//! Measured (session 8, AdaBoost, default study seed 2023, its test
+//! interactions, macro-F1 of the goal classes): the earlier rule (mean
+//! `idle` score against the best `target` score, `other` ignored) 0.656;
+//! the margins 0.667 with LDA and 0.706 without a reduction (with 3
+//! classes LDA keeps 2 dimensions of the candidate's 136, which is why the
+//! layout-free set is not reduced by default, see
+//! [`PipelineParams::with_options`]); summing the idle margins instead of
+//! averaging them 0.698.
 
 use classifiers::{Classifier, TrainSet};
 use rand::seq::SliceRandom;
@@ -95,7 +103,8 @@ pub struct PipelineParams {
 impl PipelineParams {
     /// The defaults with the options a front end exposes (`comanip train`,
     /// `features`): feature set (`1`-`3`, `relative`), window in samples, reduction
-    /// (`none`, `pca:K`, `lda`, `lda:K`) and label source (`pipeline`,
+    /// (`none`, `pca:K`, `lda`, `lda:K`, or `auto`:
+    /// [`ReduceSpec::default_for`] the set) and label source (`pipeline`,
     /// `truth`), checked.
     pub fn with_options(
         feature_set: &str,
@@ -106,7 +115,11 @@ impl PipelineParams {
         let mut p = PipelineParams::default();
         p.features.set = feature_set.parse::<FeatureSet>()?;
         p.features.window = window;
-        p.reduce = reduce.parse::<ReduceSpec>()?;
+        p.reduce = if reduce == "auto" {
+            ReduceSpec::default_for(p.features.set)
+        } else {
+            reduce.parse::<ReduceSpec>()?
+        };
         p.labels = labels.parse()?;
         p.check()?;
         Ok(p)
@@ -574,18 +587,26 @@ impl<M: Classifier> Pipeline<M> {
         if n == 0 {
             return Label::IDLE;
         }
+        // Margins over `other`: a candidate's `target - other` says how much
+        // the window points at it rather than elsewhere, its `idle - other`
+        // how much it looks idle rather than acting elsewhere. The idle
+        // margin is averaged: every candidate sees the same goal-free
+        // magnitudes, so summing would count that evidence N times.
         let mut idle = 0.0;
         let mut best = (Label::IDLE, f64::NEG_INFINITY);
         for (i, block) in features.chunks_exact(d).enumerate() {
             self.scaler.apply(block, &mut scratch.scaled);
             self.reducer.apply(&scratch.scaled, &mut scratch.reduced);
             self.model.scores(&scratch.reduced, &mut scratch.scores);
-            idle += scratch.scores[0];
-            if scratch.scores[1] > best.1 {
-                best = (Label::goal(i + 1), scratch.scores[1]);
+            let sc = &scratch.scores;
+            idle += sc[0] - sc[2];
+            let target = sc[1] - sc[2];
+            if target > best.1 {
+                best = (Label::goal(i + 1), target);
             }
         }
-        if idle / n as f64 >= best.1 {
+        let idle = idle / n as f64;
+        if idle >= best.1 {
             Label::IDLE
         } else {
             best.0

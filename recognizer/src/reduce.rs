@@ -35,13 +35,29 @@ pub enum ReduceSpec {
     Lda(Option<usize>),
 }
 
+impl ReduceSpec {
+    /// The reduction a feature set gets unless one is asked for (`auto`):
+    /// the paper's LDA for sets 1-3; none for the layout-free set, whose
+    /// scorer has 3 classes, so LDA would keep 2 of a candidate's 136
+    /// features (measured: macro-F1 0.667 with LDA, 0.706 without, AdaBoost
+    /// on the default study; see [`crate::pipeline`]).
+    #[must_use]
+    pub fn default_for(set: crate::features::FeatureSet) -> ReduceSpec {
+        if set.is_layout_free() {
+            ReduceSpec::None
+        } else {
+            ReduceSpec::Lda(None)
+        }
+    }
+}
+
 impl std::str::FromStr for ReduceSpec {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
         let bad = || {
             Error::param(
                 "reduce",
-                format!("bad reduction `{s}`; expected `none`, `pca:K` or `lda[:K]` with K >= 1"),
+                format!("bad reduction `{s}`; expected `none`, `pca:K` or `lda[:K]` with K >= 1 (or `auto`: lda, none for the relative set)"),
             )
         };
         let s = s.trim();

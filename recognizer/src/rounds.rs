@@ -8,15 +8,29 @@
 //! — the dyad negotiates a second time, and so on. A later round is found
 //! the way the first one is, from where the previous one stopped:
 //!
-//! 1. after the previous round's end, find the next **stall**: a run of at
-//!    least [`RoundParams::stall_min_s`] during which the dyad's speed (the
-//!    norm of the mean horizontal handle velocity, i.e. the tray centre's)
-//!    stays below [`RoundParams::stall_speed`], away from every goal (the
+//! 1. after the previous round's end, find the next **stall** or the next
+//!    **stretch pulse**, whichever comes first, away from every goal (the
 //!    midpoint of the handles farther than [`RoundParams::arrival_m`] from
-//!    each: stopping at a goal is an arrival, not a stall);
+//!    each: stopping at a goal is an arrival, not a stall):
+//!    - a stall is a run of at least [`RoundParams::stall_min_s`] during
+//!      which the dyad's speed (the norm of the mean horizontal handle
+//!      velocity, i.e. the tray centre's) stays below
+//!      [`RoundParams::stall_speed`];
+//!    - a stretch pulse is a run of samples whose stretch `s = (F2 - F1) ·
+//!      a` (`a` the horizontal unit vector from handle 1 to handle 2: the
+//!      internal force along the tray) departs from its median since the
+//!      first round's start by more than [`RoundParams::pulse_n`] (the
+//!      paper's perceivable conflict, 5 N), starting at least δT after the
+//!      previous round (closer, it is the same exchange). People renegotiate
+//!      while walking too: in the default study 10 of 619 trials stall for
+//!      0.25 s after they start moving, while about half the conflicts have
+//!      a 5 N pulse after the first concession (`comanip stats`);
 //! 2. run Algorithm 1 (same signals, same parameters) on the frame that
-//!    starts at the stall and lasts [`crate::action_phase::ActionPhaseParams::frame_s`]:
-//!    its first island is the next round;
+//!    starts at the stall and lasts [`crate::action_phase::ActionPhaseParams::frame_s`]
+//!    (for a pulse: the pulse's span widened by δT on each side): its first
+//!    island is the next round; a pulse in which Algorithm 1 finds no
+//!    dominant power peak is a round of its own span (the exchange is in
+//!    the force; the power may stay flat while the tray keeps its speed);
 //! 3. repeat from that round's end, at most [`RoundParams::max_rounds`] rounds.
 //!
 //! Each round is annotated with its dominant projected goal (the
@@ -53,6 +67,9 @@ pub struct RoundParams {
     pub arrival_m: f64,
     /// At most this many rounds per partner (the first included).
     pub max_rounds: usize,
+    /// A stretch excursion above this starts a round, N (the paper's
+    /// perceivable conflict).
+    pub pulse_n: f64,
 }
 
 impl Default for RoundParams {
@@ -62,6 +79,7 @@ impl Default for RoundParams {
             stall_min_s: 0.25,
             arrival_m: 0.3,
             max_rounds: 6,
+            pulse_n: 5.0,
         }
     }
 }
@@ -73,6 +91,7 @@ impl RoundParams {
             ("stall_speed", self.stall_speed),
             ("stall_min_s", self.stall_min_s),
             ("arrival_m", self.arrival_m),
+            ("pulse_n", self.pulse_n),
         ] {
             if !(v > 0.0 && v.is_finite()) {
                 return Err(Error::param(name, format!("must be > 0, found {v}")));
@@ -140,6 +159,15 @@ pub fn detect_rounds(
     };
     let stalled = |t: usize| speed[t] < rp.stall_speed && !near_goal(t);
     let slack = (ap.delta_t * rate).round() as usize;
+    // Stretch excursion from the median since the first round's start.
+    let stretch = stretch(rec);
+    let excursion: Vec<f64> = {
+        let mut tail: Vec<f64> = stretch[first.start.min(n)..].to_vec();
+        tail.sort_by(f64::total_cmp);
+        let median = tail.get(tail.len() / 2).copied().unwrap_or(0.0);
+        stretch.iter().map(|s| (s - median).abs()).collect()
+    };
+    let pulsing = |t: usize| excursion[t] > rp.pulse_n && !near_goal(t);
     let mut out = vec![first];
     let mut from = first.end + 1;
     while out.len() < rp.max_rounds && from < n {
@@ -158,25 +186,63 @@ pub fn detect_rounds(
                 run = 0;
             }
         }
-        let Some(lo) = stall else { break };
-        let se = (lo..n).find(|&t| !stalled(t)).unwrap_or(n);
-        let hi = (se + frame).min(n);
-        // The round is the push that ends the stall: it must rise before
-        // the dyad moves again (plus one reaction time).
-        match detect_indices(&sigs, lo, hi, rate, ap) {
-            Some((s, e)) if s <= se + slack => {
-                out.push(ActionPhase {
-                    start: s,
-                    end: e,
-                    t0: rec.time[s],
-                    tf: rec.time[e],
-                });
-                from = e + 1;
+        // The next pulse starting at least δT after the previous round.
+        let earliest = (from + slack).min(n);
+        let pulse = (earliest..n).find(|&t| pulsing(t) && (t == 0 || !pulsing(t - 1)));
+        match (stall, pulse) {
+            (Some(lo), p) if p.is_none_or(|p| lo <= p) => {
+                let se = (lo..n).find(|&t| !stalled(t)).unwrap_or(n);
+                let hi = (se + frame).min(n);
+                // The round is the push that ends the stall: it must rise
+                // before the dyad moves again (plus one reaction time).
+                match detect_indices(&sigs, lo, hi, rate, ap) {
+                    Some((s, e)) if s <= se + slack => {
+                        out.push(phase(rec, s, e));
+                        from = e + 1;
+                    }
+                    _ => from = se.max(lo + need),
+                }
             }
-            _ => from = se.max(lo + need),
+            (_, Some(ps)) => {
+                let pe = (ps..n).find(|&t| !pulsing(t)).unwrap_or(n) - 1;
+                let lo = ps.saturating_sub(slack);
+                let hi = (pe + slack + 1).min(n);
+                let (s, e) = detect_indices(&sigs, lo, hi, rate, ap).unwrap_or((ps, pe));
+                out.push(phase(rec, s, e));
+                from = e.max(pe) + 1;
+            }
+            _ => break,
         }
     }
     out
+}
+
+fn phase(rec: &Recording, s: usize, e: usize) -> ActionPhase {
+    ActionPhase {
+        start: s,
+        end: e,
+        t0: rec.time[s],
+        tf: rec.time[e],
+    }
+}
+
+/// The stretch `(F2 - F1) · a` at every sample, `a` the horizontal unit
+/// vector from handle 1 to handle 2 (0 where the handles coincide), N.
+#[must_use]
+pub fn stretch(rec: &Recording) -> Vec<f64> {
+    let h = &rec.handles;
+    (0..rec.len())
+        .map(|t| {
+            let (p, q) = (h[0].position[t], h[1].position[t]);
+            let (ax, ay) = (q[0] - p[0], q[1] - p[1]);
+            let d = ax.hypot(ay);
+            if d < 1e-9 {
+                return 0.0;
+            }
+            let (f1, f2) = (h[0].force[t], h[1].force[t]);
+            ((f2[0] - f1[0]) * ax + (f2[1] - f1[1]) * ay) / d
+        })
+        .collect()
 }
 
 /// Both partners' rounds of a trial, annotated.
@@ -424,6 +490,58 @@ mod tests {
         assert_eq!(detect_rounds(&rec, &power, 0, &ap, &long).len(), 1);
     }
 
+    /// The dyad starts with a push at 1.5 s and walks on at 0.5 m/s; at
+    /// 5 s the partners pull the handles apart by 8 N (a stretch pulse)
+    /// without the tray slowing down.
+    fn walking_with_a_pulse(pulse: f64) -> Recording {
+        let mut rec = two_rounds();
+        let rate = rec.sample_rate_hz;
+        let hump = |t: f64, c: f64| (-((t - c) / 0.15).powi(2) / 2.0).exp();
+        for (k, hk) in rec.handles.iter_mut().enumerate() {
+            let mut x = 0.0;
+            let sign = if k == 0 { -1.0 } else { 1.0 };
+            for (i, &t) in rec.time.iter().enumerate() {
+                let v = if t < 1.5 { 0.5 * hump(t, 1.5) } else { 0.5 };
+                x += v / rate;
+                let f = 10.0 * hump(t, 1.5) + if t > 1.5 { 2.0 } else { 0.0 };
+                hk.force[i] = [f, sign * 0.5 * pulse * hump(t, 5.0), 10.0];
+                hk.velocity[i] = [v, 0.0, 0.0];
+                hk.position[i][0] = x;
+            }
+        }
+        rec
+    }
+
+    #[test]
+    fn a_stretch_pulse_while_walking_is_a_round() {
+        let ap = ActionPhaseParams::default();
+        let rp = RoundParams::default();
+        let rec = walking_with_a_pulse(8.0);
+        let s = stretch(&rec);
+        let peak = s.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        assert!(
+            (peak - 8.0).abs() < 0.01,
+            "pulling apart is positive: {peak}"
+        );
+        let power = PowerSignals::compute(&rec);
+        let r = detect_rounds(&rec, &power, 0, &ap, &rp);
+        assert_eq!(r.len(), 2, "{r:?}");
+        assert!(r[0].tf < 2.0, "{:?}", r[0]);
+        assert!(
+            r[1].t0 > 4.5 && r[1].t0 < 5.0 && r[1].tf > 5.0,
+            "{:?}",
+            r[1]
+        );
+        // Below the perceivable 5 N it is no round; nor is the same pulse
+        // with a higher threshold.
+        let weak = walking_with_a_pulse(4.0);
+        let power = PowerSignals::compute(&weak);
+        assert_eq!(detect_rounds(&weak, &power, 0, &ap, &rp).len(), 1);
+        let strict = RoundParams { pulse_n: 9.0, ..rp };
+        let power = PowerSignals::compute(&rec);
+        assert_eq!(detect_rounds(&rec, &power, 0, &ap, &strict).len(), 1);
+    }
+
     #[test]
     fn bad_round_params_are_refused() {
         let p = RoundParams {
@@ -433,6 +551,11 @@ mod tests {
         assert!(p.check().is_err());
         let p = RoundParams {
             max_rounds: 0,
+            ..RoundParams::default()
+        };
+        assert!(p.check().is_err());
+        let p = RoundParams {
+            pulse_n: f64::NAN,
             ..RoundParams::default()
         };
         assert!(p.check().is_err());

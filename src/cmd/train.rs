@@ -25,8 +25,10 @@ pub struct Args {
     /// Window length in samples (paper: 20, 40, 60, 80).
     #[arg(long, default_value_t = 60)]
     pub window: usize,
-    /// Dimensionality reduction: none, pca:K, lda or lda:K.
-    #[arg(long, default_value = "lda")]
+    /// Dimensionality reduction: none, pca:K, lda, lda:K or auto (lda for
+    /// feature sets 1-3, none for relative, whose 3-class scorer LDA would
+    /// cut to 2 dimensions).
+    #[arg(long, default_value = "auto")]
     pub reduce: String,
     /// Label source: pipeline (the paper's annotation) or truth (simulator
     /// ground truth).

@@ -47,6 +47,7 @@ fn adaboost(
 fn relative() -> PipelineParams {
     let mut p = PipelineParams::default();
     p.features.set = FeatureSet::Relative;
+    p.reduce = recognizer::reduce::ReduceSpec::default_for(FeatureSet::Relative);
     p
 }
 
