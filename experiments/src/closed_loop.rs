@@ -146,8 +146,9 @@ pub fn figure(r: &ClosedLoopReport) -> Figure {
     let panels = metrics
         .iter()
         .map(|(title, unit, get)| {
-            let mut p = Panel::new(*title, "person class (0 hard, 1 soft, 2 follower)", *unit)
+            let mut p = Panel::new(*title, "person class", *unit)
                 .x_range(-0.2, 2.2)
+                .x_ticks(classes.iter().map(|c| (*c).to_owned()).collect())
                 .legend(Legend::UpperRight);
             for (i, s) in sources.iter().enumerate() {
                 let pts: Vec<(f64, f64)> = classes

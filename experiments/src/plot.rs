@@ -128,6 +128,8 @@ pub struct Panel {
     pub y_range: Option<(f64, f64)>,
     /// Categorical y axis: tick `i` is labelled `y_ticks[i]` (for predicted labels).
     pub y_ticks: Option<Vec<String>>,
+    /// Categorical x axis: tick `i` is labelled `x_ticks[i]` (for classes).
+    pub x_ticks: Option<Vec<String>>,
     /// Legend position.
     pub legend: Legend,
 }
@@ -150,6 +152,7 @@ impl Panel {
             x_range: None,
             y_range: None,
             y_ticks: None,
+            x_ticks: None,
             legend: Legend::UpperRight,
         }
     }
@@ -195,6 +198,13 @@ impl Panel {
         let n = ticks.len() as f64;
         self.y_ticks = Some(ticks);
         self.y_range = Some((-0.5, n - 0.5));
+        self
+    }
+
+    /// A categorical x axis: value `i` is labelled `ticks[i]`.
+    #[must_use]
+    pub fn x_ticks(mut self, ticks: Vec<String>) -> Self {
+        self.x_ticks = Some(ticks);
         self
     }
 
@@ -285,6 +295,18 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> D
         .x_label_area_size(42)
         .y_label_area_size(if p.y_ticks.is_some() { 58 } else { 66 })
         .build_cartesian_2d(x0..x1, y0..y1)?;
+    let xt = p.x_ticks.clone();
+    let x_fmt = move |v: &f64| -> String {
+        let Some(t) = &xt else {
+            return number_label(*v);
+        };
+        let i = v.round();
+        if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < t.len() {
+            t[i as usize].clone()
+        } else {
+            String::new()
+        }
+    };
     let ticks = p.y_ticks.clone();
     let cat_fmt = move |v: &f64| -> String {
         match &ticks {
@@ -296,20 +318,7 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> D
                     String::new()
                 }
             }
-            None => {
-                let a = v.abs();
-                if a != 0.0 && !(0.01..10000.0).contains(&a) {
-                    format!("{v:.1e}")
-                } else {
-                    let s = format!("{v:.3}");
-                    let s = s.trim_end_matches('0').trim_end_matches('.');
-                    if s == "-0" {
-                        "0".into()
-                    } else {
-                        s.to_owned()
-                    }
-                }
-            }
+            None => number_label(*v),
         }
     };
     {
@@ -322,6 +331,9 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> D
             .y_label_formatter(&cat_fmt);
         if let Some(t) = &p.y_ticks {
             mesh.y_labels(t.len());
+        }
+        if let Some(t) = &p.x_ticks {
+            mesh.x_label_formatter(&x_fmt).x_labels(t.len());
         }
         mesh.draw()?;
     }
@@ -568,6 +580,23 @@ where
         })?;
     }
     io::write_atomic(&svg_path, text.as_bytes())
+}
+
+/// An axis number: 3 decimals without trailing zeros, scientific outside
+/// 0.01..10000.
+fn number_label(v: f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && !(0.01..10000.0).contains(&a) {
+        format!("{v:.1e}")
+    } else {
+        let s = format!("{v:.3}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        if s == "-0" {
+            "0".into()
+        } else {
+            s.to_owned()
+        }
+    }
 }
 
 /// Writes a panel figure as `<dir>/<stem>.png` and `.svg`.

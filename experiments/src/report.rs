@@ -152,12 +152,14 @@ impl Report {
         if let Some(r) = &self.rounds {
             md.push_str("## Beyond the paper: later rounds of force exchange\n\n");
             md.push_str(&format!(
-                "Every round of force exchange of each test instance, found by Algorithm 1 out \
-                 of every stall of the tray (speed below {} m/s for {} s away from the goals; \
-                 `recognizer::rounds`), scored on the voted per-sample stream against the \
-                 simulator's true intent. The models are trained on first rounds only, as the \
-                 paper's.\n\n",
-                r.params.stall_speed, r.params.stall_min_s
+                "Every round of force exchange of each test instance: after the first \
+                 (Algorithm 1's action phase), each stall of the tray (speed below {} m/s for \
+                 {} s away from the goals) or stretch pulse (the internal force along the tray \
+                 departing from its median by more than {} N, at least δT after the previous \
+                 round) starts a round, found by Algorithm 1 there (`recognizer::rounds`); \
+                 scored on the voted per-sample stream against the simulator's true intent. \
+                 The models are trained on first rounds only, as the paper's.\n\n",
+                r.params.stall_speed, r.params.stall_min_s, r.params.pulse_n
             ));
             section(&mut md, &r.table(), None, dir)?;
             io::write_json(&dir.join("rounds_raw.json"), r)?;

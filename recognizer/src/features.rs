@@ -59,7 +59,7 @@
 //! held-out layout 0.652 -> 0.686 (the five-goal one 0.622 -> 0.616).
 //!
 //! A window of a layout with N goals has `RELATIVE_SIGNALS x N` base
-//! signals laid out candidate by candidate, so the `8 x 13` window features
+//! signals laid out candidate by candidate, so the `8 x 17` window features
 //! of candidate i are contiguous ([`FeatureSet::model_inputs`]); one shared
 //! scorer sees one candidate at a time (see [`crate::pipeline`]). The
 //! goal's angle from the dyad's heading is not a signal: the heading of a

@@ -37,7 +37,8 @@ fn layout_free_model_runs_on_another_goal_count_and_paper_sets_refuse() {
         "--out",
         &rel,
     ]);
-    assert!(trained.contains("104 features"), "{trained}");
+    // 17 signals x 8 statistics per candidate, not reduced (`--reduce auto`).
+    assert!(trained.contains("136 features -> 136 (none)"), "{trained}");
     ok(&[
         "train", "--data", &three, "--model", "adaboost", "--seed", "1", "--out", &fs1,
     ]);
