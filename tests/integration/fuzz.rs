@@ -1,5 +1,6 @@
 //! Fuzzing the readers of user input with mutated bytes (proptest): CSV
-//! recordings through `import_csv`, study and mapping TOML, dataset
+//! recordings through `import_csv`, a trial of several CSV files
+//! (`[[part]]`s) through `import_trial`, study and mapping TOML, dataset
 //! manifests through `Dataset::open` + `load`, model files through
 //! `ModelFile::from_json` (byte mutations, and value mutations re-sealed
 //! with a valid checksum so that they reach the checks for meaning). The
@@ -122,6 +123,60 @@ fn fuzz_csv_import() {
     fuzz("csv", &base, |input| {
         std::fs::write(&path, input).unwrap();
         import_csv(&mapping, &path, 0).is_ok()
+    });
+}
+
+/// A trial of several files (`[[part]]`s: the KTH-style rig of
+/// `docs/importing.md`, no time column, 120 Hz): each part's CSV mutated
+/// with the other two intact, then the mapping's text mutated with the
+/// files intact.
+#[test]
+#[ignore = "fuzzing run: FUZZ_CASES=100000 cargo test --test integration fuzz -- --ignored"]
+fn fuzz_multi_file_import() {
+    use dataset::import::{import_trial, Mapping, TrialFiles};
+    let src = root().join("dataset/tests/fixtures/kth_style");
+    let mapping_path = src.join("mapping.toml");
+    let mapping = Mapping::from_file(&mapping_path).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let parts = ["ft1", "ft2", "mocap"];
+    let files = TrialFiles {
+        key: "kth01".into(),
+        files: parts
+            .iter()
+            .map(|p| tmp.path().join(format!("kth01_{p}.csv")))
+            .collect(),
+    };
+    let originals: Vec<Vec<u8>> = parts
+        .iter()
+        .map(|p| std::fs::read(src.join(format!("kth01_{p}.csv"))).unwrap())
+        .collect();
+    let restore = || {
+        for (f, bytes) in files.files.iter().zip(&originals) {
+            std::fs::write(f, bytes).unwrap();
+        }
+    };
+    restore();
+    assert!(
+        import_trial(&mapping, &files, 0).is_ok(),
+        "the fixture imports"
+    );
+    for (i, part) in parts.iter().enumerate() {
+        fuzz(&format!("{part} part csv"), &originals[i], |input| {
+            std::fs::write(&files.files[i], input).unwrap();
+            import_trial(&mapping, &files, 0).is_ok()
+        });
+        restore();
+    }
+    let text = std::fs::read(&mapping_path).unwrap();
+    fuzz("[[part]] mapping toml", &text, |input| {
+        let text = String::from_utf8_lossy(input);
+        match Mapping::from_toml(&text, "fuzz.toml") {
+            Ok(m) => import_trial(&m, &files, 0).is_ok(),
+            Err(e) => {
+                let _ = e.to_string();
+                false
+            }
+        }
     });
 }
 
