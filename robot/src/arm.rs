@@ -97,13 +97,31 @@ pub struct ControllerLog {
     pub rows: Vec<StateRow>,
 }
 
+/// The columns every controller log has, before the controller's own.
+pub const LOG_COLUMNS: [&str; 16] = [
+    "t",
+    "phase",
+    "target",
+    "vref_x",
+    "vref_y",
+    "lead_x",
+    "lead_y",
+    "felt_x",
+    "felt_y",
+    "fest_x",
+    "fest_y",
+    "fest_z",
+    "base_x",
+    "base_y",
+    "force",
+    "saturated",
+];
+
 impl ControllerLog {
     /// The log as CSV text (header line, one line per control step).
     #[must_use]
     pub fn to_csv(&self) -> String {
-        let mut s = String::from(
-            "t,phase,target,vref_x,vref_y,lead_x,lead_y,felt_x,felt_y,fest_x,fest_y,fest_z,base_x,base_y,force,saturated",
-        );
+        let mut s = LOG_COLUMNS.join(",");
         for n in &self.extra_names {
             s.push(',');
             s.push_str(n);
@@ -183,6 +201,21 @@ impl<'c> Robot<'c> {
         params.validate(ctx.dt)?;
         let lift_start = ctx.lift_cue.unwrap_or(ctx.beep_time) + params.lift_delay;
         let name = format!("robot controller `{}`", controller.name());
+        // The controller's own columns must not repeat a column of the log
+        // (nor each other): a CSV reader would rename or drop one.
+        let own = controller.state_names();
+        for (i, n) in own.iter().enumerate() {
+            if LOG_COLUMNS.contains(n) || own[..i].contains(n) {
+                return Err(Error::Param {
+                    field: format!("controller.{}.state_names", controller.name()),
+                    message: format!(
+                        "state column `{n}` is already a column of the controller log ({}, then the controller's own: {})",
+                        LOG_COLUMNS.join(", "),
+                        own.join(", ")
+                    ),
+                });
+            }
+        }
         let log = ControllerLog {
             controller: controller.name(),
             extra_names: controller

@@ -118,7 +118,9 @@ pub trait Controller: Send {
     fn step(&mut self, obs: &Observation) -> Command;
     /// The goal (1-based) the controller currently leads to, if any.
     fn target(&self) -> Option<usize>;
-    /// Names of the controller's internal state columns.
+    /// Names of the controller's internal state columns, logged after
+    /// [`crate::arm::LOG_COLUMNS`]; a name that repeats one of those or
+    /// another of these is refused when the robot is built.
     fn state_names(&self) -> Vec<&'static str> {
         Vec::new()
     }
@@ -249,12 +251,8 @@ impl Controller for Leader {
     fn target(&self) -> Option<usize> {
         Some(self.goal)
     }
-    fn state_names(&self) -> Vec<&'static str> {
-        vec!["lead_x", "lead_y"]
-    }
-    fn state(&self, out: &mut Vec<f64>) {
-        out.extend(self.lead.current());
-    }
+    // No state columns of its own: its lead is the log's `lead_x`,
+    // `lead_y` (the command).
 }
 
 /// Tuning of the [`RecognizerController`].
@@ -540,14 +538,14 @@ impl Controller for RecognizerController<'_> {
     }
 
     fn state_names(&self) -> Vec<&'static str> {
-        vec!["recognized", "yielded_from", "insist", "lead_x", "lead_y"]
+        // The lead is the log's `lead_x`, `lead_y` (the command).
+        vec!["recognized", "yielded_from", "insist"]
     }
 
     fn state(&self, out: &mut Vec<f64>) {
         out.push(f64::from(self.recognized.0));
         out.push(self.commit.yielded_from.map_or(0.0, |g| g as f64));
         out.push(self.insist);
-        out.extend(self.lead.current());
     }
 }
 
