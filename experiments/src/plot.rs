@@ -295,32 +295,9 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> D
         .x_label_area_size(42)
         .y_label_area_size(if p.y_ticks.is_some() { 58 } else { 66 })
         .build_cartesian_2d(x0..x1, y0..y1)?;
-    let xt = p.x_ticks.clone();
-    let x_fmt = move |v: &f64| -> String {
-        let Some(t) = &xt else {
-            return number_label(*v);
-        };
-        let i = v.round();
-        if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < t.len() {
-            t[i as usize].clone()
-        } else {
-            String::new()
-        }
-    };
-    let ticks = p.y_ticks.clone();
-    let cat_fmt = move |v: &f64| -> String {
-        match &ticks {
-            Some(t) => {
-                let i = v.round();
-                if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < t.len() {
-                    t[i as usize].clone()
-                } else {
-                    String::new()
-                }
-            }
-            None => number_label(*v),
-        }
-    };
+    let (xt, yt) = (p.x_ticks.clone(), p.y_ticks.clone());
+    let x_fmt = move |v: &f64| axis_label(xt.as_deref(), *v);
+    let cat_fmt = move |v: &f64| axis_label(yt.as_deref(), *v);
     {
         let mut mesh = chart.configure_mesh();
         mesh.x_desc(&p.x_label)
@@ -580,6 +557,20 @@ where
         })?;
     }
     io::write_atomic(&svg_path, text.as_bytes())
+}
+
+/// An axis label: on a categorical axis (`ticks`) the category at an
+/// integer value and nothing between; otherwise the number.
+fn axis_label(ticks: Option<&[String]>, v: f64) -> String {
+    let Some(t) = ticks else {
+        return number_label(v);
+    };
+    let i = v.round();
+    if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < t.len() {
+        t[i as usize].clone()
+    } else {
+        String::new()
+    }
 }
 
 /// An axis number: 3 decimals without trailing zeros, scientific outside

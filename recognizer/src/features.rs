@@ -53,10 +53,13 @@
 //! three goals 40° apart leads both rivals by `1 - cos 40° = 0.23` of the
 //! speed, moving at an edge goal leads its neighbour by 0.23 and the far
 //! goal by `1 - cos 80° = 0.83`; a set-2 model knows this from its
-//! per-goal columns. Measured (session 8, AdaBoost, no reduction, default
-//! study seed 2023, macro-F1 of the goal classes on its test
-//! interactions): 13 signals 0.693, 17 signals 0.706; on the four-goal
-//! held-out layout 0.652 -> 0.686 (the five-goal one 0.622 -> 0.616).
+//! per-goal columns. Measured (session 8, AdaBoost, no reduction, the
+//! idle margins summed, default study seed 2023, macro-F1 of the goal
+//! classes on its test interactions): 13 signals 0.693, 17 signals 0.698;
+//! on the four-goal held-out layout 0.652 -> 0.670, the five-goal one
+//! 0.622 -> 0.602. With the averaged idle margin (the rule in
+//! [`crate::pipeline`]) 17 signals give 0.706, 0.686 and 0.616; 13 signals
+//! were not measured with it.
 //!
 //! A window of a layout with N goals has `RELATIVE_SIGNALS x N` base
 //! signals laid out candidate by candidate, so the `8 x 17` window features
@@ -425,9 +428,9 @@ fn relative_signals(k: usize, s: &DyadSample, goals: &[[f64; 2]], out: &mut [f64
     let praw = f[0] * v[0] + f[1] * v[1];
     let fstr_mag = fstr[0].hypot(fstr[1]);
     let n = goals.len().min(MAX_GOALS);
-    // Best and second best of each projected family (v, F, Fsum, P), with
-    // the index of the best, for "max over the other goals" in O(N).
-    // Top three of each family: (value, index) sorted descending.
+    // The top three (value, index) of each projected family (v, F, Fsum,
+    // P), descending: the best and second best of the *other* goals of any
+    // candidate in O(N).
     let mut best = [[(f64::NEG_INFINITY, usize::MAX); 3]; 4];
     for (i, g) in goals.iter().take(n).enumerate() {
         let u = goal_unit(&me.position, g);

@@ -25,13 +25,14 @@
 //! online recognizer accept any goal count for it.
 //!
 //! Measured (session 8, AdaBoost, default study seed 2023, its test
-//! interactions, macro-F1 of the goal classes): the earlier rule (mean
-//! `idle` score against the best `target` score, `other` ignored) 0.656;
-//! the margins 0.667 with LDA and 0.706 without a reduction (with 3
-//! classes LDA keeps 2 dimensions of the candidate's 136, which is why the
+//! interactions, macro-F1 of the goal classes). With the 13 signals of
+//! session 7 and LDA: the earlier rule (mean `idle` score against the best
+//! `target` score, `other` ignored) 0.656, the margins (idle margins
+//! summed) 0.667; without a reduction 0.692 and 0.693 (with 3 classes LDA
+//! keeps 2 dimensions of a candidate's features, which is why the
 //! layout-free set is not reduced by default, see
-//! [`PipelineParams::with_options`]); summing the idle margins instead of
-//! averaging them 0.698.
+//! [`PipelineParams::with_options`]). With the 17 signals and no
+//! reduction: idle margins summed 0.698, averaged 0.706.
 
 use classifiers::{Classifier, TrainSet};
 use rand::seq::SliceRandom;

@@ -39,8 +39,9 @@ impl ReduceSpec {
     /// The reduction a feature set gets unless one is asked for (`auto`):
     /// the paper's LDA for sets 1-3; none for the layout-free set, whose
     /// scorer has 3 classes, so LDA would keep 2 of a candidate's 136
-    /// features (measured: macro-F1 0.667 with LDA, 0.706 without, AdaBoost
-    /// on the default study; see [`crate::pipeline`]).
+    /// features (measured with the 13 signals of session 7: macro-F1 0.667
+    /// with LDA, 0.693 without, AdaBoost on the default study; see
+    /// [`crate::pipeline`]).
     #[must_use]
     pub fn default_for(set: crate::features::FeatureSet) -> ReduceSpec {
         if set.is_layout_free() {
