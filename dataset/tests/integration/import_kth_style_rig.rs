@@ -190,3 +190,103 @@ fn a_column_without_its_part_is_refused_naming_the_parts() {
         "{f:?}"
     );
 }
+
+/// Point 1 of the import issue, the other half: parts that each log their
+/// own time stamps (here milliseconds since their logger started, at 250 Hz
+/// and 100 Hz, starting 0, 40 and 100 ms apart) are joined on time, not on
+/// row: the trial starts where every part has started and ends where the
+/// first part ends, and each signal at output time t is its source's value
+/// at that time. The signals are linear in the shared clock, so linear
+/// interpolation reproduces them exactly and a join on rows (off by 40 or
+/// 100 ms) would miss by 0.2 N or more.
+#[test]
+fn parts_with_their_own_time_columns_are_joined_on_time() {
+    use std::fmt::Write as _;
+    let tmp = tempfile::tempdir().unwrap();
+    // (part, start ms, rate Hz, rows)
+    let clocks = [
+        ("ft1", 1000.0, 250.0, 501),
+        ("ft2", 1040.0, 250.0, 501),
+        ("mocap", 1100.0, 100.0, 181),
+    ];
+    let fx = |t: f64| 2.0 + 3.0 * t;
+    let fy2 = |t: f64| 5.0 * t;
+    let x = |t: f64| 0.2 + 0.1 * t;
+    for (part, start, rate, rows) in clocks {
+        let mut s = String::new();
+        match part {
+            "mocap" => s.push_str("time_ms,x,y,z,qw,qx,qy,qz\n"),
+            _ => s.push_str("time_ms,Fx,Fy,Fz\n"),
+        }
+        for i in 0..rows {
+            let ms: f64 = start + i as f64 * 1000.0 / rate;
+            let t = ms / 1000.0;
+            match part {
+                "mocap" => writeln!(s, "{ms},{},0,0.8,1,0,0,0", x(t)),
+                "ft1" => writeln!(s, "{ms},{},-3,10.3", fx(t)),
+                _ => writeln!(s, "{ms},{},{},10.3", -fx(t), fy2(t)),
+            }
+            .unwrap();
+        }
+        std::fs::write(tmp.path().join(format!("run7_{part}.csv")), s).unwrap();
+    }
+    let text = r#"
+[time]
+unit = "ms"
+[[part]]
+name = "ft1"
+suffix = "_ft1"
+column = "time_ms"
+[[part]]
+name = "ft2"
+suffix = "_ft2"
+column = "time_ms"
+[[part]]
+name = "mocap"
+suffix = "_mocap"
+column = "time_ms"
+source_rate_hz = 100.0
+[tray]
+position = ["mocap:x", "mocap:y", "mocap:z"]
+orientation = ["mocap:qw", "mocap:qx", "mocap:qy", "mocap:qz"]
+[[partner]]
+force = ["ft1:Fx", "ft1:Fy", "ft1:Fz"]
+force_frame = "tray"
+handle_offset = [0.0, -0.3, 0.0]
+[[partner]]
+force = ["ft2:Fx", "ft2:Fy", "ft2:Fz"]
+force_frame = "tray"
+handle_offset = [0.0, 0.3, 0.0]
+[defaults]
+dyad = "pair07"
+"#;
+    let m = Mapping::from_toml(text, tmp.path().join("clocks.toml")).unwrap();
+    let files: Vec<PathBuf> = ["ft1", "ft2", "mocap"]
+        .iter()
+        .map(|p| tmp.path().join(format!("run7_{p}.csv")))
+        .collect();
+    let mut trials = Vec::new();
+    let report = import_batch(&m, &files, |t| {
+        trials.push(t);
+        Ok(())
+    })
+    .unwrap();
+    assert!(report.failures.is_empty(), "{:?}", report.failures);
+    let rec = &trials[0].recording;
+    // The shared span: from 1.1 s (mocap's first frame) to 2.9 s (its last),
+    // 1.8 s at 200 Hz, both ends included.
+    assert_eq!(rec.len(), 361);
+    for (i, &t) in rec.time.iter().enumerate() {
+        let abs = 1.1 + t;
+        let f1 = rec.handles[0].force[i];
+        let f2 = rec.handles[1].force[i];
+        assert!((f1[0] - fx(abs)).abs() < 1e-6, "ft1 Fx at {t}: {f1:?}");
+        assert!((f2[0] + fx(abs)).abs() < 1e-6, "ft2 Fx at {t}: {f2:?}");
+        assert!((f2[1] - fy2(abs)).abs() < 1e-6, "ft2 Fy at {t}: {f2:?}");
+        let p = rec.handles[0].position[i];
+        assert!(
+            (p[0] - x(abs)).abs() < 1e-6 && (p[1] + 0.3).abs() < 1e-9,
+            "handle 1 at {t}: {p:?}"
+        );
+    }
+}
