@@ -273,6 +273,22 @@ pub struct RecognizerTuning {
     /// How long the person must insist before the robot yields (stops
     /// leading until the recognizer names another goal), s.
     pub insist_time: f64,
+    /// After yielding, how long the robot follows (leads nowhere) and
+    /// listens: a goal the recognizer names for `confirm_time` in that time
+    /// (other than the one yielded) becomes the target; if none does, the
+    /// goal the person's force then points at best, s.
+    pub listen_time: f64,
+    /// Once the tray has travelled this far from where it was at the beep
+    /// (the robot following until it commits), the robot commits first
+    /// only to a recognized goal that the travel points at best, m.
+    pub heading_travel: f64,
+    /// Once the tray has travelled this far (the person leading while the
+    /// robot follows) with no goal committed, the robot leads where it
+    /// travels, whatever the recognizer says, m.
+    pub follow_travel: f64,
+    /// Time constant of the person's mean force that a switch is checked
+    /// against (longer than a gait cycle, about 0.55 s), s.
+    pub push_tau: f64,
 }
 
 impl Default for RecognizerTuning {
@@ -283,6 +299,10 @@ impl Default for RecognizerTuning {
             patience: 1.5,
             insist_force: 8.0,
             insist_time: 0.3,
+            listen_time: 0.3,
+            heading_travel: 0.02,
+            follow_travel: 0.1,
+            push_tau: 1.0,
         }
     }
 }
@@ -298,6 +318,12 @@ pub struct RecognizerController<'a> {
     recognized: Label,
     commit: Commitment,
     insist: f64,
+    /// When the robot last yielded (it listens until `listen_time` later).
+    yielded_at: Option<f64>,
+    /// The tray's position at the beep.
+    start: Option<[f64; 3]>,
+    /// The person's horizontal force, averaged over `push_tau`.
+    push: Vector2<f64>,
     lead: LeadProfile,
 }
 
@@ -333,6 +359,9 @@ impl<'a> RecognizerController<'a> {
             recognized: Label::IDLE,
             commit: Commitment::default(),
             insist: 0.0,
+            yielded_at: None,
+            start: None,
+            push: Vector2::zeros(),
             lead: LeadProfile::default(),
         })
     }
@@ -392,6 +421,10 @@ struct Commitment {
     target: Option<usize>,
     /// The goal the robot last yielded from (the person insisted).
     yielded_from: Option<usize>,
+    /// The target as last seen here, and since when it has been the target
+    /// (it is also set outside [`Commitment::update`]).
+    seen: Option<usize>,
+    target_since: f64,
 }
 
 impl Default for Commitment {
@@ -401,6 +434,8 @@ impl Default for Commitment {
             since: 0.0,
             target: None,
             yielded_from: None,
+            seen: None,
+            target_since: 0.0,
         }
     }
 }
@@ -413,31 +448,50 @@ impl Commitment {
     /// the first action phase), and on the default study 12 of the 18 hard
     /// people whose trial timed out had the robot switch away from their
     /// own, correctly recognized goal in its last metres.
+    ///
+    /// The first commitment (no target, nothing yielded) also needs the
+    /// tray's travel since the beep to point at the goal (`heading`, `None`
+    /// until it has travelled `heading_travel`); a switch from `c` to `g`
+    /// needs `pushes_toward(g, c)`.
     fn update(
         &mut self,
         tuning: &RecognizerTuning,
         recognized: Label,
         t: f64,
         settling: bool,
+        heading: Option<usize>,
+        pushes_toward: &dyn Fn(usize, usize) -> bool,
     ) -> bool {
         if recognized != self.candidate {
             self.candidate = recognized;
             self.since = t;
         }
+        if self.target != self.seen {
+            self.seen = self.target;
+            self.target_since = t;
+        }
         let Some(g) = self.candidate.goal_index() else {
             return false;
         };
-        let need = if self.target.is_some() {
-            tuning.switch_time
+        // A switch needs the label to have stood `switch_time` while the
+        // robot leads to its target, not since before: a label that had
+        // stood from before the beep switched the robot away 0.5 s after it
+        // had committed.
+        let stood = if self.target.is_some() {
+            t - self.since.max(self.target_since) >= tuning.switch_time
         } else {
-            tuning.confirm_time
+            t - self.since >= tuning.confirm_time
         };
-        if t - self.since >= need
+        if stood
             && self.target != Some(g)
             && self.yielded_from != Some(g)
             && !(settling && self.target.is_some())
+            && !(self.target.is_none() && self.yielded_from.is_none() && heading != Some(g))
+            && self.target.is_none_or(|c| pushes_toward(g, c))
         {
             self.target = Some(g);
+            self.seen = self.target;
+            self.target_since = t;
             self.yielded_from = None;
             true
         } else {
@@ -469,6 +523,8 @@ impl Controller for RecognizerController<'_> {
             self.recognized = self.online.push(&sample)[0];
         }
         self.n += 1;
+        let f_now = Vector2::new(obs.partner_force[0], obs.partner_force[1]);
+        self.push += (f_now - self.push) * (dt / self.tuning.push_tau).min(1.0);
         let t = obs.time;
         let after_beep = obs.carrying && t >= self.ctx.beep_time;
         if !after_beep {
@@ -487,18 +543,49 @@ impl Controller for RecognizerController<'_> {
                 );
                 to.norm() < self.ctx.lead_slowdown
             });
-        if self
-            .commit
-            .update(&self.tuning, self.recognized, t, settling)
-        {
+        let start = *self.start.get_or_insert(obs.tray_position);
+        let travel = Vector2::new(
+            obs.tray_position[0] - start[0],
+            obs.tray_position[1] - start[1],
+        );
+        let heading = (travel.norm() >= self.tuning.heading_travel)
+            .then(|| goal_pointed_at(&self.ctx.goals, start, travel, None))
+            .flatten();
+        // Switching from goal `c` to `g`: only while the person pushes
+        // toward `g` more than toward `c` (the projections of their force
+        // averaged over `push_tau`: the instantaneous one sways with the
+        // gait, and a centre-goal person's sway alone let a recognizer that
+        // kept naming the adjacent goal switch away from it).
+        let f = self.push;
+        let tray = Vector2::new(obs.tray_position[0], obs.tray_position[1]);
+        let goals = &self.ctx.goals;
+        let toward = |g: usize| {
+            goals.get(g - 1).map_or(f64::NEG_INFINITY, |goal| {
+                let to = Vector2::new(goal.position[0], goal.position[1]) - tray;
+                f.dot(&to) / to.norm().max(1e-9)
+            })
+        };
+        let pushes_toward = |g: usize, c: usize| toward(g) > toward(c);
+        if self.commit.update(
+            &self.tuning,
+            self.recognized,
+            t,
+            settling,
+            heading,
+            &pushes_toward,
+        ) {
             self.insist = 0.0;
         }
-        // An undecided person: lead to the robot's own goal.
+        // Patience is over and the recognizer has named no goal the tray's
+        // travel agrees with: lead where the person has moved the tray (the
+        // robot followed until now), or, if it has not moved, the person is
+        // undecided: lead to the robot's own goal.
         if self.commit.target.is_none()
             && self.commit.yielded_from.is_none()
-            && t - self.ctx.beep_time >= self.tuning.patience
+            && (t - self.ctx.beep_time >= self.tuning.patience
+                || travel.norm() >= self.tuning.follow_travel)
         {
-            self.commit.target = Some(self.ctx.robot_goal);
+            self.commit.target = Some(heading.unwrap_or(self.ctx.robot_goal));
         }
         // The person insists against the lead: yield (follow).
         let lead_now = Vector2::from(self.lead.current());
@@ -513,11 +600,22 @@ impl Controller for RecognizerController<'_> {
             if self.insist >= self.tuning.insist_time {
                 self.commit.yielded_from = self.commit.target.take();
                 self.insist = 0.0;
-                // Follow the person's lead: toward the goal its insisting
-                // force points at best (the paper's projected force), other
-                // than the one yielded. A robot that only stopped leading
-                // was a stiff follower (its admittance alone reaches no hard
-                // person's goal on the default study).
+                self.yielded_at = Some(t);
+            }
+        }
+        // Yielded and listening: the recognizer may name the person's goal
+        // (the commitment takes it); if it has not by `listen_time`, lead
+        // toward the goal the person's force points at best (the paper's
+        // projected force), other than the one yielded. The force is read
+        // after following, not while fighting the lead: a person resisting a
+        // lead toward the adjacent goal pushes past their own goal, and
+        // read then, a centre-goal person was led to the far side.
+        if let Some(at) = self.yielded_at {
+            if self.commit.target.is_some() {
+                self.yielded_at = None;
+            } else if t - at >= self.tuning.listen_time {
+                self.yielded_at = None;
+                let f = Vector2::new(obs.partner_force[0], obs.partner_force[1]);
                 self.commit.target = goal_pointed_at(
                     &self.ctx.goals,
                     obs.tray_position,
@@ -566,21 +664,98 @@ mod tests {
         }
     }
 
+    /// `update` with the tray's travel agreeing with the label and the
+    /// person pushing toward any goal it switches to.
+    fn up(c: &mut Commitment, tuning: &RecognizerTuning, l: Label, t: f64, settling: bool) -> bool {
+        c.update(tuning, l, t, settling, l.goal_index(), &|_, _| true)
+    }
+
+    #[test]
+    fn the_first_goal_waits_for_the_trays_travel_to_agree() {
+        let tuning = RecognizerTuning::default();
+        let any = |_: usize, _: usize| true;
+        let mut c = Commitment::default();
+        // g1 recognized from before the beep, the tray not yet moved: no
+        // commitment however long it stands ...
+        for i in 0..100 {
+            let t = 1.0 + f64::from(i) * 0.005;
+            assert!(!c.update(&tuning, Label::goal(1), t, false, None, &any));
+        }
+        // ... nor once the tray travels toward g2 ...
+        assert!(!c.update(&tuning, Label::goal(1), 1.6, false, Some(2), &any));
+        // ... the label naming g2 with it is taken at the confirm time.
+        assert!(!c.update(&tuning, Label::goal(2), 1.7, false, Some(2), &any));
+        assert!(c.update(
+            &tuning,
+            Label::goal(2),
+            1.7 + tuning.confirm_time + 1e-9,
+            false,
+            Some(2),
+            &any
+        ));
+        assert_eq!(c.target, Some(2));
+    }
+
+    #[test]
+    fn a_switch_needs_the_label_to_stand_while_leading_and_the_person_to_push_toward_it() {
+        let tuning = RecognizerTuning::default();
+        let mut c = Commitment::default();
+        // g1 has stood since 0.5 s; the robot commits to g2 at 1.5 s (say,
+        // by patience, outside `update`).
+        assert!(!up(&mut c, &tuning, Label::goal(1), 0.5, false));
+        c.target = Some(2);
+        let toward_g1 = |g: usize, _: usize| g == 1;
+        let toward_g2 = |g: usize, _: usize| g == 2;
+        assert!(!c.update(&tuning, Label::goal(1), 1.5, false, Some(1), &toward_g1));
+        // Switch time counted from the commitment, not from 0.5 s.
+        let t = 1.5 + tuning.switch_time;
+        assert!(!c.update(
+            &tuning,
+            Label::goal(1),
+            t - 0.01,
+            false,
+            Some(1),
+            &toward_g1
+        ));
+        // Stood long enough, but the person pushes toward g2: kept.
+        assert!(!c.update(
+            &tuning,
+            Label::goal(1),
+            t + 0.01,
+            false,
+            Some(1),
+            &toward_g2
+        ));
+        assert_eq!(c.target, Some(2));
+        // Pushing toward g1: switched.
+        assert!(c.update(
+            &tuning,
+            Label::goal(1),
+            t + 0.02,
+            false,
+            Some(1),
+            &toward_g1
+        ));
+        assert_eq!(c.target, Some(1));
+    }
+
     #[test]
     fn the_first_goal_is_taken_at_once_and_another_only_after_the_switch_time() {
         let tuning = RecognizerTuning::default();
         let mut c = Commitment::default();
         // Idle commits to nothing.
-        assert!(!c.update(&tuning, Label::IDLE, 1.0, false));
+        assert!(!up(&mut c, &tuning, Label::IDLE, 1.0, false));
         // g2 held for the confirm time: taken (targets are 1-based).
-        assert!(!c.update(&tuning, Label::goal(2), 1.2, false));
-        assert!(!c.update(
+        assert!(!up(&mut c, &tuning, Label::goal(2), 1.2, false));
+        assert!(!up(
+            &mut c,
             &tuning,
             Label::goal(2),
             1.2 + tuning.confirm_time * 0.5,
             false
         ));
-        assert!(c.update(
+        assert!(up(
+            &mut c,
             &tuning,
             Label::goal(2),
             1.2 + tuning.confirm_time + 1e-9,
@@ -588,14 +763,16 @@ mod tests {
         ));
         assert_eq!(c.target, Some(2));
         // A flip to g1 shorter than the switch time changes nothing ...
-        assert!(!c.update(&tuning, Label::goal(1), 2.0, false));
-        assert!(!c.update(
+        assert!(!up(&mut c, &tuning, Label::goal(1), 2.0, false));
+        assert!(!up(
+            &mut c,
             &tuning,
             Label::goal(1),
             2.0 + 0.9 * tuning.switch_time,
             false
         ));
-        assert!(!c.update(
+        assert!(!up(
+            &mut c,
             &tuning,
             Label::goal(2),
             2.0 + 0.95 * tuning.switch_time,
@@ -603,8 +780,9 @@ mod tests {
         ));
         assert_eq!(c.target, Some(2));
         // ... one that persists does.
-        assert!(!c.update(&tuning, Label::goal(1), 5.0, false));
-        assert!(c.update(
+        assert!(!up(&mut c, &tuning, Label::goal(1), 5.0, false));
+        assert!(up(
+            &mut c,
             &tuning,
             Label::goal(1),
             5.0 + tuning.switch_time + 1e-9,
@@ -617,8 +795,9 @@ mod tests {
     fn a_goal_the_tray_is_nearing_is_kept_whatever_the_label_says() {
         let tuning = RecognizerTuning::default();
         let mut c = Commitment::default();
-        assert!(!c.update(&tuning, Label::goal(2), 1.0, false));
-        assert!(c.update(
+        assert!(!up(&mut c, &tuning, Label::goal(2), 1.0, false));
+        assert!(up(
+            &mut c,
             &tuning,
             Label::goal(2),
             1.0 + tuning.confirm_time + 1e-9,
@@ -626,8 +805,9 @@ mod tests {
         ));
         // Near the goal another label persisting past the switch time does
         // not move the target ...
-        assert!(!c.update(&tuning, Label::goal(1), 3.0, true));
-        assert!(!c.update(
+        assert!(!up(&mut c, &tuning, Label::goal(1), 3.0, true));
+        assert!(!up(
+            &mut c,
             &tuning,
             Label::goal(1),
             3.0 + 2.0 * tuning.switch_time,
@@ -635,7 +815,8 @@ mod tests {
         ));
         assert_eq!(c.target, Some(2));
         // ... away from it, the same label does.
-        assert!(c.update(
+        assert!(up(
+            &mut c,
             &tuning,
             Label::goal(1),
             3.0 + 2.0 * tuning.switch_time + 0.01,
@@ -644,8 +825,9 @@ mod tests {
         assert_eq!(c.target, Some(1));
         // Settling keeps a target; it does not stop a first commitment.
         let mut c = Commitment::default();
-        assert!(!c.update(&tuning, Label::goal(3), 1.0, true));
-        assert!(c.update(
+        assert!(!up(&mut c, &tuning, Label::goal(3), 1.0, true));
+        assert!(up(
+            &mut c,
             &tuning,
             Label::goal(3),
             1.0 + tuning.confirm_time + 1e-9,
@@ -697,12 +879,19 @@ mod tests {
             ..Commitment::default()
         };
         for i in 0..1000 {
-            assert!(!c.update(&tuning, Label::goal(2), 1.0 + f64::from(i) * 0.005, false));
+            assert!(!up(
+                &mut c,
+                &tuning,
+                Label::goal(2),
+                1.0 + f64::from(i) * 0.005,
+                false
+            ));
         }
         assert_eq!(c.target, None);
         // Another goal is taken at the confirm time (no target: not a switch).
-        assert!(!c.update(&tuning, Label::goal(1), 7.0, false));
-        assert!(c.update(
+        assert!(!up(&mut c, &tuning, Label::goal(1), 7.0, false));
+        assert!(up(
+            &mut c,
             &tuning,
             Label::goal(1),
             7.0 + tuning.confirm_time + 1e-9,
