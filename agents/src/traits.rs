@@ -1,7 +1,7 @@
 //! One person's traits: the numbers that make partners differ.
 //!
-//! Central values (the `Default`) are those of the design card
-//! the project's `docs/agent-model.md`; every field names its source there
+//! Central values (the `Default`) are those of the design card,
+//! `docs/agent-model.md`; every field names its source there
 //! (**lit** = published value, **est** = estimate). A study file samples
 //! these per person; the simulator only consumes them.
 

@@ -1,4 +1,4 @@
-//! The error type of the recording crate.
+//! The error type of the dataset crate.
 
 use std::path::PathBuf;
 
