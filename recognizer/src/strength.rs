@@ -349,9 +349,45 @@ where
     F: FnOnce(&TrainSet, &mut ChaCha8Rng) -> Result<AnyModel>,
 {
     use rand::SeedableRng;
-    let set = strength_set(trials, &prep.positions(false), ap, horizon_s)?;
+    let train = prep.positions(false);
+    check_horizon_fits(trials, &train, horizon_s, "training")?;
+    let set = strength_set(trials, &train, ap, horizon_s)?;
     let mut rng = ChaCha8Rng::seed_from_u64(crate::derive_seed(seed, 0, crate::Purpose::Strength));
     StrengthModel::fit(&set, horizon_s, &mut rng, fit)
+}
+
+/// Checks that a strength horizon of `horizon_s` seconds is a positive,
+/// finite number of seconds no longer than the longest of the trials at
+/// positions `which` (`role` names them in the error: "training", "test").
+/// The horizon counts from the action start, inside a trial: a longer one
+/// reads every trial to its end and would otherwise be reported as if it
+/// were its stated length ("first 1000000000.00 s of the action phase").
+pub fn check_horizon_fits(
+    trials: &[Trial],
+    which: &[usize],
+    horizon_s: f64,
+    role: &str,
+) -> Result<()> {
+    if !(horizon_s > 0.0 && horizon_s.is_finite()) {
+        return Err(Error::param(
+            "strength horizon",
+            format!("must be > 0 s, found {horizon_s}"),
+        ));
+    }
+    let longest = which
+        .iter()
+        .map(|&i| &trials[i].recording)
+        .map(|r| r.len() as f64 / r.sample_rate_hz)
+        .fold(None, |m: Option<f64>, d| Some(m.map_or(d, |m| m.max(d))));
+    match longest {
+        Some(longest) if horizon_s > longest => Err(Error::param(
+            "strength horizon",
+            format!(
+                "{horizon_s:.2} s is longer than every {role} trial (the longest lasts {longest:.2} s)"
+            ),
+        )),
+        _ => Ok(()),
+    }
 }
 
 /// The strength recognizer's scores on test instances.
@@ -376,7 +412,9 @@ pub fn evaluate_strength(
     prep: &crate::pipeline::Prepared,
     ap: &ActionPhaseParams,
 ) -> Result<StrengthMetrics> {
-    let set = strength_set(trials, &prep.positions(true), ap, model.horizon_s)?;
+    let test = prep.positions(true);
+    check_horizon_fits(trials, &test, model.horizon_s, "test")?;
+    let set = strength_set(trials, &test, ap, model.horizon_s)?;
     let confusion = model.confusion(&set);
     let per_class = STRENGTH_CLASSES
         .iter()

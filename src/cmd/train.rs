@@ -69,18 +69,30 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let params =
         PipelineParams::with_options(&args.feature_set, args.window, &args.reduce, &args.labels)?;
     let mp = model_params(args.params.as_deref())?;
+    anyhow::ensure!(
+        args.strength_horizon.is_finite() && args.strength_horizon >= 0.0,
+        "--strength-horizon: {} s, expected a number of seconds >= 0",
+        args.strength_horizon
+    );
     let trials = recognizer::load_dataset(&args.data)?;
+    if args.strength_horizon > 0.0 {
+        // Before the minutes of training: the same split `train` makes.
+        let is_test =
+            recognizer::pipeline::split_trials(&trials, params.evaluation.test_fraction, args.seed);
+        let train_pos: Vec<usize> = (0..trials.len()).filter(|&i| !is_test[i]).collect();
+        recognizer::strength::check_horizon_fits(
+            &trials,
+            &train_pos,
+            args.strength_horizon,
+            "training",
+        )?;
+    }
     let mut tuned = None;
     let (mut pipe, prep) = train(&trials, &params, args.seed, |ts, rng| {
         let (model, t) = recognizer::classifiers::fit_reporting(kind, &mp, ts, rng)?;
         tuned = t;
         Ok(model)
     })?;
-    anyhow::ensure!(
-        args.strength_horizon.is_finite() && args.strength_horizon >= 0.0,
-        "--strength-horizon: {} s, expected a number of seconds >= 0",
-        args.strength_horizon
-    );
     if args.strength_horizon > 0.0 {
         pipe.strength = Some(recognizer::strength::train_strength(
             &trials,

@@ -318,3 +318,34 @@ fn a_window_longer_than_every_trial_is_named() {
     let e = evaluate(&pipe, &trials, &prep).unwrap_err().to_string();
     assert!(e.contains("longer than every test trial"), "{e}");
 }
+
+#[test]
+fn a_strength_horizon_longer_than_every_training_trial_is_refused() {
+    use recognizer::strength::{check_horizon_fits, train_strength};
+    let trials = common::study(10, 9);
+    let p = PipelineParams::default();
+    let prep = Prepared::new(&trials, &p, 0).unwrap();
+    let e = train_strength(&trials, &prep, &p.action_phase, 1e9, 0, |_, _| {
+        panic!("nothing is fitted with a horizon that cannot be read")
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("strength horizon")
+            && e.contains("1000000000.00 s is longer than every training trial")
+            && e.contains("the longest lasts"),
+        "{e}"
+    );
+    // the bounds: positive, finite, at most the longest trial
+    let all: Vec<usize> = (0..trials.len()).collect();
+    let longest = trials
+        .iter()
+        .map(|t| t.recording.len() as f64 / t.recording.sample_rate_hz)
+        .fold(0.0, f64::max);
+    assert!(check_horizon_fits(&trials, &all, 0.5, "test").is_ok());
+    assert!(check_horizon_fits(&trials, &all, longest, "test").is_ok());
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY, longest + 0.01] {
+        let r = check_horizon_fits(&trials, &all, bad, "test");
+        assert!(r.is_err(), "horizon {bad} accepted");
+    }
+}
