@@ -17,6 +17,40 @@ pub fn create_dir(dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))
 }
 
+/// Checks, before any work, that `dir` can be an output folder: creates it
+/// and its missing parents as the final write will ([`create_dir`]), writes
+/// a file in it through a temporary sibling and a rename as every result
+/// file will ([`write_atomic`]), and removes that file and the folders it
+/// created, so a run that fails later leaves nothing behind. The error names
+/// `dir` (a regular file in its path, `/proc/x`, a read-only file system).
+pub fn probe_out_dir(dir: &Path) -> Result<()> {
+    let refuse =
+        |e: std::io::Error| Error::format(dir, format!("cannot be used as the output folder: {e}"));
+    if dir.exists() && !dir.is_dir() {
+        return Err(Error::format(
+            dir,
+            "cannot be used as the output folder: it exists and is not a folder",
+        ));
+    }
+    // The folders the probe creates, deepest first.
+    let mut created: Vec<&Path> = Vec::new();
+    let mut d = Some(dir);
+    while let Some(p) = d.filter(|p| !p.as_os_str().is_empty() && !p.exists()) {
+        created.push(p);
+        d = p.parent();
+    }
+    let probed = std::fs::create_dir_all(dir).map_err(refuse).and_then(|()| {
+        let file = dir.join(format!(".write-probe-{}", std::process::id()));
+        dataset::atomic::write_atomic(&file, b"")
+            .and_then(|()| std::fs::remove_file(&file))
+            .map_err(refuse)
+    });
+    for p in created {
+        let _ = std::fs::remove_dir(p);
+    }
+    probed
+}
+
 /// Writes `bytes` to `path` through a temporary sibling and a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     dataset::atomic::write_atomic(path, bytes).map_err(|e| Error::io(path, e))
@@ -52,6 +86,30 @@ mod tests {
         assert_eq!(names, vec![std::ffi::OsString::from("x.json")]);
         let back: Vec<i32> = serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
         assert_eq!(back, vec![1, 2, 3]);
+    }
+
+    #[test]
+    fn probing_an_output_folder_leaves_nothing_behind() {
+        let d = tempfile::tempdir().unwrap();
+        // a usable folder: accepted, and the folders made for the probe go
+        probe_out_dir(&d.path().join("a/b/c")).unwrap();
+        assert!(std::fs::read_dir(d.path()).unwrap().next().is_none());
+        // an existing folder keeps its content and gains nothing
+        std::fs::write(d.path().join("kept"), b"x").unwrap();
+        probe_out_dir(d.path()).unwrap();
+        let names: Vec<_> = std::fs::read_dir(d.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("kept")]);
+        // a regular file as the folder or in its path: refused, named
+        for bad in [d.path().join("kept"), d.path().join("kept/out")] {
+            let e = probe_out_dir(&bad).unwrap_err().to_string();
+            assert!(
+                e.contains(&*bad.to_string_lossy()) && e.contains("output folder"),
+                "{e}"
+            );
+        }
     }
 
     #[test]

@@ -130,6 +130,13 @@ pub fn run_sweep(
 /// Runs the whole reproduction and writes the report; returns it.
 pub fn reproduce(opts: &ReproduceOptions) -> Result<Report> {
     let p = &opts.progress;
+    // Before minutes of work: the output folder and the reference can be
+    // written (a damaged reference is refused now, not at the end).
+    crate::io::probe_out_dir(&opts.out)?;
+    if let Some(path) = &opts.reference {
+        crate::io::probe_out_dir(parent_or_dot(path))?;
+        Reference::load_or_default(path)?;
+    }
     let loaded = study::load(&opts.study)?;
     let seed = opts.seed.unwrap_or_else(|| loaded.seed());
     p.say(format!(
@@ -281,11 +288,20 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report> {
     p.say(format!("writing {}", opts.out.display()));
     report.write(&opts.out)?;
     if let Some(path) = &opts.reference {
+        crate::io::create_dir(parent_or_dot(path))?;
         let mut r = Reference::load_or_default(path)?;
         r.set_study(&loaded.name, seed, trials.len(), &report.results);
         r.save(path)?;
     }
     Ok(report)
+}
+
+/// The folder of `path` (`.` for a bare file name).
+fn parent_or_dot(path: &std::path::Path) -> &std::path::Path {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => std::path::Path::new("."),
+    }
 }
 
 impl ReproduceOptions {

@@ -28,6 +28,8 @@ pub struct Args {
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let values = experiments::sweep::parse_values(&args.values)?;
+    // Before minutes of simulation: the output folder can be written.
+    experiments::io::probe_out_dir(&args.out)?;
     let progress = Progress::new("sweep");
     let loaded = study::load(&args.study.source())?;
     let seed = args.study.seed.unwrap_or_else(|| loaded.seed());

@@ -206,3 +206,103 @@ fn a_later_run_removes_the_temporary_folder_of_a_killed_one() {
     assert!(o.status.success(), "{e}");
     assert_eq!(names(tmp.path()), ["out"]);
 }
+
+#[test]
+fn reproduce_and_sweep_refuse_an_unwritable_out_before_any_work() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("a-file");
+    std::fs::write(&file, "not a folder").unwrap();
+    let under_file = file.join("results");
+    let fresh = tmp.path().join("new/results");
+    let cases: Vec<(Vec<&std::ffi::OsStr>, &std::path::Path)> = vec![
+        (
+            vec![
+                "reproduce".as_ref(),
+                "--quick".as_ref(),
+                "--out".as_ref(),
+                under_file.as_os_str(),
+            ],
+            &under_file,
+        ),
+        (
+            vec![
+                "reproduce".as_ref(),
+                "--quick".as_ref(),
+                "--out".as_ref(),
+                file.as_os_str(),
+            ],
+            &file,
+        ),
+        (
+            vec![
+                "reproduce".as_ref(),
+                "--quick".as_ref(),
+                "--out".as_ref(),
+                "/proc/x".as_ref(),
+            ],
+            std::path::Path::new("/proc/x"),
+        ),
+        // the output folder would do, the reference's folder would not: the
+        // folders made while checking are removed again
+        (
+            vec![
+                "reproduce".as_ref(),
+                "--quick".as_ref(),
+                "--out".as_ref(),
+                fresh.as_os_str(),
+                "--reference".as_ref(),
+                "/proc/x/reference.json".as_ref(),
+            ],
+            std::path::Path::new("/proc/x"),
+        ),
+        (
+            vec![
+                "sweep".as_ref(),
+                "--quick".as_ref(),
+                "--param".as_ref(),
+                "variability.gait_scale".as_ref(),
+                "--values".as_ref(),
+                "0,1".as_ref(),
+                "--out".as_ref(),
+                under_file.as_os_str(),
+            ],
+            &under_file,
+        ),
+        (
+            vec![
+                "sweep".as_ref(),
+                "--quick".as_ref(),
+                "--param".as_ref(),
+                "variability.gait_scale".as_ref(),
+                "--values".as_ref(),
+                "0,1".as_ref(),
+                "--out".as_ref(),
+                "/proc/x".as_ref(),
+            ],
+            std::path::Path::new("/proc/x"),
+        ),
+    ];
+    for (args, named) in cases {
+        let start = std::time::Instant::now();
+        let o = comanip()
+            .current_dir(tmp.path())
+            .args(&args)
+            .output()
+            .unwrap();
+        let took = start.elapsed();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{args:?} succeeded");
+        assert!(
+            took < std::time::Duration::from_secs(3),
+            "{args:?} took {took:?} before failing: {e}"
+        );
+        assert!(
+            e.contains(&*named.to_string_lossy()) && e.contains("output folder"),
+            "{args:?} names {}: {e}",
+            named.display()
+        );
+        assert!(!e.contains("panicked"), "{e}");
+        assert_eq!(names(tmp.path()), ["a-file"], "{args:?} left something");
+        assert_eq!(std::fs::read_to_string(&file).unwrap(), "not a folder");
+    }
+}
