@@ -9,6 +9,9 @@
 //!   any failure the temporary file is removed. [`temp_sibling`] and
 //!   [`finish_atomic`] are the two halves, for writers that need a path to
 //!   write to themselves (a plotting backend).
+//! * [`rename_dir_into_place`] moves a finished temporary folder over its
+//!   output folder, moving an existing one aside until the new one is in
+//!   place (datasets, the closed-loop output).
 //! * [`TempGuard`] registers a temporary file or folder for as long as it
 //!   lives; [`remove_registered`] removes every registered path. The binary's
 //!   SIGINT/SIGTERM handler calls it before exiting, so an interrupted
@@ -141,6 +144,53 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     })
 }
 
+/// Moves the finished temporary folder `tmp` to `dir`: the workspace's one
+/// folder temp-then-rename (datasets, the closed-loop output). An empty
+/// `dir` is removed first. A non-empty one is replaced only if `replace(dir)`
+/// says so (the caller's `--force` and its check that `dir` holds one of its
+/// own outputs); it is then moved aside to `<tmp>.old` and removed only once
+/// the new folder is in place, so a failed rename puts it back and a reader
+/// never finds `dir` half-written. Otherwise `dir` is refused as a folder
+/// that appeared while writing. Errors name the folder concerned.
+pub fn rename_dir_into_place(
+    tmp: &Path,
+    dir: &Path,
+    replace: impl FnOnce(&Path) -> bool,
+) -> crate::Result<()> {
+    use crate::Error;
+    let mut old = None;
+    if dir.exists() {
+        let empty = fs::read_dir(dir)
+            .map_err(|e| Error::io(dir, e))?
+            .next()
+            .is_none();
+        if empty {
+            fs::remove_dir(dir).map_err(|e| Error::io(dir, e))?;
+        } else if replace(dir) {
+            let mut aside = tmp.to_path_buf().into_os_string();
+            aside.push(".old");
+            let aside = PathBuf::from(aside);
+            fs::rename(dir, &aside).map_err(|e| Error::io(dir, e))?;
+            old = Some(aside);
+        } else {
+            return Err(Error::format(
+                dir,
+                "output folder appeared while writing and is not empty",
+            ));
+        }
+    }
+    if let Err(e) = fs::rename(tmp, dir) {
+        if let Some(aside) = &old {
+            let _ = fs::rename(aside, dir);
+        }
+        return Err(Error::io(dir, e));
+    }
+    if let Some(aside) = old {
+        fs::remove_dir_all(&aside).map_err(|e| Error::io(&aside, e))?;
+    }
+    Ok(())
+}
+
 /// Whether process `pid` runs. Where that cannot be told (no `/proc`), every
 /// process counts as running, so nothing of a live run is ever removed.
 fn process_runs(pid: u32) -> bool {
@@ -191,6 +241,42 @@ mod tests {
             .collect();
         v.sort();
         v
+    }
+
+    #[test]
+    fn a_folder_is_renamed_into_place_replacing_only_with_consent() {
+        let d = tempfile::tempdir().unwrap();
+        let (tmp, dir) = (d.path().join("out.tmp-1"), d.path().join("out"));
+        let fill = |p: &Path, what: &str| {
+            fs::create_dir_all(p).unwrap();
+            fs::write(p.join("f"), what).unwrap();
+        };
+        // an empty folder in the way is replaced
+        fs::create_dir(&dir).unwrap();
+        fill(&tmp, "new");
+        rename_dir_into_place(&tmp, &dir, |_| false).unwrap();
+        assert_eq!(fs::read_to_string(dir.join("f")).unwrap(), "new");
+        // a full one only with consent, and then nothing is left aside
+        fill(&tmp, "newer");
+        let e = rename_dir_into_place(&tmp, &dir, |_| false).unwrap_err();
+        assert!(e.to_string().contains("not empty"), "{e}");
+        assert_eq!(fs::read_to_string(dir.join("f")).unwrap(), "new");
+        rename_dir_into_place(&tmp, &dir, |p| p == dir).unwrap();
+        assert_eq!(fs::read_to_string(dir.join("f")).unwrap(), "newer");
+        assert_eq!(names(d.path()), ["out"]);
+    }
+
+    #[test]
+    fn a_failed_folder_rename_puts_the_old_folder_back() {
+        let d = tempfile::tempdir().unwrap();
+        let dir = d.path().join("out");
+        fs::create_dir(&dir).unwrap();
+        fs::write(dir.join("f"), "old").unwrap();
+        // the temporary folder is missing: the rename fails
+        let e = rename_dir_into_place(&d.path().join("gone.tmp-1"), &dir, |_| true).unwrap_err();
+        assert!(e.to_string().contains("out"), "{e}");
+        assert_eq!(fs::read_to_string(dir.join("f")).unwrap(), "old");
+        assert_eq!(names(d.path()), ["out"]);
     }
 
     #[test]

@@ -717,39 +717,12 @@ impl DatasetWriter {
             })
             .map_err(|e| Error::io(&mpath, e))?;
 
-        // Move into place. An existing (empty, or dataset) folder is moved
-        // aside first and removed only once the new one is in place.
-        let mut old = None;
-        if self.dir.exists() {
-            let empty = fs::read_dir(&self.dir)
-                .map_err(|e| Error::io(&self.dir, e))?
-                .next()
-                .is_none();
-            if empty {
-                fs::remove_dir(&self.dir).map_err(|e| Error::io(&self.dir, e))?;
-            } else if self.force && self.dir.join(MANIFEST_FILE).is_file() {
-                let mut aside = self.tmp.clone().into_os_string();
-                aside.push(".old");
-                let aside = PathBuf::from(aside);
-                fs::rename(&self.dir, &aside).map_err(|e| Error::io(&self.dir, e))?;
-                old = Some(aside);
-            } else {
-                return Err(Error::format(
-                    &self.dir,
-                    "output folder appeared while writing and is not empty",
-                ));
-            }
-        }
-        if let Err(e) = fs::rename(&self.tmp, &self.dir) {
-            if let Some(aside) = &old {
-                let _ = fs::rename(aside, &self.dir);
-            }
-            return Err(Error::io(&self.dir, e));
-        }
+        // Move into place; an existing dataset is replaced only with --force.
+        let force = self.force;
+        crate::atomic::rename_dir_into_place(&self.tmp, &self.dir, |d| {
+            force && d.join(MANIFEST_FILE).is_file()
+        })?;
         self.finished = true;
-        if let Some(aside) = old {
-            fs::remove_dir_all(&aside).map_err(|e| Error::io(&aside, e))?;
-        }
         Ok(manifest)
     }
 }

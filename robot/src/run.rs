@@ -146,10 +146,15 @@ pub fn run_closed_loop(
     })();
     match (result, tmp, out) {
         (Ok(r), Some(t), Some(o)) => {
-            if o.exists() {
-                fs::remove_dir_all(o).map_err(|e| io(o, &e))?;
-            }
-            fs::rename(&t, o).map_err(|e| io(o, &e))?;
+            // `prepare_out` checked that a non-empty `o` is a closed-loop
+            // output and that --force is given.
+            let force = options.force;
+            dataset::atomic::rename_dir_into_place(&t, o, |d| {
+                force && d.join("report.json").is_file()
+            })
+            .inspect_err(|_| {
+                let _ = fs::remove_dir_all(&t);
+            })?;
             Ok(r)
         }
         (Err(e), Some(t), _) => {

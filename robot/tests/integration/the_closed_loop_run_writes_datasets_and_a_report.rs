@@ -63,3 +63,39 @@ fn datasets_logs_and_report_are_written_deterministically() {
         .collect();
     assert_eq!(left.len(), 2, "{left:?}");
 }
+
+#[test]
+fn force_replaces_an_earlier_closed_loop_output_and_nothing_else() {
+    let study = scenarios::Study::default_study();
+    let specs = study.trial_specs(Some(2));
+    let dir = tempfile::tempdir().unwrap();
+    let a = dir.path().join("a");
+    let mut o = opts(2);
+    o.controllers = vec![ControllerSpec::Follower];
+    run_closed_loop(&study, &specs, &o, None, Some(&a)).unwrap();
+    assert!(a.join("follower").is_dir());
+    // without --force an earlier output is kept
+    o.controllers = vec![ControllerSpec::Leader(LeaderGoal::Person)];
+    let e = run_closed_loop(&study, &specs, &o, None, Some(&a)).unwrap_err();
+    assert!(e.to_string().contains("--force"), "{e}");
+    assert!(a.join("follower").is_dir());
+    // with it, the new output replaces the old one whole
+    o.force = true;
+    run_closed_loop(&study, &specs, &o, None, Some(&a)).unwrap();
+    assert!(a.join("leader").is_dir() && !a.join("follower").exists());
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left, ["a"], "nothing left aside");
+    // a folder that is not a closed-loop output is never replaced
+    let mine = dir.path().join("mine");
+    std::fs::create_dir(&mine).unwrap();
+    std::fs::write(mine.join("notes.txt"), "mine").unwrap();
+    let e = run_closed_loop(&study, &specs, &o, None, Some(&mine)).unwrap_err();
+    assert!(e.to_string().contains("report.json"), "{e}");
+    assert_eq!(
+        std::fs::read_to_string(mine.join("notes.txt")).unwrap(),
+        "mine"
+    );
+}
