@@ -12,7 +12,7 @@
 
 use classifiers::AnyModel;
 use recognizer::Pipeline;
-use robot::run::{run_closed_loop, RunOptions};
+use robot::run::{run_closed_loop_reporting, RunOptions};
 use robot::{ControllerSpec, Report as ClosedLoopReport, RobotParams};
 
 use crate::plot::{Figure, Legend, Panel, Series};
@@ -51,8 +51,17 @@ pub fn run(
         jobs: std::thread::available_parallelism().map_or(1, usize::from),
         force: false,
     };
-    run_closed_loop(&study, &specs, &options, Some(pipe), None)
-        .map_err(|e| Error::stage("closed loop", e))
+    run_closed_loop_reporting(
+        &study,
+        &specs,
+        &options,
+        Some(pipe),
+        None,
+        &|stage, done, n| {
+            progress.step(&format!("closed loop, {stage}"), done, n);
+        },
+    )
+    .map_err(|e| Error::stage("closed loop", e))
 }
 
 /// The section's tables: the group rows and the targets.

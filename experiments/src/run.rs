@@ -139,6 +139,17 @@ impl Progress {
         }
     }
 
+    /// `done` of `total` items of `stage` are finished: [`Progress::count`]
+    /// (the bar, on a terminal) and a line `stage: done/total` at every
+    /// tenth and at the end (what a log or a pipe gets). For callers that
+    /// report through a callback (`robot::run::run_closed_loop_reporting`).
+    pub fn step(&self, stage: &str, done: usize, total: usize) {
+        self.count(stage, done, total);
+        if done.is_multiple_of((total / 10).max(1)) || done == total {
+            self.say(format!("{stage}: {done}/{total}"));
+        }
+    }
+
     /// Whether a bar is being drawn now (for tests).
     #[must_use]
     pub fn bar_shown(&self) -> bool {

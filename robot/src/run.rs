@@ -59,6 +59,30 @@ pub fn run_closed_loop(
     pipe: Option<&Pipeline<AnyModel>>,
     out: Option<&Path>,
 ) -> Result<Report, Error> {
+    run_closed_loop_reporting(study, specs, options, pipe, out, &|_, _, _| {})
+}
+
+/// Called after each finished trial with the stage (`human-human`, or
+/// `controller <name>`), the trials of the stage done so far and its total
+/// (from any worker thread; `done` counts up to `total` within a stage).
+pub type OnTrial<'a> = &'a (dyn Fn(&str, usize, usize) + Sync);
+
+/// [`run_closed_loop`], telling `on_trial` of every finished trial (for a
+/// progress bar: the stages run one after the other, human-human first,
+/// then the controllers in order). The output does not depend on it.
+pub fn run_closed_loop_reporting(
+    study: &scenarios::Study,
+    specs: &[TrialSpec],
+    options: &RunOptions,
+    pipe: Option<&Pipeline<AnyModel>>,
+    out: Option<&Path>,
+    on_trial: OnTrial<'_>,
+) -> Result<Report, Error> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let n = specs.len();
+    let tick = |stage: &str, done: &AtomicUsize| {
+        on_trial(stage, done.fetch_add(1, Ordering::Relaxed) + 1, n);
+    };
     options.params.validate(study.rig.physics_dt)?;
     if options.controllers.iter().any(ControllerSpec::needs_model) && pipe.is_none() {
         return Err(Error::Param {
@@ -87,12 +111,15 @@ pub fn run_closed_loop(
             message: e.to_string(),
         })?;
     let hold = study.rig.hold_after_arrival;
+    let done = AtomicUsize::new(0);
     let human: Vec<TrialMeasures> = pool.install(|| {
         specs
             .par_iter()
             .map(|s| -> Result<TrialMeasures, Error> {
                 let o = sim::run_trial(s)?;
-                measure(&o.meta(s), &s.partners, &o.recording, &o.truth, hold)
+                let m = measure(&o.meta(s), &s.partners, &o.recording, &o.truth, hold);
+                tick("human-human", &done);
+                m
             })
             .collect::<Result<_, _>>()
     })?;
@@ -103,10 +130,16 @@ pub fn run_closed_loop(
         let mut limits = Vec::new();
         for cs in &options.controllers {
             let name = cs.name();
+            let stage = format!("controller {name}");
+            let done = AtomicUsize::new(0);
             let trials: Vec<RobotTrial> = pool.install(|| {
                 specs
                     .par_iter()
-                    .map(|s| run_robot_trial(s, &options.params, cs, pipe))
+                    .map(|s| {
+                        let t = run_robot_trial(s, &options.params, cs, pipe);
+                        tick(&stage, &done);
+                        t
+                    })
                     .collect::<Result<_, _>>()
             })?;
             let ms = specs

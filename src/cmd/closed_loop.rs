@@ -3,8 +3,9 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
+use experiments::run::Progress;
 use recognizer::ModelFile;
-use robot::run::{run_closed_loop, RunOptions};
+use robot::run::{run_closed_loop_reporting, RunOptions};
 use robot::{ControllerSpec, RobotParams};
 
 use crate::cmd::simulate::{check_jobs, check_trials, load_study};
@@ -103,12 +104,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         force: args.force,
     };
     let start = std::time::Instant::now();
-    let report = run_closed_loop(
+    // Progress on stderr (a bar with an ETA on a terminal, lines otherwise),
+    // as `reproduce` prints it; stdout and the output folder are unchanged.
+    let progress = Progress::new("closed-loop");
+    progress.say(format!(
+        "{} trials x {} controller(s) + human-human, {jobs} worker(s)",
+        specs.len(),
+        options.controllers.len()
+    ));
+    let report = run_closed_loop_reporting(
         &study,
         &specs,
         &options,
         mf.as_ref().map(|m| &m.pipeline),
         Some(&args.out),
+        &|stage, done, total| progress.step(stage, done, total),
     )?;
     out!("{}", report.markdown())?;
     outln!(

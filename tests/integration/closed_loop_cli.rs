@@ -63,3 +63,23 @@ fn bad_controller_and_missing_model_are_clear_errors() {
     assert!(e.contains("control_rate_hz"), "{e}");
     assert!(!out.exists());
 }
+
+#[test]
+fn closed_loop_reports_progress_on_stderr() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("cl");
+    let o = closed_loop(2, "follower,leader", &["--jobs", "1"], &out);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{e}");
+    // stderr is a pipe here: plain lines, one per stage's end at least,
+    // before the run ends (the bar is for a terminal)
+    for line in [
+        "2 trials x 2 controller(s) + human-human",
+        "human-human: 2/2",
+        "controller follower: 2/2",
+        "controller leader: 2/2",
+    ] {
+        assert!(e.contains(line), "no `{line}` in:\n{e}");
+    }
+    assert!(e.lines().all(|l| l.starts_with("[closed-loop ")), "{e}");
+}

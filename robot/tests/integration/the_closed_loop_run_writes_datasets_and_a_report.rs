@@ -99,3 +99,26 @@ fn force_replaces_an_earlier_closed_loop_output_and_nothing_else() {
         "mine"
     );
 }
+
+#[test]
+fn every_finished_trial_of_every_stage_is_reported() {
+    let study = scenarios::Study::default_study();
+    let specs = study.trial_specs(Some(3));
+    let seen = std::sync::Mutex::new(Vec::new());
+    let r =
+        robot::run::run_closed_loop_reporting(&study, &specs, &opts(1), None, None, &|s, d, n| {
+            seen.lock().unwrap().push((s.to_owned(), d, n));
+        })
+        .unwrap();
+    assert_eq!(
+        r,
+        run_closed_loop(&study, &specs, &opts(1), None, None).unwrap()
+    );
+    let seen = seen.into_inner().unwrap();
+    let want: Vec<(String, usize, usize)> =
+        ["human-human", "controller follower", "controller leader"]
+            .iter()
+            .flat_map(|s| (1..=3).map(move |d| ((*s).to_owned(), d, 3)))
+            .collect();
+    assert_eq!(seen, want, "stages in order, each counted 1..=3");
+}
