@@ -63,3 +63,62 @@ fn datasets_logs_and_report_are_written_deterministically() {
         .collect();
     assert_eq!(left.len(), 2, "{left:?}");
 }
+
+#[test]
+fn force_replaces_an_earlier_closed_loop_output_and_nothing_else() {
+    let study = scenarios::Study::default_study();
+    let specs = study.trial_specs(Some(2));
+    let dir = tempfile::tempdir().unwrap();
+    let a = dir.path().join("a");
+    let mut o = opts(2);
+    o.controllers = vec![ControllerSpec::Follower];
+    run_closed_loop(&study, &specs, &o, None, Some(&a)).unwrap();
+    assert!(a.join("follower").is_dir());
+    // without --force an earlier output is kept
+    o.controllers = vec![ControllerSpec::Leader(LeaderGoal::Person)];
+    let e = run_closed_loop(&study, &specs, &o, None, Some(&a)).unwrap_err();
+    assert!(e.to_string().contains("--force"), "{e}");
+    assert!(a.join("follower").is_dir());
+    // with it, the new output replaces the old one whole
+    o.force = true;
+    run_closed_loop(&study, &specs, &o, None, Some(&a)).unwrap();
+    assert!(a.join("leader").is_dir() && !a.join("follower").exists());
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left, ["a"], "nothing left aside");
+    // a folder that is not a closed-loop output is never replaced
+    let mine = dir.path().join("mine");
+    std::fs::create_dir(&mine).unwrap();
+    std::fs::write(mine.join("notes.txt"), "mine").unwrap();
+    let e = run_closed_loop(&study, &specs, &o, None, Some(&mine)).unwrap_err();
+    assert!(e.to_string().contains("report.json"), "{e}");
+    assert_eq!(
+        std::fs::read_to_string(mine.join("notes.txt")).unwrap(),
+        "mine"
+    );
+}
+
+#[test]
+fn every_finished_trial_of_every_stage_is_reported() {
+    let study = scenarios::Study::default_study();
+    let specs = study.trial_specs(Some(3));
+    let seen = std::sync::Mutex::new(Vec::new());
+    let r =
+        robot::run::run_closed_loop_reporting(&study, &specs, &opts(1), None, None, &|s, d, n| {
+            seen.lock().unwrap().push((s.to_owned(), d, n));
+        })
+        .unwrap();
+    assert_eq!(
+        r,
+        run_closed_loop(&study, &specs, &opts(1), None, None).unwrap()
+    );
+    let seen = seen.into_inner().unwrap();
+    let want: Vec<(String, usize, usize)> =
+        ["human-human", "controller follower", "controller leader"]
+            .iter()
+            .flat_map(|s| (1..=3).map(move |d| ((*s).to_owned(), d, 3)))
+            .collect();
+    assert_eq!(seen, want, "stages in order, each counted 1..=3");
+}
