@@ -14,26 +14,46 @@
 //!   robot's own signals (the person's handle force estimated from the
 //!   robot's F/T sensor and the tray's acceleration, the person's handle
 //!   motion from the tray's rigid geometry) and leads toward the recognized
-//!   goal of the person (the first goal it recognizes for `confirm_time`,
-//!   another one only after `switch_time`, and none while the tray nears
-//!   the goal it leads to, see [`RecognizerTuning`]); it leads to its own
-//!   task goal when the person stays undecided (idle) past a patience time.
-//!   When the person insists (a force that does not help the lead, against
-//!   it or across it, above `insist_force` for `insist_time`), it yields and
-//!   leads where the person pushes: toward the goal the person's force
-//!   points at best, other than the one it yielded.
+//!   goal of the person, checking the recognizer against the tray's motion
+//!   (see [`RecognizerTuning`]):
+//!   - until it commits, the robot follows (admittance); it commits to the
+//!     first goal the recognizer names for `confirm_time` *and* the tray's
+//!     travel since the beep points at (once it has travelled
+//!     `heading_travel`, 2 cm);
+//!   - if the tray travels `follow_travel` (5 cm) before that, or patience
+//!     runs out after it travelled, it leads where the tray travels (the
+//!     person has led while it followed); if the tray has not moved by
+//!     `patience`, the person is undecided: it leads to its own task goal;
+//!   - it switches to another recognized goal only once that label has
+//!     stood `switch_time` *while it leads* and the person's mean force
+//!     (over `push_tau`) points at that goal more than at its target, and
+//!     never while the tray nears its target;
+//!   - when the person insists (a force that does not help the lead,
+//!     against it or across it, above `insist_force` for `insist_time`) it
+//!     yields, follows for `listen_time`, and then leads toward the goal a
+//!     recognized label names (other than the one it yielded) or the one
+//!     the person's force then points at best.
 //!
-//! Default study, every interaction with a hard person (251), the
-//! reproduce's AdaBoost FS1 W60 LDA model (`comanip train --seed 2023` on
-//! the default dataset): the person's goal reached in 84.1 % before the
-//! last three rules, 89.2 % with the settling rule, 95.6 % with the
-//! across-the-lead insisting, 96.0 % with leading where the person pushes
-//! (timeouts 7.2 -> 0.8 %). With a model trained on another seed (7) the
-//! same rules give 79.7 -> 86.9 %: that model takes g1 for g2 early, and a
-//! hard g2 person opposes a lead toward the adjacent g1 with less than
-//! `insist_force`. An `insist_force` of 5 N (the paper's perceivable
-//! conflict) made both worse (91.2 and 77.3 %: the robot yielded too
-//! often).
+//! Why the checks: the recognizer is trained on human-human dyads, and with
+//! the robot as partner its early labels depend on the model's seed. Default
+//! study, 251 hard people, AdaBoost FS1 W60 LDA models trained with
+//! `comanip train --seed S` on the default dataset: without the checks the
+//! person's goal was reached in 96.0 / 75.7 / 86.9 % (seeds 2023 / 1 / 2;
+//! model 1 took g1 for g2 early in 46 % of first commitments, model 2
+//! named g1 before the person moved at all, and a hard g2 person opposes a
+//! lead toward the adjacent g1 with less than `insist_force`). The tray's
+//! travel with the robot following pointed at the person's goal in 231 of
+//! 251 first commitments of model 1 and at another goal in 4. With the
+//! checks: 99.2 / 98.0 / 96.8 % (time to goal 5.56 / 5.67 / 5.63 s), and on
+//! seeds not used while designing them (5 / 11 / 42) 99.2 / 96.0 / 97.2 %
+//! (5.63 / 5.66 / 5.62 s; the bound, 1.2 x same-goal human dyads, 5.71 s). The
+//! recognizer still makes most first commitments where it is good (182 of
+//! 251 hard people with model 2023, 99 % of them right) and fewer where it
+//! is not (75 of 251 with model 1, the rest by travel). Tried: reading the
+//! person's force only after following (`listen_time`) alone changed
+//! nothing (95.6 / 73.7 / 86.9 %); models trained on closed-loop data of
+//! another seed's people with a following or leading robot did not help
+//! (83.7-92.8 % and 68.9-82.1 %).
 
 use nalgebra::Vector2;
 use recognizer::classifiers::AnyModel;
@@ -301,7 +321,7 @@ impl Default for RecognizerTuning {
             insist_time: 0.3,
             listen_time: 0.3,
             heading_travel: 0.02,
-            follow_travel: 0.1,
+            follow_travel: 0.05,
             push_tau: 1.0,
         }
     }
