@@ -36,24 +36,24 @@
 //!
 //! Why the checks: the recognizer is trained on human-human dyads, and with
 //! the robot as partner its early labels depend on the model's seed. Default
-//! study, 251 hard people, AdaBoost FS1 W60 LDA models trained with
-//! `comanip train --seed S` on the default dataset: without the checks the
-//! person's goal was reached in 96.0 / 75.7 / 86.9 % (seeds 2023 / 1 / 2;
-//! model 1 took g1 for g2 early in 46 % of first commitments, model 2
-//! named g1 before the person moved at all, and a hard g2 person opposes a
+//! study, 251 hard people, AdaBoost FS1 W60 LDA models trained with `comanip
+//! train --seed S` on the default dataset: without the checks the person's
+//! goal was reached in 96.0 / 75.7 / 86.9 % (seeds 2023 / 1 / 2; model 1
+//! committed first to a wrong goal in 54 % of them, model 2023 in 16 %; model
+//! 2 named g1 before the person moved at all; and a hard g2 person opposes a
 //! lead toward the adjacent g1 with less than `insist_force`). The tray's
-//! travel with the robot following pointed at the person's goal in 231 of
-//! 251 first commitments of model 1 and at another goal in 4. With the
-//! checks: 99.2 / 98.0 / 96.8 % (time to goal 5.56 / 5.67 / 5.63 s), and on
-//! seeds not used while designing them (5 / 11 / 42) 99.2 / 96.0 / 97.2 %
-//! (5.63 / 5.66 / 5.62 s; the bound, 1.2 x same-goal human dyads, 5.71 s). The
-//! recognizer still makes most first commitments where it is good (182 of
-//! 251 hard people with model 2023, 99 % of them right) and fewer where it
-//! is not (75 of 251 with model 1, the rest by travel). Tried: reading the
-//! person's force only after following (`listen_time`) alone changed
-//! nothing (95.6 / 73.7 / 86.9 %); models trained on closed-loop data of
-//! another seed's people with a following or leading robot did not help
-//! (83.7-92.8 % and 68.9-82.1 %).
+//! travel with the robot following pointed at the person's goal in 231 of 251
+//! first commitments of model 1 and at another goal in 4. With the checks:
+//! 99.2 / 98.0 / 96.8 % (time to goal 5.56 / 5.67 / 5.63 s), and on seeds not
+//! used while designing them (5 / 11 / 42) 99.2 / 96.0 / 97.2 % (5.63 / 5.66
+//! / 5.62 s; the bound, 1.2 x same-goal human dyads, 5.71 s). The recognizer
+//! still makes most first commitments where it is good (182 of 251 hard
+//! people with model 2023, 99 % of them right) and fewer where it is not (75
+//! of 251 with model 1, the rest by travel). Tried: reading the person's
+//! force only after following (`listen_time`) alone changed nothing (95.6 /
+//! 73.7 / 86.9 %); models trained on closed-loop data of another seed's
+//! people with a following or leading robot did not help (83.7-92.8 % and
+//! 68.9-82.1 %).
 
 use nalgebra::Vector2;
 use recognizer::classifiers::AnyModel;
