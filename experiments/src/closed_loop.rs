@@ -22,7 +22,7 @@ use crate::table::{Cell, Table};
 use crate::{Error, Result};
 
 /// The controllers of the section, in table order.
-pub const CONTROLLERS: [&str; 3] = ["follower", "leader", "recognizer"];
+pub const CONTROLLERS: [&str; 4] = ["follower", "leader", "recognizer", "travel"];
 
 /// Runs the closed loop on every interaction of `loaded` with `seed`.
 pub fn run(

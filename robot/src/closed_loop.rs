@@ -15,7 +15,7 @@ use crate::controller::{
 use crate::{Error, RobotParams};
 
 /// A controller chosen by name: `follower`, `leader` (= `leader:person`),
-/// `leader:wrong`, `leader:own`, `leader:N`, `recognizer`.
+/// `leader:wrong`, `leader:own`, `leader:N`, `recognizer`, `travel`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ControllerSpec {
     /// [`Follower`].
@@ -24,6 +24,9 @@ pub enum ControllerSpec {
     Leader(LeaderGoal),
     /// [`RecognizerController`] (needs a model).
     Recognizer(RecognizerTuning),
+    /// [`RecognizerController::travel`]: the recognizer's rules without a
+    /// recognizer (the baseline that says what the recognizer adds).
+    Travel(RecognizerTuning),
 }
 
 impl ControllerSpec {
@@ -36,6 +39,7 @@ impl ControllerSpec {
             "leader:wrong" => ControllerSpec::Leader(LeaderGoal::Wrong),
             "leader:own" => ControllerSpec::Leader(LeaderGoal::Own),
             "recognizer" => ControllerSpec::Recognizer(RecognizerTuning::default()),
+            "travel" => ControllerSpec::Travel(RecognizerTuning::default()),
             _ => match n.strip_prefix("leader:").map(str::parse::<usize>) {
                 Some(Ok(g)) if g >= 1 => ControllerSpec::Leader(LeaderGoal::Fixed(g)),
                 _ => {
@@ -43,7 +47,7 @@ impl ControllerSpec {
                         field: "controller".into(),
                         message: format!(
                             "unknown controller `{n}`: expected follower, leader, leader:person, \
-                             leader:wrong, leader:own, leader:N (a goal, 1-based) or recognizer"
+                             leader:wrong, leader:own, leader:N (a goal, 1-based), recognizer or travel"
                         ),
                     })
                 }
@@ -61,6 +65,7 @@ impl ControllerSpec {
             ControllerSpec::Leader(LeaderGoal::Own) => "leader:own".into(),
             ControllerSpec::Leader(LeaderGoal::Fixed(g)) => format!("leader:{g}"),
             ControllerSpec::Recognizer(_) => "recognizer".into(),
+            ControllerSpec::Travel(_) => "travel".into(),
         }
     }
 
@@ -119,6 +124,7 @@ pub fn build_controller<'a>(
             })?;
             Box::new(RecognizerController::new(pipe, ctx, *tuning)?)
         }
+        ControllerSpec::Travel(tuning) => Box::new(RecognizerController::travel(ctx, *tuning)),
     })
 }
 
@@ -140,7 +146,7 @@ pub struct RobotTrial {
 
 /// The robot's goal configuration as the dataset records it: a follower for
 /// `follower`; hard toward its goal for a leader; soft toward its own task
-/// goal for `recognizer` (it yields to the person's recognized goal).
+/// goal for `recognizer` and `travel` (they yield to the person).
 #[must_use]
 pub fn robot_config(cs: &ControllerSpec, spec: &TrialSpec, target: Option<usize>) -> GoalConfig {
     match cs {
@@ -152,7 +158,7 @@ pub fn robot_config(cs: &ControllerSpec, spec: &TrialSpec, target: Option<usize>
             importance: Importance::Hard,
             goal: target.or(Some(robot_goal(spec))),
         },
-        ControllerSpec::Recognizer(_) => GoalConfig {
+        ControllerSpec::Recognizer(_) | ControllerSpec::Travel(_) => GoalConfig {
             importance: Importance::Soft,
             goal: Some(robot_goal(spec)),
         },

@@ -10,6 +10,9 @@
 //!
 //! * [`Follower`]: lead 0, pure admittance (the usual pHRI baseline).
 //! * [`Leader`]: leads to a fixed goal from the beep on.
+//! * `travel` ([`RecognizerController::travel`]): the same rules without a
+//!   recognizer (no goal is ever recognized), the baseline that measures
+//!   what the recognizer adds.
 //! * [`RecognizerController`]: runs [`recognizer::OnlineRecognizer`] on the
 //!   robot's own signals (the person's handle force estimated from the
 //!   robot's F/T sensor and the tray's acceleration, the person's handle
@@ -54,6 +57,14 @@
 //! 73.7 / 86.9 %); models trained on closed-loop data of another seed's
 //! people with a following or leading robot did not help (83.7-92.8 % and
 //! 68.9-82.1 %).
+//!
+//! What the recognizer adds: the `travel` baseline (these rules, no
+//! recognizer) reaches 99.2 % of hard people's goals too, in 5.64 s against
+//! the recognizer's 5.56 s (model 2023), soft people's in 89.9 % against
+//! 88.9 %. On this study a hard person who leads a following robot shows
+//! the goal within 5 cm of travel; the recognizer, trained on human-human
+//! dyads, names it 0.08 s earlier at the median and is checked, not
+//! trusted.
 
 use nalgebra::Vector2;
 use recognizer::classifiers::AnyModel;
@@ -331,7 +342,9 @@ impl Default for RecognizerTuning {
 pub struct RecognizerController<'a> {
     ctx: ControllerContext,
     tuning: RecognizerTuning,
-    online: OnlineRecognizer<'a, AnyModel>,
+    /// `None`: the `travel` baseline, the same rules with a recognizer that
+    /// never names a goal.
+    online: Option<OnlineRecognizer<'a, AnyModel>>,
     /// Push the recognizer every `every` control steps (its sample rate).
     every: usize,
     n: usize,
@@ -371,10 +384,24 @@ impl<'a> RecognizerController<'a> {
             message: e.to_string(),
         })?;
         Ok(RecognizerController {
+            online: Some(online),
+            every: ratio.round() as usize,
+            ..RecognizerController::travel(ctx, tuning)
+        })
+    }
+
+    /// The recognizer-free baseline (`travel`): the same rules, with no
+    /// recognized goal ever, so the robot follows until the tray has
+    /// travelled `follow_travel` (or patience runs out) and then leads where
+    /// the tray travelled, yields to insisting and leads where the person
+    /// pushes. It measures what the recognizer adds to the rules.
+    #[must_use]
+    pub fn travel(ctx: ControllerContext, tuning: RecognizerTuning) -> Self {
+        RecognizerController {
             ctx,
             tuning,
-            online,
-            every: ratio.round() as usize,
+            online: None,
+            every: 1,
             n: 0,
             recognized: Label::IDLE,
             commit: Commitment::default(),
@@ -383,7 +410,7 @@ impl<'a> RecognizerController<'a> {
             start: None,
             push: Vector2::zeros(),
             lead: LeadProfile::default(),
-        })
+        }
     }
 
     /// The person's intent as last recognized.
@@ -522,12 +549,20 @@ impl Commitment {
 
 impl Controller for RecognizerController<'_> {
     fn name(&self) -> String {
-        "recognizer".into()
+        if self.online.is_some() {
+            "recognizer".into()
+        } else {
+            "travel".into()
+        }
     }
 
     fn step(&mut self, obs: &Observation) -> Command {
         let dt = self.ctx.control_dt;
-        if self.n.is_multiple_of(self.every) {
+        if let Some(online) = self
+            .online
+            .as_mut()
+            .filter(|_| self.n.is_multiple_of(self.every))
+        {
             let person = HandleSample {
                 force: obs.partner_force,
                 position: obs.partner_position,
@@ -540,7 +575,7 @@ impl Controller for RecognizerController<'_> {
             };
             // The person holds handle 1 (partner 1), the robot handle 2.
             let sample: DyadSample = [person, me];
-            self.recognized = self.online.push(&sample)[0];
+            self.recognized = online.push(&sample)[0];
         }
         self.n += 1;
         let f_now = Vector2::new(obs.partner_force[0], obs.partner_force[1]);

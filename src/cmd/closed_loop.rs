@@ -23,14 +23,15 @@ use crate::cmd::simulate::{check_jobs, check_trials, load_study};
                   person's work, push-pull rounds per person class and controller, the \
                   human-human dyads beside them, the issue's targets). Controllers: follower, \
                   leader (= leader:person, an oracle told the person's goal), leader:wrong, \
-                  leader:own, leader:N, recognizer (needs --model)."
+                  leader:own, leader:N, recognizer (needs --model), travel (the recognizer's \
+                  rules without a recognizer: leads where the tray travels)."
 )]
 pub struct Args {
     /// Study file (TOML); default: the built-in icmi23 study.
     #[arg(long, value_name = "FILE")]
     pub study: Option<PathBuf>,
     /// Controller(s), comma-separated or repeated: follower, leader,
-    /// leader:wrong, leader:own, leader:N, recognizer.
+    /// leader:wrong, leader:own, leader:N, recognizer, travel.
     #[arg(long, value_name = "NAME", required = true, value_delimiter = ',')]
     pub controller: Vec<String>,
     /// Model file (`comanip train`) for the recognizer controller.

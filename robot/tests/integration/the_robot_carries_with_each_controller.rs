@@ -57,3 +57,27 @@ fn the_recognizer_robot_reaches_a_hard_persons_goal() {
     }
     assert!(reached >= 2, "{reached} of 3 hard persons' goals reached");
 }
+
+#[test]
+fn the_travel_baseline_needs_no_model_and_leads_a_hard_person_where_the_tray_travels() {
+    let cs = ControllerSpec::parse("travel").unwrap();
+    assert!(!cs.needs_model());
+    assert_eq!(cs.name(), "travel");
+    let mut reached = 0;
+    for (g, seed) in [(1, 51), (2, 52), (3, 53)] {
+        // The robot's own goal is another one: reaching the person's is the
+        // travel rule's doing, not the robot's goal.
+        let s = spec("th", Importance::Hard, Some(g), g % 3 + 1, seed);
+        let t = run_robot_trial(&s, &RobotParams::default(), &cs, None).unwrap();
+        reached += usize::from(t.output.outcome.reached_goal == Some(g));
+        // No recognizer: it never names a goal.
+        let k = t
+            .log
+            .extra_names
+            .iter()
+            .position(|n| n == "recognized")
+            .unwrap();
+        assert!(t.log.rows.iter().all(|row| row.extra[k] == 0.0));
+    }
+    assert!(reached >= 2, "{reached} of 3 hard persons' goals reached");
+}
