@@ -439,15 +439,24 @@ fn goal_pointed_at(
     f: Vector2<f64>,
     excluded: Option<usize>,
 ) -> Option<usize> {
-    let tray = Vector2::new(tray[0], tray[1]);
-    goals
-        .iter()
-        .enumerate()
-        .map(|(i, g)| (i + 1, Vector2::new(g.position[0], g.position[1]) - tray))
-        .filter(|(i, to)| Some(*i) != excluded && to.norm() > 1e-6)
-        .map(|(i, to)| (i, f.dot(&to) / to.norm()))
+    (1..=goals.len())
+        .filter(|&i| Some(i) != excluded)
+        .filter_map(|i| Some((i, projected_force(goals, tray, f, i)?)))
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(i, _)| i)
+}
+
+/// The force `f` on the tray at `tray` projected on the unit vector toward
+/// goal `g` (1-based), N; `None` for no such goal or one under the tray.
+fn projected_force(
+    goals: &[recording::Goal],
+    tray: [f64; 3],
+    f: Vector2<f64>,
+    g: usize,
+) -> Option<f64> {
+    let p = goals.get(g.checked_sub(1)?)?.position;
+    let to = Vector2::new(p[0] - tray[0], p[1] - tray[1]);
+    (to.norm() > 1e-6).then(|| f.dot(&to) / to.norm())
 }
 
 /// The goal the robot has committed to, and the recognized goal that may
@@ -611,15 +620,8 @@ impl Controller for RecognizerController<'_> {
         // averaged over `push_tau`: the instantaneous one sways with the
         // gait, and a centre-goal person's sway alone let a recognizer that
         // kept naming the adjacent goal switch away from it).
-        let f = self.push;
-        let tray = Vector2::new(obs.tray_position[0], obs.tray_position[1]);
-        let goals = &self.ctx.goals;
-        let toward = |g: usize| {
-            goals.get(g - 1).map_or(f64::NEG_INFINITY, |goal| {
-                let to = Vector2::new(goal.position[0], goal.position[1]) - tray;
-                f.dot(&to) / to.norm().max(1e-9)
-            })
-        };
+        let (goals, tray, f) = (&self.ctx.goals, obs.tray_position, self.push);
+        let toward = |g| projected_force(goals, tray, f, g).unwrap_or(f64::NEG_INFINITY);
         let pushes_toward = |g: usize, c: usize| toward(g) > toward(c);
         if self.commit.update(
             &self.tuning,

@@ -214,73 +214,40 @@ fn reproduce_and_sweep_refuse_an_unwritable_out_before_any_work() {
     std::fs::write(&file, "not a folder").unwrap();
     let under_file = file.join("results");
     let fresh = tmp.path().join("new/results");
-    let cases: Vec<(Vec<&std::ffi::OsStr>, &std::path::Path)> = vec![
-        (
-            vec![
-                "reproduce".as_ref(),
-                "--quick".as_ref(),
-                "--out".as_ref(),
-                under_file.as_os_str(),
-            ],
-            &under_file,
-        ),
-        (
-            vec![
-                "reproduce".as_ref(),
-                "--quick".as_ref(),
-                "--out".as_ref(),
-                file.as_os_str(),
-            ],
-            &file,
-        ),
-        (
-            vec![
-                "reproduce".as_ref(),
-                "--quick".as_ref(),
-                "--out".as_ref(),
-                "/proc/x".as_ref(),
-            ],
-            std::path::Path::new("/proc/x"),
-        ),
-        // the output folder would do, the reference's folder would not: the
-        // folders made while checking are removed again
-        (
-            vec![
-                "reproduce".as_ref(),
-                "--quick".as_ref(),
-                "--out".as_ref(),
-                fresh.as_os_str(),
-                "--reference".as_ref(),
-                "/proc/x/reference.json".as_ref(),
-            ],
-            std::path::Path::new("/proc/x"),
-        ),
-        (
-            vec![
-                "sweep".as_ref(),
-                "--quick".as_ref(),
-                "--param".as_ref(),
-                "variability.gait_scale".as_ref(),
-                "--values".as_ref(),
-                "0,1".as_ref(),
-                "--out".as_ref(),
-                under_file.as_os_str(),
-            ],
-            &under_file,
-        ),
-        (
-            vec![
-                "sweep".as_ref(),
-                "--quick".as_ref(),
-                "--param".as_ref(),
-                "variability.gait_scale".as_ref(),
-                "--values".as_ref(),
-                "0,1".as_ref(),
-                "--out".as_ref(),
-                "/proc/x".as_ref(),
-            ],
-            std::path::Path::new("/proc/x"),
-        ),
+    let proc_x = std::path::Path::new("/proc/x");
+    let reproduce = |out: &std::path::Path| -> Vec<std::ffi::OsString> {
+        ["reproduce", "--quick", "--out"]
+            .map(Into::into)
+            .into_iter()
+            .chain([out.into()])
+            .collect()
+    };
+    let sweep = |out: &std::path::Path| -> Vec<std::ffi::OsString> {
+        [
+            "sweep",
+            "--quick",
+            "--param",
+            "variability.gait_scale",
+            "--values",
+            "0,1",
+            "--out",
+        ]
+        .map(Into::into)
+        .into_iter()
+        .chain([out.into()])
+        .collect()
+    };
+    // the output folder would do, the reference's folder would not: the
+    // folders made while checking are removed again
+    let mut bad_reference = reproduce(&fresh);
+    bad_reference.extend(["--reference".into(), "/proc/x/reference.json".into()]);
+    let cases: Vec<(Vec<std::ffi::OsString>, &std::path::Path)> = vec![
+        (reproduce(&under_file), &under_file),
+        (reproduce(&file), &file),
+        (reproduce(proc_x), proc_x),
+        (bad_reference, proc_x),
+        (sweep(&under_file), &under_file),
+        (sweep(proc_x), proc_x),
     ];
     for (args, named) in cases {
         let start = std::time::Instant::now();
