@@ -479,6 +479,22 @@ pub fn catalogue() -> Vec<RowSpec> {
                 percent_stat(&v, |x| x > 0.5)
             },
         },
+        RowSpec {
+            id: "decided_once",
+            group: "negotiation (truth)",
+            label: "conflicts decided once (no intent change after the first concession)",
+            unit: "%",
+            truth: true,
+            applies: Applies::Conflict,
+            range: info,
+            source: "info (truth only; cf. first round)",
+            compute: |ts, _| {
+                let v = vals(ts, |t| {
+                    truth_of(t).decided_once.map(|d| f64::from(u8::from(d)))
+                });
+                percent_stat(&v, |x| x > 0.5)
+            },
+        },
         // ---- partners, with the truth ----
         RowSpec {
             id: "concession_latency",

@@ -50,6 +50,10 @@ pub struct TruthMeasures {
     /// A concession happened and no low pulse starts more than
     /// `pulse_merge_s` after it.
     pub first_round: bool,
+    /// With a concession: no intent change of either partner starts more
+    /// than `pulse_merge_s` after the first concession (the negotiation is
+    /// decided once, whatever the stretch does afterwards).
+    pub decided_once: Option<bool>,
     /// Latency of every intent change, s (infinite: never turned).
     pub latencies: Vec<f64>,
     /// The same on the partner's external force ([`external_force`]).
@@ -188,6 +192,12 @@ pub fn measure(
             .any(|p| p.start > fc + defs.pulse_merge_s)
     });
 
+    let decided_once = first_concession.map(|fc| {
+        !changes
+            .iter()
+            .any(|c| rec.time[c.index] > fc + defs.pulse_merge_s)
+    });
+
     // Followers.
     let b = kin.beep;
     let mut commit = Vec::new();
@@ -235,6 +245,7 @@ pub fn measure(
         pulses_high_before: before(&stretch.high),
         pulses_low_before: before(&stretch.low),
         first_round,
+        decided_once,
         latencies,
         latencies_external,
         dragged,
@@ -370,6 +381,20 @@ mod tests {
         rec.handles[1].force[i] = [0.0, 1.0, 10.0];
         assert_eq!(external_force(&rec, 0, i), [0.0, 3.0, 10.0]);
         assert_eq!(external_force(&rec, 1, i), [0.0, 3.0, 10.0]);
+    }
+
+    #[test]
+    fn a_second_change_after_the_first_concession_is_a_second_decision() {
+        // One concession: decided once.
+        assert_eq!(run(&conflict(2.6, 0.3)).decided_once, Some(true));
+        // The conceder changes its mind 1 s later (back to g1): two decisions.
+        let mut c = conflict(2.6, 0.3);
+        c.intents[1].push((3.6, 1));
+        assert_eq!(run(&c).decided_once, Some(false));
+        // A change within the merge time of the concession is part of it.
+        let mut c = conflict(2.6, 0.3);
+        c.intents[1].push((2.7, 2));
+        assert_eq!(run(&c).decided_once, Some(true));
     }
 
     #[test]
