@@ -152,13 +152,23 @@ pub fn figure(r: &ClosedLoopReport) -> Figure {
         ("Peak stretch (median)", "N", |g| g.peak_stretch),
         ("Person's positive work (median)", "J", |g| g.person_work),
     ];
+    // One legend for the figure, on the last panel: the work is near zero
+    // for every controller but the follower, whose work falls toward the
+    // follower class, so its upper right is empty (on the others the
+    // legend hid the leader's and the recognizer's lines).
+    let last = metrics.len() - 1;
     let panels = metrics
         .iter()
-        .map(|(title, unit, get)| {
+        .enumerate()
+        .map(|(m, (title, unit, get))| {
             let mut p = Panel::new(*title, "person class", *unit)
                 .x_range(-0.2, 2.2)
                 .x_ticks(classes.iter().map(|c| (*c).to_owned()).collect())
-                .legend(Legend::UpperRight);
+                .legend(if m == last {
+                    Legend::UpperRight
+                } else {
+                    Legend::None
+                });
             for (i, s) in sources.iter().enumerate() {
                 let pts: Vec<(f64, f64)> = classes
                     .iter()

@@ -51,7 +51,7 @@ fn bench(c: &mut Criterion) {
     c.bench_function("open_loop_6s", |b| {
         b.iter(|| open_loop(std::hint::black_box(&spec)))
     });
-    for name in ["follower", "leader", "recognizer"] {
+    for name in ["follower", "leader", "travel", "recognizer"] {
         let cs = ControllerSpec::parse(name).unwrap();
         c.bench_function(&format!("closed_loop_{name}_6s"), |b| {
             b.iter(|| closed_loop(std::hint::black_box(&spec), &cs, Some(&pipe)))
