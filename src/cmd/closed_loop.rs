@@ -76,6 +76,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if mf.is_some() && !controllers.iter().any(ControllerSpec::needs_model) {
         anyhow::bail!("--model is given but no controller uses it (add --controller recognizer)");
     }
+    // Before any simulation: the output folder can be written (the runner
+    // makes it only after the human-human trials).
+    experiments::io::probe_out_dir(&args.out)?;
     if args.out.exists() && !args.force {
         let empty = std::fs::read_dir(&args.out)
             .with_context(|| format!("cannot read {}", args.out.display()))?

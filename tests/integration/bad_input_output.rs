@@ -249,13 +249,56 @@ fn reproduce_and_sweep_refuse_an_unwritable_out_before_any_work() {
         (sweep(&under_file), &under_file),
         (sweep(proc_x), proc_x),
     ];
+    refuse_before_any_work(tmp.path(), &file, cases);
+}
+
+#[test]
+fn closed_loop_refuses_an_unwritable_out_before_any_simulation() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("a-file");
+    std::fs::write(&file, "not a folder").unwrap();
+    let under_file = file.join("cl");
+    let proc_x = std::path::Path::new("/proc/x");
+    // 150 trials on one worker: the human-human trials that ran before the
+    // output folder was looked at took far longer than the 3 s allowed
+    let closed_loop = |out: &std::path::Path| -> Vec<std::ffi::OsString> {
+        [
+            "closed-loop",
+            "--controller",
+            "follower",
+            "--trials",
+            "150",
+            "--jobs",
+            "1",
+            "--out",
+        ]
+        .map(Into::into)
+        .into_iter()
+        .chain([out.into()])
+        .collect()
+    };
+    let mut forced = closed_loop(&under_file);
+    forced.push("--force".into());
+    let cases: Vec<(Vec<std::ffi::OsString>, &std::path::Path)> = vec![
+        (closed_loop(&under_file), &under_file),
+        (closed_loop(&file), &file),
+        (closed_loop(proc_x), proc_x),
+        (forced, &under_file),
+    ];
+    refuse_before_any_work(tmp.path(), &file, cases);
+}
+
+/// Runs each of `cases` (a command line, the path its error must name) in
+/// `tmp`, which holds only the regular file `file`: each must fail within
+/// 3 s, name the path as the output folder, and leave `tmp` as it was.
+fn refuse_before_any_work(
+    tmp: &std::path::Path,
+    file: &std::path::Path,
+    cases: Vec<(Vec<std::ffi::OsString>, &std::path::Path)>,
+) {
     for (args, named) in cases {
         let start = std::time::Instant::now();
-        let o = comanip()
-            .current_dir(tmp.path())
-            .args(&args)
-            .output()
-            .unwrap();
+        let o = comanip().current_dir(tmp).args(&args).output().unwrap();
         let took = start.elapsed();
         let e = String::from_utf8_lossy(&o.stderr);
         assert!(!o.status.success(), "{args:?} succeeded");
@@ -269,7 +312,7 @@ fn reproduce_and_sweep_refuse_an_unwritable_out_before_any_work() {
             named.display()
         );
         assert!(!e.contains("panicked"), "{e}");
-        assert_eq!(names(tmp.path()), ["a-file"], "{args:?} left something");
-        assert_eq!(std::fs::read_to_string(&file).unwrap(), "not a folder");
+        assert_eq!(names(tmp), ["a-file"], "{args:?} left something");
+        assert_eq!(std::fs::read_to_string(file).unwrap(), "not a folder");
     }
 }
