@@ -17,7 +17,8 @@
 //! part of [`ModelParams`] and fits it into an [`AnyModel`]; [`tune`] runs
 //! only the hyper-parameter search of the models that tune themselves (SVM,
 //! MLP) and [`fit_reporting`] fits and says what the search chose
-//! ([`Tuned`], including when it kept the default). [`tree`] holds the
+//! ([`Tuned`], including when it kept the default); [`fit_observed`] does
+//! the same and tells a callback of each evaluation of the search (progress). [`tree`] holds the
 //! forest's weighted CART trees and the once-per-fit column sort that
 //! AdaBoost's stumps also use.
 //!
@@ -209,15 +210,28 @@ pub fn fit_reporting(
     data: &TrainSet,
     rng: &mut ChaCha8Rng,
 ) -> Result<(AnyModel, Option<Tuned>)> {
+    fit_observed(kind, params, data, rng, &|_, _| {})
+}
+
+/// [`fit_reporting`], telling `on_eval` of each cross-validated evaluation of
+/// the tuning (never for a model that does not tune itself): the same model
+/// and choice from the same `rng`, for a progress line while the search runs.
+pub fn fit_observed(
+    kind: ModelKind,
+    params: &ModelParams,
+    data: &TrainSet,
+    rng: &mut ChaCha8Rng,
+    on_eval: bayesopt::OnEval<'_>,
+) -> Result<(AnyModel, Option<Tuned>)> {
     match kind {
         ModelKind::Svm if tunes(kind, params) => {
             let p = params.svm.check()?;
-            let c = p.tune(data, rng)?;
+            let c = p.tune_observed(data, rng, on_eval)?;
             Ok((AnyModel::Svm(p.fit_chosen(data, &c)?), Some(Tuned::Svm(c))))
         }
         ModelKind::Mlp if tunes(kind, params) => {
             let p = params.mlp.check()?;
-            let c = p.tune(data, rng)?;
+            let c = p.tune_observed(data, rng, on_eval)?;
             Ok((
                 AnyModel::Mlp(p.fit_chosen(data, &c, rng)?),
                 Some(Tuned::Mlp(c)),
@@ -368,6 +382,66 @@ mod tests {
             .unwrap(),
             None
         );
+    }
+
+    /// The observed fit tells of every evaluation of the search, in order,
+    /// and fits the same model as the silent one (the callback changes
+    /// nothing); a model that does not tune itself tells of none.
+    #[test]
+    fn observed_tuning_counts_each_evaluation_and_fits_the_same_model() {
+        let data = noisy();
+        let mut p = ModelParams::default();
+        p.svm.tuning = svm::SvmTuning::Bayes {
+            n_evals: 6,
+            scale_lo: 0.1,
+            scale_hi: 10.0,
+            c_lo: 0.01,
+            c_hi: 100.0,
+        };
+        p.mlp.tuning = mlp::MlpTuning::Bayes {
+            n_evals: 4,
+            tune_lambda: false,
+            lambda_lo: 1e-6,
+            lambda_hi: 1e-1,
+        };
+        let json = |m: &AnyModel| serde_json::to_string(m).unwrap();
+        for (kind, n) in [
+            (ModelKind::Svm, 6),
+            (ModelKind::Mlp, 4),
+            (ModelKind::Adaboost, 0),
+        ] {
+            let seen = std::sync::Mutex::new(Vec::new());
+            let (observed, tuned) = fit_observed(
+                kind,
+                &p,
+                &data,
+                &mut ChaCha8Rng::seed_from_u64(3),
+                &|done, total| seen.lock().unwrap().push((done, total)),
+            )
+            .unwrap();
+            let (silent, silent_tuned) =
+                fit_reporting(kind, &p, &data, &mut ChaCha8Rng::seed_from_u64(3)).unwrap();
+            assert_eq!(json(&observed), json(&silent), "{kind}");
+            assert_eq!(tuned, silent_tuned, "{kind}");
+            let expected: Vec<(usize, usize)> = (1..=n).map(|k| (k, n)).collect();
+            assert_eq!(seen.into_inner().unwrap(), expected, "{kind}");
+        }
+        // a grid search counts its candidates
+        p.svm.tuning = svm::SvmTuning::Grid {
+            scales: vec![0.5, 1.0],
+            cs: vec![1.0, 10.0, 100.0],
+        };
+        let seen = std::sync::Mutex::new(Vec::new());
+        fit_observed(
+            ModelKind::Svm,
+            &p,
+            &data,
+            &mut ChaCha8Rng::seed_from_u64(3),
+            &|done, total| seen.lock().unwrap().push((done, total)),
+        )
+        .unwrap();
+        let expected: Vec<(usize, usize)> = (1..=6).map(|k| (k, 6)).collect();
+        assert_eq!(seen.into_inner().unwrap(), expected);
     }
 
     /// A search whose only candidate is the default keeps it, and says so.

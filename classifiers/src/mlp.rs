@@ -22,7 +22,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::bayesopt::{self, BayesOptParams, Dim};
+use crate::bayesopt::{self, BayesOptParams, Dim, OnEval};
 use crate::cv::grouped_stratified_kfold;
 use crate::{Classifier, Error, Result, TrainSet};
 
@@ -208,6 +208,17 @@ impl MlpValidParams {
     /// Runs the cross-validated search only, not the final fit (which
     /// [`MlpValidParams::fit`] initialises from `rng` as left by this).
     pub fn tune(&self, data: &TrainSet, rng: &mut ChaCha8Rng) -> Result<MlpChoice> {
+        self.tune_observed(data, rng, &|_, _| {})
+    }
+
+    /// [`MlpValidParams::tune`], telling `on_eval` of each cross-validated
+    /// evaluation (the same choice from the same `rng`).
+    pub fn tune_observed(
+        &self,
+        data: &TrainSet,
+        rng: &mut ChaCha8Rng,
+        on_eval: OnEval<'_>,
+    ) -> Result<MlpChoice> {
         data.validate()?;
         if data.n_classes < 2 || data.n_classes > MAX_WIDTH {
             return Err(Error::InvalidData(format!(
@@ -255,7 +266,7 @@ impl MlpValidParams {
                         let lambda = if tune_lambda { v[2] } else { p.lambda };
                         let seed = seeds[k.min(n_evals - 1)];
                         k += 1;
-                        bayesopt::cv_loss(data, &folds, |t| {
+                        let loss = bayesopt::cv_loss(data, &folds, |t| {
                             use rand::SeedableRng;
                             fit_net(
                                 t,
@@ -265,7 +276,9 @@ impl MlpValidParams {
                                 p,
                                 &mut ChaCha8Rng::seed_from_u64(seed),
                             )
-                        })
+                        });
+                        on_eval(k, n_evals);
+                        loss
                     },
                     rng,
                 )?;

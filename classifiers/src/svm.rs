@@ -29,7 +29,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::bayesopt::{self, BayesOptParams, Dim};
+use crate::bayesopt::{self, BayesOptParams, Dim, OnEval};
 use crate::cv::grouped_stratified_kfold;
 use crate::{Classifier, Error, Result, TrainSet};
 
@@ -320,6 +320,17 @@ impl SvmValidParams {
     /// tuning's choice, or the untuned values when tuning is off. Runs the
     /// cross-validated search only, not the final fit.
     pub fn tune(&self, data: &TrainSet, rng: &mut ChaCha8Rng) -> Result<SvmChoice> {
+        self.tune_observed(data, rng, &|_, _| {})
+    }
+
+    /// [`SvmValidParams::tune`], telling `on_eval` of each cross-validated
+    /// evaluation (the same choice from the same `rng`).
+    pub fn tune_observed(
+        &self,
+        data: &TrainSet,
+        rng: &mut ChaCha8Rng,
+        on_eval: OnEval<'_>,
+    ) -> Result<SvmChoice> {
         data.validate()?;
         if data.n_classes < 2 || data.n_classes > MAX_CLASSES {
             return Err(Error::InvalidData(format!(
@@ -339,10 +350,14 @@ impl SvmValidParams {
             SvmTuning::Grid { scales, cs } => {
                 let folds = grouped_stratified_kfold(&data.groups, &data.y, p.folds, rng)?;
                 let mut best = (f64::INFINITY, base, p.box_constraint);
+                let total = scales.len() * cs.len();
+                let mut done = 0;
                 for &sf in scales {
                     for &c in cs {
                         let err =
                             bayesopt::cv_loss(data, &folds, |t| fit_ecoc(t, base * sf, c, p))?;
+                        done += 1;
+                        on_eval(done, total);
                         if err < best.0 {
                             best = (err, base * sf, c);
                         }
@@ -375,10 +390,16 @@ impl SvmValidParams {
                     .iter()
                     .zip(&space)
                     .all(|(&v, d)| v >= d.lo && v <= d.hi);
+                let mut done = 0;
                 let res = opt.minimize_from(
                     &space,
                     inside.then_some(&default[..]),
-                    |v| bayesopt::cv_loss(data, &folds, |t| fit_ecoc(t, v[0], v[1], p)),
+                    |v| {
+                        let loss = bayesopt::cv_loss(data, &folds, |t| fit_ecoc(t, v[0], v[1], p));
+                        done += 1;
+                        on_eval(done, *n_evals);
+                        loss
+                    },
                     rng,
                 )?;
                 (res.best_x[0], res.best_x[1])

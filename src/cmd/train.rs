@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use experiments::run::Progress;
 use recognizer::classifiers::ModelParams;
 use recognizer::pipeline::{train, PipelineParams};
 use recognizer::ModelFile;
@@ -74,7 +75,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "--strength-horizon: {} s, expected a number of seconds >= 0",
         args.strength_horizon
     );
+    // Progress on stderr (the tuning's cross-validated evaluations can take
+    // minutes); stdout and the model file are unchanged.
+    let progress = Progress::new("train");
     let trials = recognizer::load_dataset(&args.data)?;
+    progress.say(format!(
+        "{} interactions from {}",
+        trials.len(),
+        args.data.display()
+    ));
     if args.strength_horizon > 0.0 {
         // Before the minutes of training: the same split `train` makes.
         let is_test =
@@ -88,25 +97,41 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         )?;
     }
     let mut tuned = None;
+    let stage = format!("tuning {kind}: cross-validated evaluations");
     let (mut pipe, prep) = train(&trials, &params, args.seed, |ts, rng| {
-        let (model, t) = recognizer::classifiers::fit_reporting(kind, &mp, ts, rng)?;
+        progress.say(format!(
+            "fitting {kind} on {} windows x {} features",
+            ts.len(),
+            ts.n_features
+        ));
+        let on_eval = |done, total| progress.step(&stage, done, total);
+        let (model, t) = recognizer::classifiers::fit_observed(kind, &mp, ts, rng, &on_eval)?;
         tuned = t;
         Ok(model)
     })?;
     if args.strength_horizon > 0.0 {
+        let stage = format!("tuning the {kind} intent-strength recognizer");
         pipe.strength = Some(recognizer::strength::train_strength(
             &trials,
             &prep,
             &params.action_phase,
             args.strength_horizon,
             args.seed,
-            |ts, rng| Ok(recognizer::classifiers::fit(kind, &mp, ts, rng)?),
+            |ts, rng| {
+                progress.say(format!(
+                    "fitting the {kind} intent-strength recognizer on {} windows",
+                    ts.len()
+                ));
+                let on_eval = |done, total| progress.step(&stage, done, total);
+                Ok(recognizer::classifiers::fit_observed(kind, &mp, ts, rng, &on_eval)?.0)
+            },
         )?);
     }
     let n_test = prep.is_test.iter().filter(|&&t| t).count();
     ModelFile::new(pipe.clone(), mp)
         .save(&args.out)
         .with_context(|| format!("cannot write model {}", args.out.display()))?;
+    progress.say("done");
     outln!(
         "trained {kind} on {} training interactions ({} held out), {} windows, {} features -> {} ({}); wrote {}",
         trials.len() - n_test,

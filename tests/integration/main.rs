@@ -23,3 +23,4 @@ mod simulate_determinism;
 mod simulate_five_goals;
 mod simulate_seed;
 mod stats_cli;
+mod train_progress;
