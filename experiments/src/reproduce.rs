@@ -174,14 +174,14 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report> {
 
     // Annotation, traces of figures 2 and 5.
     let prep = Prepared::new(&trials, &base, seed).map_err(|e| Error::stage("annotate", e))?;
-    let agreement = run::label_agreement(&trials, &prep.instances, n_goals);
+    let agreement = run::label_agreement(&trials, prep.instances(), n_goals);
     let mut trace_figures = Vec::new();
     let ada = pipes.first();
     let test = prep.positions(true);
     let test_idx: Vec<usize> = test.iter().map(|&i| trials[i].meta.index).collect();
-    let cases = run::pick_cases(&trials, &prep.instances, &test);
+    let cases = run::pick_cases(&trials, prep.instances(), &test);
     if let Some((_, i)) = cases.first() {
-        let tr = run::trial_traces(&trials[*i], &prep.instances[*i], None)?;
+        let tr = run::trial_traces(&trials[*i], &prep.instances()[*i], None)?;
         trace_figures.push((
             "fig2_action_phase".to_owned(),
             traces::figure2(&format!("trial {}", trials[*i].meta.id), &tr),
@@ -189,7 +189,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report> {
     }
     let mut f5 = Vec::new();
     for (caption, i) in &cases {
-        let tr = run::trial_traces(&trials[*i], &prep.instances[*i], ada)?;
+        let tr = run::trial_traces(&trials[*i], &prep.instances()[*i], ada)?;
         f5.push((format!("{caption} [{}]", trials[*i].meta.id), tr));
     }
     if !f5.is_empty() && ada.is_some() {

@@ -348,7 +348,7 @@ impl<'a> CellCache<'a> {
             let which = prep.positions(usage == Use::Test);
             sample_windows(
                 self.trials,
-                &prep.instances,
+                prep.instances(),
                 &which,
                 params,
                 self.seed,
@@ -753,9 +753,9 @@ pub fn baseline(
     };
     let prep = Prepared::new(trials, &params, seed).map_err(|e| Error::stage(&stage, e))?;
     let test = prep.positions(true);
-    let ws = sample_windows(trials, &prep.instances, &test, &params, seed, Use::Test)
+    let ws = sample_windows(trials, prep.instances(), &test, &params, seed, Use::Test)
         .map_err(|e| Error::stage(&stage, e))?;
-    let nc = prep.n_goals + 1;
+    let nc = prep.n_goals() + 1;
     let mut conf = vec![vec![0u64; nc]; nc];
     let powers: Vec<Option<PowerSignals>> = (0..trials.len())
         .map(|i| {

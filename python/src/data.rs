@@ -345,7 +345,7 @@ fn train_model(
                     .map_err(|e| rust_err(&e))?,
                 );
             }
-            let n_test = prep.is_test.iter().filter(|&&t| t).count();
+            let n_test = prep.n_test();
             recognizer::ModelFile::new(pipe.clone(), mp)
                 .save(&out)
                 .map_err(|e| err(format!("cannot write model {}: {}", out.display(), crate::chain(&e))))?;

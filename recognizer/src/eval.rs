@@ -205,11 +205,11 @@ fn check_model_fits_data<M: Classifier>(
     trials: &[Trial],
     prep: &Prepared,
 ) -> Result<()> {
-    if !pipe.is_layout_free() && prep.n_goals != pipe.n_goals() {
+    if !pipe.is_layout_free() && prep.n_goals() != pipe.n_goals() {
         return Err(Error::ModelMismatch(format!(
             "the dataset has {} goals, the model was trained for {}; \
              evaluate it on a dataset of its own goal layout or train a model on this one",
-            prep.n_goals,
+            prep.n_goals(),
             pipe.n_goals()
         )));
     }
@@ -234,7 +234,14 @@ pub fn evaluate<M: Classifier>(
     check_model_fits_data(pipe, trials, prep)?;
     let test = prep.positions(true);
     check_window_fits(trials, &test, params.features.window, "test")?;
-    let ws = sample_windows(trials, &prep.instances, &test, params, pipe.seed, Use::Test)?;
+    let ws = sample_windows(
+        trials,
+        prep.instances(),
+        &test,
+        params,
+        pipe.seed,
+        Use::Test,
+    )?;
     evaluate_windows(pipe, trials, prep, &ws)
 }
 
@@ -251,7 +258,7 @@ pub fn evaluate_windows<M: Classifier>(
     check_model_fits_data(pipe, trials, prep)?;
     let params = &pipe.params;
     let test = prep.positions(true);
-    let want = params.features.n_features(prep.n_goals);
+    let want = params.features.n_features(prep.n_goals());
     if ws.n_features != want {
         return Err(Error::ModelMismatch(format!(
             "test windows have {} features, the model takes {want}",
@@ -270,7 +277,7 @@ pub fn evaluate_windows<M: Classifier>(
         trials,
         prep,
         params,
-        pipe.n_outputs(prep.n_goals),
+        pipe.n_outputs(prep.n_goals()),
         ws,
         &pred,
         |rec| pipe.predict_stream(rec),
@@ -350,7 +357,7 @@ where
                 ),
             ));
         }
-        for inst in &prep.instances[ti] {
+        for inst in &prep.instances()[ti] {
             counts.total += 1;
             counts.opposing += u64::from(inst.opposing);
             counts.weak += u64::from(inst.weak);

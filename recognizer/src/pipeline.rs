@@ -520,10 +520,11 @@ impl<M: Classifier> Pipeline<M> {
         }
         self.scaler.check(d)?;
         self.reducer.check(d)?;
-        if self.reducer.spec != self.params.reduce {
+        if self.reducer.spec() != self.params.reduce {
             return Err(format!(
                 "reducer is {}, the parameters say {}",
-                self.reducer.spec, self.params.reduce
+                self.reducer.spec(),
+                self.params.reduce
             ));
         }
         if !(self.sample_rate_hz.is_finite() && self.sample_rate_hz > 0.0) {
@@ -762,7 +763,7 @@ impl Reduced {
         M: Classifier,
         F: FnOnce(&TrainSet, &mut ChaCha8Rng) -> Result<M>,
     {
-        if goals.len() != self.n_goals || params.reduce != self.reducer.spec {
+        if goals.len() != self.n_goals || params.reduce != self.reducer.spec() {
             return Err(Error::param(
                 "features",
                 "the reduced windows were made for other goals or another reduction",
@@ -853,15 +854,22 @@ impl std::fmt::Display for Split {
 }
 
 /// Everything training produces besides the model: the split and the
-/// annotations, reused by evaluation.
+/// annotations, reused by evaluation. Made only by [`Prepared::new`],
+/// [`Prepared::all_test`] or [`Prepared::with_split`], which check the
+/// trials; its fields are private, so no other code builds one past them:
+///
+/// ```compile_fail
+/// # use recognizer::pipeline::Prepared;
+/// let p = Prepared { n_goals: 3, is_test: vec![], instances: vec![] };
+/// ```
 #[derive(Debug, Clone)]
 pub struct Prepared {
     /// Goal count of the trials.
-    pub n_goals: usize,
+    n_goals: usize,
     /// `is_test[i]` for trial i.
-    pub is_test: Vec<bool>,
+    is_test: Vec<bool>,
     /// Annotations per trial.
-    pub instances: Vec<[Instance; 2]>,
+    instances: Vec<[Instance; 2]>,
 }
 
 impl Prepared {
@@ -921,6 +929,30 @@ impl Prepared {
         }
     }
 
+    /// Goal count of the trials.
+    #[must_use]
+    pub fn n_goals(&self) -> usize {
+        self.n_goals
+    }
+
+    /// `is_test()[i]`: whether trial i is a test trial.
+    #[must_use]
+    pub fn is_test(&self) -> &[bool] {
+        &self.is_test
+    }
+
+    /// The number of test trials.
+    #[must_use]
+    pub fn n_test(&self) -> usize {
+        self.is_test.iter().filter(|&&t| t).count()
+    }
+
+    /// The annotations of each trial's two partners, in trial order.
+    #[must_use]
+    pub fn instances(&self) -> &[[Instance; 2]] {
+        &self.instances
+    }
+
     /// Positions of the training (`false`) or test (`true`) trials.
     #[must_use]
     pub fn positions(&self, test: bool) -> Vec<usize> {
@@ -946,7 +978,7 @@ where
     check_window_fits(trials, &train_pos, params.features.window, "training")?;
     let ws = sample_windows(
         trials,
-        &prep.instances,
+        prep.instances(),
         &train_pos,
         params,
         seed,

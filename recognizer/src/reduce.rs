@@ -167,22 +167,29 @@ impl Scaler {
 }
 
 /// A fitted linear reduction `y = W (x - mu)` (row-major `W`, `k x d`), or
-/// the identity.
+/// the identity. Made by [`Reducer::fit`] or read from a model file and
+/// [`Reducer::check`]ed; its fields are private, so no other code builds or
+/// changes one past those:
+///
+/// ```compile_fail
+/// # use recognizer::reduce::{Reducer, ReduceSpec};
+/// let r = Reducer { spec: ReduceSpec::None, d: 1, k: 1, mu: vec![], w: vec![], values: vec![] };
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Reducer {
     /// What was asked for.
-    pub spec: ReduceSpec,
+    spec: ReduceSpec,
     /// Input dimension.
-    pub d: usize,
+    d: usize,
     /// Output dimension (d for `none`).
-    pub k: usize,
+    k: usize,
     /// Centre subtracted before projection (length d; empty for `none`).
-    pub mu: Vec<f64>,
+    mu: Vec<f64>,
     /// Row-major projection, `k * d` values (empty for `none`).
-    pub w: Vec<f64>,
+    w: Vec<f64>,
     /// Eigenvalues (LDA) or explained variances (PCA) of the kept
     /// components; empty for `none`.
-    pub values: Vec<f64>,
+    values: Vec<f64>,
 }
 
 impl Reducer {
@@ -268,6 +275,12 @@ impl Reducer {
                 })
             }
         }
+    }
+
+    /// What was asked for.
+    #[must_use]
+    pub fn spec(&self) -> ReduceSpec {
+        self.spec
     }
 
     /// Output dimension.
@@ -488,6 +501,27 @@ mod tests {
                 Err(Error::InvalidParam { name: "reduce", .. })
             ));
         }
+    }
+
+    /// The fields are private, and a model file keeps its keys: a reducer
+    /// serialises as before (`spec`, `d`, `k`, `mu`, `w`, `values`) and
+    /// reads back equal, with `spec()` and `out_dim()` what it was fitted as.
+    #[test]
+    fn a_reducer_with_private_fields_serialises_as_before() {
+        let (x, y) = gaussians(20, 4);
+        let r = Reducer::fit(ReduceSpec::Lda(None), &x, 5, &y, 3).unwrap();
+        let text = serde_json::to_string(&r).unwrap();
+        let at = |key: &str| text.find(&format!("\"{key}\":")).unwrap();
+        let order = ["spec", "d", "k", "mu", "w", "values"].map(at);
+        assert!(order.is_sorted(), "{order:?}: {text}");
+        let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(json.as_object().unwrap().len(), 6, "{text}");
+        assert_eq!(json["spec"], serde_json::json!({"lda": null}));
+        assert_eq!((json["d"].as_u64(), json["k"].as_u64()), (Some(5), Some(2)));
+        let back: Reducer = serde_json::from_value(json).unwrap();
+        assert_eq!(back, r);
+        assert_eq!((back.spec(), back.out_dim()), (ReduceSpec::Lda(None), 2));
+        back.check(5).unwrap();
     }
 
     /// Three Gaussian classes in 5-D, separated along a direction that is

@@ -42,7 +42,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         PipelineParams::with_options(&args.feature_set, args.window, "none", &args.labels)?;
     let trials = recognizer::load_dataset(&args.data)?;
     let prep = Prepared::with_split(&trials, &params, args.seed, args.split)?;
-    let names = params.features.feature_names(prep.n_goals);
+    let names = params.features.feature_names(prep.n_goals());
     let mut s = String::from("trial,participant,split,label");
     for n in &names {
         s.push(',');
@@ -55,7 +55,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         if pos.is_empty() {
             continue; // --split none: no training trials
         }
-        let ws = sample_windows(&trials, &prep.instances, &pos, &params, args.seed, usage)?;
+        let ws = sample_windows(&trials, prep.instances(), &pos, &params, args.seed, usage)?;
         for i in 0..ws.len() {
             let t = &trials[ws.trial[i] as usize];
             let _ = write!(s, "{},{},{split},{}", t.meta.id, ws.partner[i] + 1, ws.y[i]);

@@ -207,7 +207,7 @@ fn score(
     recognizer::pipeline::check_window_fits(trials, &test, args.window, "test")?;
     let ws = sample_windows(
         trials,
-        &prep.instances,
+        prep.instances(),
         &test,
         &params,
         args.seed,
@@ -231,7 +231,7 @@ fn score(
         trials,
         &prep,
         &params,
-        prep.n_goals + 1,
+        prep.n_goals() + 1,
         &ws,
         &window_pred,
         |rec| Ok(streams[&rec.trial_id].clone()),

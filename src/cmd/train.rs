@@ -127,7 +127,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             },
         )?);
     }
-    let n_test = prep.is_test.iter().filter(|&&t| t).count();
+    let n_test = prep.n_test();
     ModelFile::new(pipe.clone(), mp)
         .save(&args.out)
         .with_context(|| format!("cannot write model {}", args.out.display()))?;

@@ -74,10 +74,10 @@ fn windows_never_straddle_the_split_and_sampling_is_deterministic() {
     let p = PipelineParams::default();
     let prep = Prepared::new(&trials, &p, 9).unwrap();
     let tr = prep.positions(false);
-    let ws = sample_windows(&trials, &prep.instances, &tr, &p, 9, Use::Train).unwrap();
-    assert!(ws.trial.iter().all(|&t| !prep.is_test[t as usize]));
+    let ws = sample_windows(&trials, prep.instances(), &tr, &p, 9, Use::Train).unwrap();
+    assert!(ws.trial.iter().all(|&t| !prep.is_test()[t as usize]));
     assert_eq!(ws.len(), tr.len() * 2 * 11);
-    let again = sample_windows(&trials, &prep.instances, &tr, &p, 9, Use::Train).unwrap();
+    let again = sample_windows(&trials, prep.instances(), &tr, &p, 9, Use::Train).unwrap();
     assert_eq!(ws, again);
     // One thread gives the same bytes.
     let pool = rayon::ThreadPoolBuilder::new()
@@ -85,7 +85,7 @@ fn windows_never_straddle_the_split_and_sampling_is_deterministic() {
         .build()
         .unwrap();
     let one =
-        pool.install(|| sample_windows(&trials, &prep.instances, &tr, &p, 9, Use::Train).unwrap());
+        pool.install(|| sample_windows(&trials, prep.instances(), &tr, &p, 9, Use::Train).unwrap());
     assert_eq!(ws, one);
 }
 
