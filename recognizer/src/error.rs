@@ -57,6 +57,35 @@ pub enum Error {
     /// Dimensionality reduction failed (PCA/LDA).
     #[error("dimensionality reduction failed: {0}")]
     Reduction(String),
+    /// A file that cannot be opened (the I/O error is the `source()`).
+    #[error("cannot read {}", path.display())]
+    CannotRead {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        #[source]
+        error: std::io::Error,
+    },
+    /// A predictions file (`comanip score`) that cannot be used: the line
+    /// and column, and what is wrong, in `message`.
+    #[error("{}: {message}", path.display())]
+    Predictions {
+        /// The file.
+        path: PathBuf,
+        /// Where (`line N: column ...`) and what is wrong.
+        message: String,
+    },
+    /// Predictions to score, but no test window to score them on.
+    #[error(
+        "no test windows were sampled from the {trials} test trial(s) (window {window} samples): \
+         no instance has an action phase and a label"
+    )]
+    NoTestWindows {
+        /// The test trials.
+        trials: usize,
+        /// The window length in samples.
+        window: usize,
+    },
     /// An I/O error on a file.
     #[error("{path}: {error}")]
     Io {

@@ -31,6 +31,7 @@ pub mod model_file;
 pub mod online;
 pub mod pipeline;
 pub mod power;
+pub mod predictions;
 pub mod reduce;
 pub mod rounds;
 pub mod sampling;

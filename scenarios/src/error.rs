@@ -79,6 +79,26 @@ pub enum Error {
     /// A run option is out of range (e.g. more trials asked than the study has).
     #[error("{0}")]
     Options(String),
+    /// A command-line option whose value the study refused (`--seed`,
+    /// `--set NAME=VALUE`): the option here, the study's error as `source()`.
+    #[error("{option}")]
+    OptionValue {
+        /// The option as given (e.g. ``--set `noise.x=1` ``).
+        option: String,
+        /// The study's error.
+        #[source]
+        source: Box<Error>,
+    },
+}
+
+impl Error {
+    /// The study refused the value of command-line option `option`.
+    pub fn option(option: impl Into<String>, source: Error) -> Self {
+        Error::OptionValue {
+            option: option.into(),
+            source: Box::new(source),
+        }
+    }
 }
 
 /// The simulator's message, prefixed with the trial when it does not name it.

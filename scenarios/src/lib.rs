@@ -16,6 +16,7 @@
 //! `scenarios/studies/`.
 #![warn(missing_docs)]
 
+pub mod cli;
 pub mod dist;
 mod error;
 mod include;

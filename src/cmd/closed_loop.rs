@@ -8,7 +8,7 @@ use recognizer::ModelFile;
 use robot::run::{run_closed_loop_reporting, RunOptions};
 use robot::{ControllerSpec, RobotParams};
 
-use crate::cmd::simulate::{check_jobs, check_trials, load_study};
+use scenarios::cli::{check_jobs, check_trials, load_study};
 
 /// Arguments of `comanip closed-loop`.
 #[derive(Debug, clap::Args)]
@@ -59,7 +59,7 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let study = load_study(args.study.as_ref(), args.seed, &[])?;
+    let study = load_study(args.study.as_deref(), args.seed, &[])?;
     check_trials(args.trials, &study)?;
     let mut controllers = Vec::new();
     for c in &args.controller {

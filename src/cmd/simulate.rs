@@ -2,8 +2,8 @@
 
 use std::path::PathBuf;
 
-use anyhow::Context;
-use scenarios::{run_range, run_shard, RunOptions, Study};
+use scenarios::cli::{check_jobs, check_trials, load_study};
+use scenarios::{run_range, run_shard, RunOptions};
 
 /// Arguments of `comanip simulate`.
 #[derive(Debug, clap::Args)]
@@ -48,73 +48,6 @@ pub struct Args {
     pub out: PathBuf,
 }
 
-/// Loads the study named by `--study` (or the default) and applies
-/// `--seed` / `--set` overrides. Shared with other commands.
-pub fn load_study(
-    path: Option<&PathBuf>,
-    seed: Option<u64>,
-    set: &[String],
-) -> anyhow::Result<Study> {
-    let mut study = match path {
-        Some(p) => Study::from_file(p)?,
-        None => Study::default_study(),
-    };
-    if let Some(s) = seed {
-        study.set_seed(s).context("--seed")?;
-    }
-    for kv in set {
-        let (name, value) = kv
-            .split_once('=')
-            .with_context(|| format!("--set `{kv}`: expected NAME=VALUE"))?;
-        let value: f64 = value
-            .trim()
-            .parse()
-            .with_context(|| format!("--set `{kv}`: `{}` is not a number", value.trim()))?;
-        study
-            .set_param(name.trim(), value)
-            .with_context(|| format!("--set `{kv}`"))?;
-    }
-    Ok(study)
-}
-
-/// Checks `--trials N` against the study: 1 ..= its interactions. Shared
-/// with `closed-loop`.
-pub fn check_trials(trials: Option<usize>, study: &Study) -> anyhow::Result<()> {
-    if let Some(n) = trials {
-        if n == 0 || n > study.interactions {
-            anyhow::bail!(
-                "--trials {n}: expected 1 ..= {} (the study `{}` has {} interactions)",
-                study.interactions,
-                study.name,
-                study.interactions
-            );
-        }
-    }
-    Ok(())
-}
-
-/// Worker threads per available core that `--jobs` may ask for. A trial is
-/// compute-bound (one rapier world, no I/O wait), so more threads than cores
-/// only add memory (each a stack) and contention; a few times the cores still
-/// lets a user oversubscribe on purpose.
-pub const MAX_JOBS_PER_CORE: usize = 4;
-
-/// The worker count for `--jobs` (default: the cores): at least 1 and at most
-/// [`MAX_JOBS_PER_CORE`] times the `cores`, else a clear error. (The runner
-/// further uses no more workers than there are trials.)
-pub fn check_jobs(jobs: Option<usize>, cores: usize) -> anyhow::Result<usize> {
-    let max = MAX_JOBS_PER_CORE * cores.max(1);
-    match jobs {
-        None => Ok(cores.max(1)),
-        Some(0) => anyhow::bail!("--jobs 0: expected at least 1 worker thread"),
-        Some(j) if j > max => anyhow::bail!(
-            "--jobs {j}: expected at most {max} worker threads ({MAX_JOBS_PER_CORE} per available \
-             core, {cores} here); trials are compute-bound, so more threads only cost memory"
-        ),
-        Some(j) => Ok(j),
-    }
-}
-
 /// Human-readable byte count.
 fn human_bytes(b: u64) -> String {
     let units = ["B", "KiB", "MiB", "GiB"];
@@ -133,7 +66,7 @@ fn human_bytes(b: u64) -> String {
 
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let study = load_study(args.study.as_ref(), args.seed, &args.set)?;
+    let study = load_study(args.study.as_deref(), args.seed, &args.set)?;
     check_trials(args.trials, &study)?;
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
     let jobs = check_jobs(args.jobs, cores)?;

@@ -162,3 +162,49 @@ fn an_operating_system_error_is_printed_once() {
         assert_eq!(e.matches("(os error").count(), 1, "{args:?}: {e}");
     }
 }
+
+/// `simulate` and `closed-loop` read the study and its options with one
+/// piece of code (`scenarios::cli`): the same bad `--study`, `--seed`,
+/// `--trials` or `--jobs` gets the same message from both, each naming the
+/// option, and neither writes anything.
+#[test]
+fn simulate_and_closed_loop_refuse_bad_study_options_alike() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("missing.toml");
+    let missing = missing.to_str().unwrap();
+    let cases: [(&[&str], &str); 5] = [
+        (&["--study", missing, "--trials", "1"], "cannot read "),
+        (
+            &["--seed", "18446744073709551615", "--trials", "1"],
+            "--seed: seed ",
+        ),
+        (&["--trials", "0"], "--trials 0: expected 1 ..= 619"),
+        (
+            &["--trials", "1", "--jobs", "0"],
+            "--jobs 0: expected at least 1",
+        ),
+        (
+            &["--trials", "1", "--jobs", "100000"],
+            "--jobs 100000: expected at most",
+        ),
+    ];
+    for (args, says) in cases {
+        let run = |head: &[&str]| {
+            let o = comanip()
+                .current_dir(dir.path())
+                .args(head)
+                .args(args)
+                .args(["--out", "out"])
+                .output()
+                .unwrap();
+            assert!(!o.status.success(), "{head:?} {args:?} succeeded");
+            String::from_utf8_lossy(&o.stderr).into_owned()
+        };
+        let simulate = run(&["simulate"]);
+        let closed_loop = run(&["closed-loop", "--controller", "follower"]);
+        assert!(simulate.contains(says), "{args:?}: {simulate}");
+        assert_eq!(simulate, closed_loop, "{args:?}");
+        assert_eq!(simulate.lines().count(), 1, "{simulate}");
+        assert!(std::fs::read_dir(dir.path()).unwrap().next().is_none());
+    }
+}
