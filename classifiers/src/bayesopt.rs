@@ -277,6 +277,47 @@ impl BayesOptValidParams {
     }
 }
 
+/// The search the SVM's and the MLP's tunings run: `n_evals` evaluations of
+/// `f` over `space` (the first `min(n_evals, 5)` an initial design), with the
+/// model's untuned `default` as the first point when it lies inside the box,
+/// so that tuning never returns worse than the default
+/// ([`BayesOptValidParams::minimize_from`]); `on_eval` is told of each
+/// evaluation.
+pub fn minimize_from_default<F>(
+    n_evals: usize,
+    space: &[Dim],
+    default: &[f64],
+    mut f: F,
+    on_eval: OnEval<'_>,
+    rng: &mut ChaCha8Rng,
+) -> Result<BayesOptResult>
+where
+    F: FnMut(&[f64]) -> Result<f64>,
+{
+    let opt = BayesOptParams {
+        n_evals,
+        n_init: n_evals.min(5),
+        ..BayesOptParams::default()
+    }
+    .check()?;
+    let inside = default
+        .iter()
+        .zip(space)
+        .all(|(&v, d)| v >= d.lo && v <= d.hi);
+    let mut done = 0;
+    opt.minimize_from(
+        space,
+        inside.then_some(default),
+        |v| {
+            let y = f(v);
+            done += 1;
+            on_eval(done, n_evals);
+            y
+        },
+        rng,
+    )
+}
+
 fn latin_hypercube(n: usize, dim: usize, rng: &mut ChaCha8Rng) -> Vec<Vec<f64>> {
     let mut pts = vec![vec![0.0; dim]; n];
     for k in 0..dim {

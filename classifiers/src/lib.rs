@@ -324,11 +324,8 @@ mod tests {
         TrainSet::new(x, 2, y, 2, (0..n).map(|i| (i / 8) as u32).collect()).unwrap()
     }
 
-    /// `fit_reporting` is `fit` (same model from the same RNG), and `tune`
-    /// chooses what it reports, without fitting.
-    #[test]
-    fn tuning_reports_what_the_fit_used() {
-        let data = noisy();
+    /// Short searches: 6 Bayesian evaluations for the SVM, 4 for the MLP.
+    fn short_searches() -> ModelParams {
         let mut p = ModelParams::default();
         p.svm.tuning = svm::SvmTuning::Bayes {
             n_evals: 6,
@@ -343,6 +340,15 @@ mod tests {
             lambda_lo: 1e-6,
             lambda_hi: 1e-1,
         };
+        p
+    }
+
+    /// `fit_reporting` is `fit` (same model from the same RNG), and `tune`
+    /// chooses what it reports, without fitting.
+    #[test]
+    fn tuning_reports_what_the_fit_used() {
+        let data = noisy();
+        let p = short_searches();
         for kind in [ModelKind::Svm, ModelKind::Mlp] {
             let json = |m: &AnyModel| serde_json::to_string(m).unwrap();
             let plain = fit(kind, &p, &data, &mut ChaCha8Rng::seed_from_u64(3)).unwrap();
@@ -390,20 +396,7 @@ mod tests {
     #[test]
     fn observed_tuning_counts_each_evaluation_and_fits_the_same_model() {
         let data = noisy();
-        let mut p = ModelParams::default();
-        p.svm.tuning = svm::SvmTuning::Bayes {
-            n_evals: 6,
-            scale_lo: 0.1,
-            scale_hi: 10.0,
-            c_lo: 0.01,
-            c_hi: 100.0,
-        };
-        p.mlp.tuning = mlp::MlpTuning::Bayes {
-            n_evals: 4,
-            tune_lambda: false,
-            lambda_lo: 1e-6,
-            lambda_hi: 1e-1,
-        };
+        let mut p = short_searches();
         let json = |m: &AnyModel| serde_json::to_string(m).unwrap();
         for (kind, n) in [
             (ModelKind::Svm, 6),

@@ -22,7 +22,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::bayesopt::{self, BayesOptParams, Dim, OnEval};
+use crate::bayesopt::{self, Dim, OnEval};
 use crate::cv::grouped_stratified_kfold;
 use crate::{Classifier, Error, Result, TrainSet};
 
@@ -219,13 +219,7 @@ impl MlpValidParams {
         rng: &mut ChaCha8Rng,
         on_eval: OnEval<'_>,
     ) -> Result<MlpChoice> {
-        data.validate()?;
-        if data.n_classes < 2 || data.n_classes > MAX_WIDTH {
-            return Err(Error::InvalidData(format!(
-                "MLP needs 2..={MAX_WIDTH} classes, got {}",
-                data.n_classes
-            )));
-        }
+        data.validate_classes("MLP", MAX_WIDTH)?;
         let p = &self.0;
         let (a1, a2, lambda) = match p.tuning {
             MlpTuning::None => (p.a1, p.a2, p.lambda),
@@ -240,12 +234,6 @@ impl MlpValidParams {
                 if tune_lambda {
                     space.push(Dim::log(lambda_lo, lambda_hi));
                 }
-                let opt = BayesOptParams {
-                    n_evals,
-                    n_init: n_evals.min(5),
-                    ..BayesOptParams::default()
-                }
-                .check()?;
                 // One initialisation seed per evaluation, drawn up front.
                 let seeds: Vec<u64> = (0..n_evals).map(|_| rng.random()).collect();
                 let mut k = 0;
@@ -255,18 +243,15 @@ impl MlpValidParams {
                 if tune_lambda {
                     default.push(p.lambda);
                 }
-                let inside = default
-                    .iter()
-                    .zip(&space)
-                    .all(|(&v, d)| v >= d.lo && v <= d.hi);
-                let res = opt.minimize_from(
+                let res = bayesopt::minimize_from_default(
+                    n_evals,
                     &space,
-                    inside.then_some(&default[..]),
+                    &default,
                     |v| {
                         let lambda = if tune_lambda { v[2] } else { p.lambda };
                         let seed = seeds[k.min(n_evals - 1)];
                         k += 1;
-                        let loss = bayesopt::cv_loss(data, &folds, |t| {
+                        bayesopt::cv_loss(data, &folds, |t| {
                             use rand::SeedableRng;
                             fit_net(
                                 t,
@@ -276,10 +261,9 @@ impl MlpValidParams {
                                 p,
                                 &mut ChaCha8Rng::seed_from_u64(seed),
                             )
-                        });
-                        on_eval(k, n_evals);
-                        loss
+                        })
                     },
+                    on_eval,
                     rng,
                 )?;
                 let lambda = if tune_lambda { res.best_x[2] } else { p.lambda };

@@ -29,7 +29,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::bayesopt::{self, BayesOptParams, Dim, OnEval};
+use crate::bayesopt::{self, Dim, OnEval};
 use crate::cv::grouped_stratified_kfold;
 use crate::{Classifier, Error, Result, TrainSet};
 
@@ -331,13 +331,7 @@ impl SvmValidParams {
         rng: &mut ChaCha8Rng,
         on_eval: OnEval<'_>,
     ) -> Result<SvmChoice> {
-        data.validate()?;
-        if data.n_classes < 2 || data.n_classes > MAX_CLASSES {
-            return Err(Error::InvalidData(format!(
-                "SVM-ECOC needs 2..={MAX_CLASSES} classes, got {}",
-                data.n_classes
-            )));
-        }
+        data.validate_classes("SVM-ECOC", MAX_CLASSES)?;
         let p = &self.0;
         let auto = auto_scale(data);
         let base = match p.kernel_scale {
@@ -377,29 +371,14 @@ impl SvmValidParams {
                     Dim::log(base * scale_lo, base * scale_hi),
                     Dim::log(*c_lo, *c_hi),
                 ];
-                let opt = BayesOptParams {
-                    n_evals: *n_evals,
-                    n_init: (*n_evals).min(5),
-                    ..BayesOptParams::default()
-                }
-                .check()?;
                 // The untuned model (scale `base`, C = box_constraint) is a
                 // candidate: tuning never returns worse than it.
-                let default = [base, p.box_constraint];
-                let inside = default
-                    .iter()
-                    .zip(&space)
-                    .all(|(&v, d)| v >= d.lo && v <= d.hi);
-                let mut done = 0;
-                let res = opt.minimize_from(
+                let res = bayesopt::minimize_from_default(
+                    *n_evals,
                     &space,
-                    inside.then_some(&default[..]),
-                    |v| {
-                        let loss = bayesopt::cv_loss(data, &folds, |t| fit_ecoc(t, v[0], v[1], p));
-                        done += 1;
-                        on_eval(done, *n_evals);
-                        loss
-                    },
+                    &[base, p.box_constraint],
+                    |v| bayesopt::cv_loss(data, &folds, |t| fit_ecoc(t, v[0], v[1], p)),
+                    on_eval,
                     rng,
                 )?;
                 (res.best_x[0], res.best_x[1])

@@ -80,6 +80,19 @@ impl TrainSet {
         Ok(())
     }
 
+    /// [`TrainSet::validate`], and that `model` (as named in the error) can
+    /// fit its class count: 2 ..= `max`.
+    pub fn validate_classes(&self, model: &str, max: usize) -> Result<()> {
+        self.validate()?;
+        if self.n_classes < 2 || self.n_classes > max {
+            return Err(Error::InvalidData(format!(
+                "{model} needs 2..={max} classes, got {}",
+                self.n_classes
+            )));
+        }
+        Ok(())
+    }
+
     /// Number of samples (rows).
     #[must_use]
     pub fn len(&self) -> usize {

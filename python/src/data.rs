@@ -345,20 +345,10 @@ fn train_model(
                     .map_err(|e| rust_err(&e))?,
                 );
             }
-            let n_test = prep.n_test();
             recognizer::ModelFile::new(pipe.clone(), mp)
                 .save(&out)
                 .map_err(|e| err(format!("cannot write model {}: {}", out.display(), crate::chain(&e))))?;
-            Ok(format!(
-                "trained {kind} on {} training interactions ({} held out), {} windows, {} features -> {} ({}); wrote {}",
-                trials.len() - n_test,
-                n_test,
-                pipe.n_train_windows,
-                pipe.feature_names.len(),
-                pipe.reducer.out_dim(),
-                params.reduce,
-                out.display()
-            ))
+            Ok(pipe.training_summary(kind, &prep, &out))
         })
     })
 }

@@ -465,6 +465,28 @@ pub struct PredictScratch {
 }
 
 impl<M: Classifier> Pipeline<M> {
+    /// The line `comanip train` prints and the Python bindings'
+    /// `train_model` returns for a model of family `kind` trained with the
+    /// split of `prep` and written to `out`: the interactions trained on and
+    /// held out, the windows, the features and what the reduction kept.
+    pub fn training_summary(
+        &self,
+        kind: impl std::fmt::Display,
+        prep: &Prepared,
+        out: &std::path::Path,
+    ) -> String {
+        let n_test = prep.n_test();
+        format!(
+            "trained {kind} on {} training interactions ({n_test} held out), {} windows, {} features -> {} ({}); wrote {}",
+            prep.is_test().len() - n_test,
+            self.n_train_windows,
+            self.feature_names.len(),
+            self.reducer.out_dim(),
+            self.params.reduce,
+            out.display()
+        )
+    }
+
     /// Number of goals the recognizer was trained for.
     #[must_use]
     pub fn n_goals(&self) -> usize {

@@ -127,21 +127,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             },
         )?);
     }
-    let n_test = prep.n_test();
     ModelFile::new(pipe.clone(), mp)
         .save(&args.out)
         .with_context(|| format!("cannot write model {}", args.out.display()))?;
     progress.say("done");
-    outln!(
-        "trained {kind} on {} training interactions ({} held out), {} windows, {} features -> {} ({}); wrote {}",
-        trials.len() - n_test,
-        n_test,
-        pipe.n_train_windows,
-        pipe.feature_names.len(),
-        pipe.reducer.out_dim(),
-        params.reduce,
-        args.out.display()
-    )?;
+    outln!("{}", pipe.training_summary(kind, &prep, &args.out))?;
     // Say what the model's own tuning chose, and when it kept the default.
     if let Some(t) = tuned {
         outln!("{t}")?;

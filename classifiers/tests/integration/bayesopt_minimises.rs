@@ -192,3 +192,47 @@ fn a_start_point_is_evaluated_first_and_never_beaten_by_a_worse_one() {
         )
         .is_err());
 }
+
+/// The search both tunings run (`minimize_from_default`): the default is
+/// its first point when inside the box and not one of them otherwise; each
+/// evaluation is told, and it is what `minimize_from` with the same budget
+/// and design finds.
+#[test]
+fn the_tunings_search_starts_from_an_inside_default_and_tells_each_evaluation() {
+    use classifiers::bayesopt::minimize_from_default;
+    let space = [Dim::linear(-5.0, 10.0), Dim::linear(0.0, 15.0)];
+    for (default, inside) in [([2.0, 3.0], true), ([20.0, 3.0], false)] {
+        let seen = std::cell::RefCell::new(Vec::new());
+        let r = minimize_from_default(
+            7,
+            &space,
+            &default,
+            |x| Ok(branin(x)),
+            &|done, total| seen.borrow_mut().push((done, total)),
+            &mut ChaCha8Rng::seed_from_u64(4),
+        )
+        .unwrap();
+        assert_eq!(
+            seen.into_inner(),
+            (1..=7).map(|k| (k, 7)).collect::<Vec<_>>()
+        );
+        assert_eq!(r.ys.len(), 7);
+        assert_eq!(r.xs[0] == default, inside, "{:?}", r.xs[0]);
+        assert_eq!(r.start_y.is_some(), inside);
+        let direct = BayesOptParams {
+            n_evals: 7,
+            n_init: 5,
+            ..BayesOptParams::default()
+        }
+        .check()
+        .unwrap()
+        .minimize_from(
+            &space,
+            inside.then_some(&default[..]),
+            |x| Ok(branin(x)),
+            &mut ChaCha8Rng::seed_from_u64(4),
+        )
+        .unwrap();
+        assert_eq!(r, direct);
+    }
+}
