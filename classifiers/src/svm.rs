@@ -29,7 +29,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::bayesopt::{self, BayesOptParams, Dim};
+use crate::bayesopt::{self, Dim, OnEval};
 use crate::cv::grouped_stratified_kfold;
 use crate::{Classifier, Error, Result, TrainSet};
 
@@ -320,13 +320,18 @@ impl SvmValidParams {
     /// tuning's choice, or the untuned values when tuning is off. Runs the
     /// cross-validated search only, not the final fit.
     pub fn tune(&self, data: &TrainSet, rng: &mut ChaCha8Rng) -> Result<SvmChoice> {
-        data.validate()?;
-        if data.n_classes < 2 || data.n_classes > MAX_CLASSES {
-            return Err(Error::InvalidData(format!(
-                "SVM-ECOC needs 2..={MAX_CLASSES} classes, got {}",
-                data.n_classes
-            )));
-        }
+        self.tune_observed(data, rng, &|_, _| {})
+    }
+
+    /// [`SvmValidParams::tune`], telling `on_eval` of each cross-validated
+    /// evaluation (the same choice from the same `rng`).
+    pub fn tune_observed(
+        &self,
+        data: &TrainSet,
+        rng: &mut ChaCha8Rng,
+        on_eval: OnEval<'_>,
+    ) -> Result<SvmChoice> {
+        data.validate_classes("SVM-ECOC", MAX_CLASSES)?;
         let p = &self.0;
         let auto = auto_scale(data);
         let base = match p.kernel_scale {
@@ -339,10 +344,14 @@ impl SvmValidParams {
             SvmTuning::Grid { scales, cs } => {
                 let folds = grouped_stratified_kfold(&data.groups, &data.y, p.folds, rng)?;
                 let mut best = (f64::INFINITY, base, p.box_constraint);
+                let total = scales.len() * cs.len();
+                let mut done = 0;
                 for &sf in scales {
                     for &c in cs {
                         let err =
                             bayesopt::cv_loss(data, &folds, |t| fit_ecoc(t, base * sf, c, p))?;
+                        done += 1;
+                        on_eval(done, total);
                         if err < best.0 {
                             best = (err, base * sf, c);
                         }
@@ -362,23 +371,14 @@ impl SvmValidParams {
                     Dim::log(base * scale_lo, base * scale_hi),
                     Dim::log(*c_lo, *c_hi),
                 ];
-                let opt = BayesOptParams {
-                    n_evals: *n_evals,
-                    n_init: (*n_evals).min(5),
-                    ..BayesOptParams::default()
-                }
-                .check()?;
                 // The untuned model (scale `base`, C = box_constraint) is a
                 // candidate: tuning never returns worse than it.
-                let default = [base, p.box_constraint];
-                let inside = default
-                    .iter()
-                    .zip(&space)
-                    .all(|(&v, d)| v >= d.lo && v <= d.hi);
-                let res = opt.minimize_from(
+                let res = bayesopt::minimize_from_default(
+                    *n_evals,
                     &space,
-                    inside.then_some(&default[..]),
+                    &[base, p.box_constraint],
                     |v| bayesopt::cv_loss(data, &folds, |t| fit_ecoc(t, v[0], v[1], p)),
+                    on_eval,
                     rng,
                 )?;
                 (res.best_x[0], res.best_x[1])
