@@ -18,9 +18,9 @@
 //! only the hyper-parameter search of the models that tune themselves (SVM,
 //! MLP) and [`fit_reporting`] fits and says what the search chose
 //! ([`Tuned`], including when it kept the default); [`fit_observed`] does
-//! the same and tells a callback of each evaluation of the search (progress). [`tree`] holds the
-//! forest's weighted CART trees and the once-per-fit column sort that
-//! AdaBoost's stumps also use.
+//! the same and tells a callback of each evaluation of the search
+//! (progress). [`tree`] holds the forest's weighted CART trees and the
+//! once-per-fit column sort that AdaBoost's stumps also use.
 //!
 //! ```
 //! use classifiers::{fit, AnyModel, Classifier, ModelKind, ModelParams, TrainSet};
