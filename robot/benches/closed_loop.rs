@@ -12,6 +12,14 @@
 //! leader 22.5 ms (0.88x), recognizer 26.9 ms (1.05x, the recognizer at
 //! 200 Hz inside the loop). The bound is 1.2x. The robot's side is
 //! cheaper than a virtual person's, and the recognizer costs what it saves.
+//!
+//! Re-measured in session 10, with the `travel` controller and the
+//! recognizer controller's checks against the tray's motion, four runs one
+//! after the other (two with a build beside them, two idle): the
+//! recognizer's ratio to open loop 1.08, 1.25, 1.15, 1.13 (median 1.14),
+//! travel's 1.14, 1.21, 1.05, 0.88. This machine is noisy: open loop alone
+//! ranged 21.4-25.5 ms over the runs, and the leader took 37.8 ms in one
+//! idle run and 23.2-26.2 ms in the others.
 use criterion::{criterion_group, criterion_main, Criterion};
 use recording::GoalConfig;
 use robot::closed_loop::build_controller;
