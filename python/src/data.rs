@@ -328,10 +328,11 @@ fn train_model(
         guard("train_model", || {
             let mp = ModelParams::default();
             let trials = recognizer::load_dataset(&data).map_err(|e| rust_err(&e))?;
-            let (mut pipe, prep) = recognizer::pipeline::train(&trials, &params, seed, |ts, rng| {
-                Ok(recognizer::classifiers::fit(kind, &mp, ts, rng)?)
-            })
-            .map_err(|e| rust_err(&e))?;
+            let (mut pipe, prep) =
+                recognizer::pipeline::train(&trials, &params, seed, |ts, rng| {
+                    Ok(recognizer::classifiers::fit(kind, &mp, ts, rng)?)
+                })
+                .map_err(|e| rust_err(&e))?;
             if strength_horizon > 0.0 {
                 pipe.strength = Some(
                     recognizer::strength::train_strength(
@@ -347,7 +348,13 @@ fn train_model(
             }
             recognizer::ModelFile::new(pipe.clone(), mp)
                 .save(&out)
-                .map_err(|e| err(format!("cannot write model {}: {}", out.display(), crate::chain(&e))))?;
+                .map_err(|e| {
+                    err(format!(
+                        "cannot write model {}: {}",
+                        out.display(),
+                        crate::chain(&e)
+                    ))
+                })?;
             Ok(pipe.training_summary(kind, &prep, &out))
         })
     })
