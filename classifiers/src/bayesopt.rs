@@ -87,7 +87,7 @@ impl Dim {
 }
 
 /// Told after each cross-validated evaluation of a hyper-parameter search
-/// (the SVM's and the MLP's `tune_observed`) how many of its evaluations are
+/// (the SVM's and the MLP's `tune`) how many of its evaluations are
 /// done and how many there are in all, for a progress line; what the search
 /// chooses does not depend on it.
 pub type OnEval<'a> = &'a dyn Fn(usize, usize);

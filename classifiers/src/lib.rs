@@ -17,9 +17,8 @@
 //! part of [`ModelParams`] and fits it into an [`AnyModel`]; [`tune`] runs
 //! only the hyper-parameter search of the models that tune themselves (SVM,
 //! MLP) and [`fit_reporting`] fits and says what the search chose
-//! ([`Tuned`], including when it kept the default); [`fit_observed`] does
-//! the same and tells a callback of each evaluation of the search
-//! (progress). [`tree`] holds the forest's weighted CART trees and the
+//! ([`Tuned`], including when it kept the default) and tells a callback of
+//! each evaluation of the search (progress). [`tree`] holds the forest's weighted CART trees and the
 //! once-per-fit column sort that AdaBoost's stumps also use.
 //!
 //! ```
@@ -196,27 +195,26 @@ pub fn tune(
         return Ok(None);
     }
     Ok(match kind {
-        ModelKind::Svm => Some(Tuned::Svm(params.svm.check()?.tune(data, rng)?)),
-        ModelKind::Mlp => Some(Tuned::Mlp(params.mlp.check()?.tune(data, rng)?)),
+        ModelKind::Svm => Some(Tuned::Svm(params.svm.check()?.tune(
+            data,
+            rng,
+            &|_, _| {},
+        )?)),
+        ModelKind::Mlp => Some(Tuned::Mlp(params.mlp.check()?.tune(
+            data,
+            rng,
+            &|_, _| {},
+        )?)),
         ModelKind::Adaboost | ModelKind::Forest => None,
     })
 }
 
 /// [`fit`], also returning what the tuning chose (`None` for a model that
-/// does not tune itself): the same model, from one search.
+/// does not tune itself): the same model, from one search. `on_eval` is told
+/// of each cross-validated evaluation of the tuning (never for a model that
+/// does not tune itself), for a progress line while the search runs; it
+/// changes neither the model nor the choice.
 pub fn fit_reporting(
-    kind: ModelKind,
-    params: &ModelParams,
-    data: &TrainSet,
-    rng: &mut ChaCha8Rng,
-) -> Result<(AnyModel, Option<Tuned>)> {
-    fit_observed(kind, params, data, rng, &|_, _| {})
-}
-
-/// [`fit_reporting`], telling `on_eval` of each cross-validated evaluation of
-/// the tuning (never for a model that does not tune itself): the same model
-/// and choice from the same `rng`, for a progress line while the search runs.
-pub fn fit_observed(
     kind: ModelKind,
     params: &ModelParams,
     data: &TrainSet,
@@ -226,12 +224,12 @@ pub fn fit_observed(
     match kind {
         ModelKind::Svm if tunes(kind, params) => {
             let p = params.svm.check()?;
-            let c = p.tune_observed(data, rng, on_eval)?;
+            let c = p.tune(data, rng, on_eval)?;
             Ok((AnyModel::Svm(p.fit_chosen(data, &c)?), Some(Tuned::Svm(c))))
         }
         ModelKind::Mlp if tunes(kind, params) => {
             let p = params.mlp.check()?;
-            let c = p.tune_observed(data, rng, on_eval)?;
+            let c = p.tune(data, rng, on_eval)?;
             Ok((
                 AnyModel::Mlp(p.fit_chosen(data, &c, rng)?),
                 Some(Tuned::Mlp(c)),
@@ -352,8 +350,14 @@ mod tests {
         for kind in [ModelKind::Svm, ModelKind::Mlp] {
             let json = |m: &AnyModel| serde_json::to_string(m).unwrap();
             let plain = fit(kind, &p, &data, &mut ChaCha8Rng::seed_from_u64(3)).unwrap();
-            let (reported, tuned) =
-                fit_reporting(kind, &p, &data, &mut ChaCha8Rng::seed_from_u64(3)).unwrap();
+            let (reported, tuned) = fit_reporting(
+                kind,
+                &p,
+                &data,
+                &mut ChaCha8Rng::seed_from_u64(3),
+                &|_, _| {},
+            )
+            .unwrap();
             assert_eq!(json(&plain), json(&reported), "{kind}");
             let tuned = tuned.unwrap();
             let searched = tune(kind, &p, &data, &mut ChaCha8Rng::seed_from_u64(3))
@@ -404,7 +408,7 @@ mod tests {
             (ModelKind::Adaboost, 0),
         ] {
             let seen = std::sync::Mutex::new(Vec::new());
-            let (observed, tuned) = fit_observed(
+            let (observed, tuned) = fit_reporting(
                 kind,
                 &p,
                 &data,
@@ -412,8 +416,14 @@ mod tests {
                 &|done, total| seen.lock().unwrap().push((done, total)),
             )
             .unwrap();
-            let (silent, silent_tuned) =
-                fit_reporting(kind, &p, &data, &mut ChaCha8Rng::seed_from_u64(3)).unwrap();
+            let (silent, silent_tuned) = fit_reporting(
+                kind,
+                &p,
+                &data,
+                &mut ChaCha8Rng::seed_from_u64(3),
+                &|_, _| {},
+            )
+            .unwrap();
             assert_eq!(json(&observed), json(&silent), "{kind}");
             assert_eq!(tuned, silent_tuned, "{kind}");
             let expected: Vec<(usize, usize)> = (1..=n).map(|k| (k, n)).collect();
@@ -425,7 +435,7 @@ mod tests {
             cs: vec![1.0, 10.0, 100.0],
         };
         let seen = std::sync::Mutex::new(Vec::new());
-        fit_observed(
+        fit_reporting(
             ModelKind::Svm,
             &p,
             &data,

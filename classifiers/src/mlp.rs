@@ -188,7 +188,7 @@ impl MlpValidParams {
 
     /// Tunes (if asked) and fits the network.
     pub fn fit(&self, data: &TrainSet, rng: &mut ChaCha8Rng) -> Result<MlpModel> {
-        let c = self.tune(data, rng)?;
+        let c = self.tune(data, rng, &|_, _| {})?;
         self.fit_chosen(data, &c, rng)
     }
 
@@ -207,13 +207,9 @@ impl MlpValidParams {
     /// with: the tuning's choice, or the untuned values when tuning is off.
     /// Runs the cross-validated search only, not the final fit (which
     /// [`MlpValidParams::fit`] initialises from `rng` as left by this).
-    pub fn tune(&self, data: &TrainSet, rng: &mut ChaCha8Rng) -> Result<MlpChoice> {
-        self.tune_observed(data, rng, &|_, _| {})
-    }
-
-    /// [`MlpValidParams::tune`], telling `on_eval` of each cross-validated
-    /// evaluation (the same choice from the same `rng`).
-    pub fn tune_observed(
+    /// `on_eval` is told of each cross-validated evaluation (progress; it
+    /// does not change the choice).
+    pub fn tune(
         &self,
         data: &TrainSet,
         rng: &mut ChaCha8Rng,

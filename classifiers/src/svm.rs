@@ -307,7 +307,7 @@ impl SvmValidParams {
     /// Tunes (if asked) and fits the SVM-ECOC. The RNG drives only the
     /// tuning (fold assignment, optimiser); the SMO itself is deterministic.
     pub fn fit(&self, data: &TrainSet, rng: &mut ChaCha8Rng) -> Result<SvmModel> {
-        let choice = self.tune(data, rng)?;
+        let choice = self.tune(data, rng, &|_, _| {})?;
         self.fit_chosen(data, &choice)
     }
 
@@ -319,13 +319,9 @@ impl SvmValidParams {
     /// The kernel scale and `C` that [`SvmValidParams::fit`] fits with: the
     /// tuning's choice, or the untuned values when tuning is off. Runs the
     /// cross-validated search only, not the final fit.
-    pub fn tune(&self, data: &TrainSet, rng: &mut ChaCha8Rng) -> Result<SvmChoice> {
-        self.tune_observed(data, rng, &|_, _| {})
-    }
-
-    /// [`SvmValidParams::tune`], telling `on_eval` of each cross-validated
-    /// evaluation (the same choice from the same `rng`).
-    pub fn tune_observed(
+    /// `on_eval` is told of each cross-validated evaluation (progress; it
+    /// does not change the choice).
+    pub fn tune(
         &self,
         data: &TrainSet,
         rng: &mut ChaCha8Rng,

@@ -105,7 +105,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             ts.n_features
         ));
         let on_eval = |done, total| progress.step(&stage, done, total);
-        let (model, t) = recognizer::classifiers::fit_observed(kind, &mp, ts, rng, &on_eval)?;
+        let (model, t) = recognizer::classifiers::fit_reporting(kind, &mp, ts, rng, &on_eval)?;
         tuned = t;
         Ok(model)
     })?;
@@ -123,7 +123,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     ts.len()
                 ));
                 let on_eval = |done, total| progress.step(&stage, done, total);
-                Ok(recognizer::classifiers::fit_observed(kind, &mp, ts, rng, &on_eval)?.0)
+                Ok(recognizer::classifiers::fit_reporting(kind, &mp, ts, rng, &on_eval)?.0)
             },
         )?);
     }

@@ -215,27 +215,19 @@ fn reproduce_and_sweep_refuse_an_unwritable_out_before_any_work() {
     let under_file = file.join("results");
     let fresh = tmp.path().join("new/results");
     let proc_x = std::path::Path::new("/proc/x");
-    let reproduce = |out: &std::path::Path| -> Vec<std::ffi::OsString> {
-        ["reproduce", "--quick", "--out"]
-            .map(Into::into)
-            .into_iter()
-            .chain([out.into()])
-            .collect()
-    };
-    let sweep = |out: &std::path::Path| -> Vec<std::ffi::OsString> {
-        [
-            "sweep",
-            "--quick",
-            "--param",
-            "variability.gait_scale",
-            "--values",
-            "0,1",
-            "--out",
-        ]
-        .map(Into::into)
-        .into_iter()
-        .chain([out.into()])
-        .collect()
+    let reproduce = |out: &std::path::Path| with_out(&["reproduce", "--quick"], out);
+    let sweep = |out: &std::path::Path| {
+        with_out(
+            &[
+                "sweep",
+                "--quick",
+                "--param",
+                "variability.gait_scale",
+                "--values",
+                "0,1",
+            ],
+            out,
+        )
     };
     // the output folder would do, the reference's folder would not: the
     // folders made while checking are removed again
@@ -261,21 +253,19 @@ fn closed_loop_refuses_an_unwritable_out_before_any_simulation() {
     let proc_x = std::path::Path::new("/proc/x");
     // 150 trials on one worker: the human-human trials that ran before the
     // output folder was looked at took far longer than the 3 s allowed
-    let closed_loop = |out: &std::path::Path| -> Vec<std::ffi::OsString> {
-        [
-            "closed-loop",
-            "--controller",
-            "follower",
-            "--trials",
-            "150",
-            "--jobs",
-            "1",
-            "--out",
-        ]
-        .map(Into::into)
-        .into_iter()
-        .chain([out.into()])
-        .collect()
+    let closed_loop = |out: &std::path::Path| {
+        with_out(
+            &[
+                "closed-loop",
+                "--controller",
+                "follower",
+                "--trials",
+                "150",
+                "--jobs",
+                "1",
+            ],
+            out,
+        )
     };
     let mut forced = closed_loop(&under_file);
     forced.push("--force".into());
@@ -286,6 +276,14 @@ fn closed_loop_refuses_an_unwritable_out_before_any_simulation() {
         (forced, &under_file),
     ];
     refuse_before_any_work(tmp.path(), &file, cases);
+}
+
+/// The command line `args` followed by `--out OUT`.
+fn with_out(args: &[&str], out: &std::path::Path) -> Vec<std::ffi::OsString> {
+    args.iter()
+        .map(Into::into)
+        .chain(["--out".into(), out.into()])
+        .collect()
 }
 
 /// Runs each of `cases` (a command line, the path its error must name) in
