@@ -35,7 +35,32 @@
 //!     against it or across it, above `insist_force` for `insist_time`) it
 //!     yields, follows for `listen_time`, and then leads toward the goal a
 //!     recognized label names (other than the one it yielded) or the one
-//!     the person's force then points at best.
+//!     the person's force then points at best;
+//!   - **axial give**: the part of its lead along the tray that pulls the
+//!     handles apart fades out as the stretch it feels nears
+//!     `stretch_bound` (6 N).
+//!
+//! Why the give: leading a follower person (who must infer the goal) to a
+//! side goal, the robot's base moved along the tray axis at the lead speed
+//! while the person's stance lags behind its hand until a side-step
+//! (`agents`' stance reach), and the stretch built to 10-15 N in mid-carry
+//! before the step released it (default study, trial t0028: 15.6 N at 3.3 s
+//! after the beep). A human leader cannot do that: its own walk along the
+//! tray fades within its reach (a stretch of `K * stance_reach`, 6-9 N), so
+//! 6 N is the low end of what a human leader's stance allows. Default study,
+//! model `comanip train --data D --model adaboost --seed 2023`, 71 follower
+//! people, median peak stretch without the give / with bounds 4, 5, 6, 8,
+//! 10, 12 N: 6.81 / 5.2, 5.3, 5.36, 5.5, 5.6, 5.9 N (the same person with a
+//! human leader: 6.59 N), reaching a goal 97.2 / 94.4, 94.4, 95.8, 95.8,
+//! 95.8, 97.2 % (timeouts 2.8 % at 6 N as without, one trial more at 8 and
+//! 10 N: they come and go with single trials); hard people reach their goal
+//! in 99.2 / 98.8 % (6 N), time to goal 5.56 s either way. Giving way in
+//! compression too (the lead toward the person fading as the tray is
+//! pushed together) was tried and left out: at 8 N, 7 % timeouts (the tray
+//! turned on the approach and the robot could no longer push it there).
+//! Lowering the cruising speed while the person holds back along the lead
+//! (pace matching, 1.5-2 N deadband) changed nothing (6.77-6.82 N): the
+//! stretch is along the tray, not along the way.
 //!
 //! Why the checks: the recognizer is trained on human-human dyads, and with
 //! the robot as partner its early labels depend on the model's seed. Default
@@ -320,6 +345,13 @@ pub struct RecognizerTuning {
     /// Time constant of the person's mean force that a switch is checked
     /// against (longer than a gait cycle, about 0.55 s), s.
     pub push_tau: f64,
+    /// Axial give: the stretch (internal force along the tray, estimated
+    /// from the wrist force and the person's) at which the part of the lead
+    /// along the tray that builds it has faded out, N. `f64::INFINITY`
+    /// turns the give off.
+    pub stretch_bound: f64,
+    /// Time constant of the stretch estimate the give reads, s.
+    pub stretch_tau: f64,
 }
 
 impl Default for RecognizerTuning {
@@ -334,6 +366,8 @@ impl Default for RecognizerTuning {
             heading_travel: 0.02,
             follow_travel: 0.05,
             push_tau: 1.0,
+            stretch_bound: 6.0,
+            stretch_tau: 0.1,
         }
     }
 }
@@ -357,6 +391,8 @@ pub struct RecognizerController<'a> {
     start: Option<[f64; 3]>,
     /// The person's horizontal force, averaged over `push_tau`.
     push: Vector2<f64>,
+    /// The stretch along the tray, averaged over `stretch_tau`, N.
+    stretch: f64,
     lead: LeadProfile,
 }
 
@@ -409,6 +445,7 @@ impl<'a> RecognizerController<'a> {
             yielded_at: None,
             start: None,
             push: Vector2::zeros(),
+            stretch: 0.0,
             lead: LeadProfile::default(),
         }
     }
@@ -417,6 +454,39 @@ impl<'a> RecognizerController<'a> {
     #[must_use]
     pub fn recognized(&self) -> Label {
         self.recognized
+    }
+
+    /// The axial give: the part of `lead` along the tray that would build
+    /// the stretch further fades out as the stretch nears `stretch_bound`
+    /// (a person side-steps more slowly than a robot base moves; a human
+    /// partner's walk along the tray is bounded by its reach in the same
+    /// way). Updates the stretch estimate.
+    fn axial_give(&mut self, obs: &Observation, lead: [f64; 2]) -> [f64; 2] {
+        // Along the tray from the person's handle (1) to the robot's (2);
+        // the stretch is positive when the handles are pulled apart.
+        let axis = Vector2::new(
+            obs.handle_position[0] - obs.partner_position[0],
+            obs.handle_position[1] - obs.partner_position[1],
+        );
+        let len = axis.norm();
+        if len < 1e-6 {
+            return lead;
+        }
+        let u = axis / len;
+        let f2 = Vector2::new(obs.wrist_force[0], obs.wrist_force[1]);
+        let f1 = Vector2::new(obs.partner_force[0], obs.partner_force[1]);
+        let s = (f2 - f1).dot(&u);
+        let dt = self.ctx.control_dt;
+        self.stretch += (s - self.stretch) * (dt / self.tuning.stretch_tau).min(1.0);
+        let l = Vector2::from(lead);
+        let along = l.dot(&u);
+        // Moving away from the person stretches the tray.
+        if along <= 0.0 || self.stretch <= 0.0 {
+            return lead;
+        }
+        let keep = (1.0 - self.stretch / self.tuning.stretch_bound).clamp(0.0, 1.0);
+        let l = l - u * (along * (1.0 - keep));
+        [l.x, l.y]
     }
 }
 
@@ -681,10 +751,11 @@ impl Controller for RecognizerController<'_> {
                 );
             }
         }
+        let lead = self
+            .lead
+            .step(&self.ctx, obs.tray_position, self.commit.target);
         Command {
-            lead: self
-                .lead
-                .step(&self.ctx, obs.tray_position, self.commit.target),
+            lead: self.axial_give(obs, lead),
         }
     }
 
@@ -978,6 +1049,50 @@ mod tests {
             prev = p.step(&c, [2.4, 0.0, 0.9], Some(2));
         }
         assert_eq!(prev, [0.0, 0.0]);
+    }
+
+    #[test]
+    fn the_axial_give_fades_a_lead_that_stretches_the_tray_and_nothing_else() {
+        let mut r = RecognizerController::travel(ctx(), RecognizerTuning::default());
+        let bound = r.tuning.stretch_bound;
+        // The person at y = -0.33, the robot at +0.33: the tray axis is +y.
+        // Both pull the handles apart with `s / 2` each: a stretch of `s`.
+        let obs = |s: f64| Observation {
+            time: 2.0,
+            wrist_force: [0.0, 0.5 * s, 0.0],
+            handle_position: [0.0, 0.33, 0.9],
+            handle_velocity: [0.0; 3],
+            tray_position: [0.0, 0.0, 0.9],
+            tray_velocity: [0.0; 3],
+            tray_acceleration: [0.0; 3],
+            partner_position: [0.0, -0.33, 0.9],
+            partner_velocity: [0.0; 3],
+            partner_force: [0.0, -0.5 * s, 0.0],
+            carrying: true,
+        };
+        let settle = |r: &mut RecognizerController, s: f64, lead: [f64; 2]| {
+            let mut out = lead;
+            for _ in 0..400 {
+                out = r.axial_give(&obs(s), lead);
+            }
+            out
+        };
+        // No stretch: the lead is left alone.
+        assert_eq!(settle(&mut r, 0.0, [0.6, 0.5]), [0.6, 0.5]);
+        // Half the bound: half of the part away from the person is kept,
+        // all of the part across the tray.
+        let l = settle(&mut r, 0.5 * bound, [0.6, 0.5]);
+        assert!(
+            (l[0] - 0.6).abs() < 1e-9 && (l[1] - 0.25).abs() < 1e-6,
+            "{l:?}"
+        );
+        // At the bound the part away from the person is gone ...
+        let l = settle(&mut r, bound, [0.6, 0.5]);
+        assert!((l[0] - 0.6).abs() < 1e-9 && l[1].abs() < 1e-6, "{l:?}");
+        // ... but a lead toward the person (easing the stretch) is kept,
+        assert_eq!(settle(&mut r, bound, [0.6, -0.5]), [0.6, -0.5]);
+        // and a compressed tray does not hold back a lead away from it.
+        assert_eq!(settle(&mut r, -bound, [0.6, 0.5]), [0.6, 0.5]);
     }
 
     #[test]

@@ -186,6 +186,7 @@ impl Report {
         let hh_hard_same = find(hh, "hard", Relation::SameGoal.name());
         let hh_same = find(hh, "any", Relation::SameGoal.name());
         let hh_soft_conflict = find(hh, "soft", Relation::DifferentGoals.name());
+        let hh_follower = find(hh, "follower", Relation::WithFollower.name());
         let follower_hard = find("follower", "hard", "all");
         let mut targets = Vec::new();
         for (name, _) in robot {
@@ -244,6 +245,19 @@ impl Report {
                 fol.as_ref().and_then(|r| r.peak_stretch),
                 hh_same.as_ref().and_then(|r| r.peak_stretch),
                 "human-human same-goal dyads",
+                true,
+            ));
+            // The same bound against the honest reference: a follower person
+            // has no goal and infers it from the motion, so it lags and is
+            // dragged whoever leads it, while both partners of a same-goal
+            // dyad know the goal from the beep (default study: 6.59 N for
+            // follower people led by a human against 3.20 N for same-goal
+            // dyads). The reference is the same people led by a human.
+            targets.push(t(
+                "follower person: median peak stretch (N) <=",
+                fol.as_ref().and_then(|r| r.peak_stretch),
+                hh_follower.as_ref().and_then(|r| r.peak_stretch),
+                "human-human follower person (a human leads)",
                 true,
             ));
             targets.push(t(
@@ -389,10 +403,12 @@ mod tests {
         assert!(tg[1].met);
         // Work 5 <= 0.5 x 10.
         assert!(tg[2].met);
-        // No follower person in the robot trials: not met (no value).
+        // No follower person in the robot trials: not met (no value), against
+        // either reference.
         assert!(!tg[3].met && tg[3].value.is_none());
+        assert!(!tg[4].met && tg[4].value.is_none());
         // Soft: 10 <= 20.
-        assert!(tg[4].met);
+        assert!(tg[5].met);
         assert!(r.markdown().contains("| recognizer | hard | all | 2 |"));
     }
 }

@@ -110,22 +110,25 @@ pub fn run_closed_loop_reporting(
             field: "jobs".into(),
             message: e.to_string(),
         })?;
-    let hold = study.rig.hold_after_arrival;
-    let done = AtomicUsize::new(0);
-    let human: Vec<TrialMeasures> = pool.install(|| {
-        specs
-            .par_iter()
-            .map(|s| -> Result<TrialMeasures, Error> {
-                let o = sim::run_trial(s)?;
-                let m = measure(&o.meta(s), &s.partners, &o.recording, &o.truth, hold);
-                tick("human-human", &done);
-                m
-            })
-            .collect::<Result<_, _>>()
-    })?;
+    // The output folder is checked (and its temporary sibling made) before
+    // any trial runs: a bad `out` fails at once, not after the human-human
+    // dyads. A failure from here on removes the temporary folder (below).
     let tmp = out.map(|o| prepare_out(o, options.force)).transpose()?;
     let _guard = tmp.as_ref().map(|t| dataset::atomic::TempGuard::new(t));
+    let hold = study.rig.hold_after_arrival;
+    let done = AtomicUsize::new(0);
     let result = (|| -> Result<Report, Error> {
+        let human: Vec<TrialMeasures> = pool.install(|| {
+            specs
+                .par_iter()
+                .map(|s| -> Result<TrialMeasures, Error> {
+                    let o = sim::run_trial(s)?;
+                    let m = measure(&o.meta(s), &s.partners, &o.recording, &o.truth, hold);
+                    tick("human-human", &done);
+                    m
+                })
+                .collect::<Result<_, _>>()
+        })?;
         let mut robot = Vec::new();
         let mut limits = Vec::new();
         for cs in &options.controllers {

@@ -122,3 +122,49 @@ fn every_finished_trial_of_every_stage_is_reported() {
             .collect();
     assert_eq!(seen, want, "stages in order, each counted 1..=3");
 }
+
+#[test]
+fn a_bad_output_folder_is_refused_before_any_trial_runs() {
+    let study = scenarios::Study::default_study();
+    let specs = study.trial_specs(Some(2));
+    let dir = tempfile::tempdir().unwrap();
+    // A folder that holds something other than a closed-loop output.
+    let a = dir.path().join("a");
+    std::fs::create_dir(&a).unwrap();
+    std::fs::write(a.join("notes.txt"), b"mine").unwrap();
+    // A folder whose parent is a file.
+    let file = dir.path().join("file");
+    std::fs::write(&file, b"x").unwrap();
+    for (out, force) in [
+        (a.clone(), true),
+        (a.clone(), false),
+        (file.join("out"), false),
+    ] {
+        let mut o = opts(1);
+        o.force = force;
+        let ran = std::sync::atomic::AtomicUsize::new(0);
+        let e = robot::run::run_closed_loop_reporting(
+            &study,
+            &specs,
+            &o,
+            None,
+            Some(&out),
+            &|_, _, _| {
+                ran.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            },
+        )
+        .unwrap_err();
+        assert_eq!(
+            ran.into_inner(),
+            0,
+            "{}: trials ran before: {e}",
+            out.display()
+        );
+    }
+    assert_eq!(std::fs::read(a.join("notes.txt")).unwrap(), b"mine");
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left.len(), 2, "{left:?}");
+}
