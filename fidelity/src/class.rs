@@ -162,48 +162,23 @@ mod tests {
 
     #[test]
     fn classes_follow_the_configurations_in_either_order() {
+        use ConfigClass::*;
         use Importance::{Follower, Hard, Soft};
-        let c = |a, b| ConfigClass::of(&[a, b]);
-        assert_eq!(
-            c(cfg(Hard, Some(1)), cfg(Hard, Some(1))),
-            ConfigClass::SameHardHard
-        );
-        assert_eq!(
-            c(cfg(Soft, Some(2)), cfg(Hard, Some(2))),
-            ConfigClass::SameHardSoft
-        );
-        assert_eq!(
-            c(cfg(Hard, Some(2)), cfg(Soft, Some(2))),
-            ConfigClass::SameHardSoft
-        );
-        assert_eq!(
-            c(cfg(Soft, Some(3)), cfg(Soft, Some(3))),
-            ConfigClass::SameSoftSoft
-        );
-        assert_eq!(
-            c(cfg(Hard, Some(1)), cfg(Hard, Some(3))),
-            ConfigClass::DifferentHardHard
-        );
-        assert_eq!(
-            c(cfg(Soft, Some(1)), cfg(Hard, Some(3))),
-            ConfigClass::DifferentHardSoft
-        );
-        assert_eq!(
-            c(cfg(Soft, Some(1)), cfg(Soft, Some(2))),
-            ConfigClass::DifferentSoftSoft
-        );
-        assert_eq!(
-            c(cfg(Follower, None), cfg(Hard, Some(2))),
-            ConfigClass::HardFollower
-        );
-        assert_eq!(
-            c(cfg(Soft, Some(2)), cfg(Follower, None)),
-            ConfigClass::SoftFollower
-        );
-        assert_eq!(
-            c(cfg(Follower, None), cfg(Follower, None)),
-            ConfigClass::Other
-        );
+        for (a, b, class) in [
+            ((Hard, Some(1)), (Hard, Some(1)), SameHardHard),
+            ((Soft, Some(2)), (Hard, Some(2)), SameHardSoft),
+            ((Hard, Some(2)), (Soft, Some(2)), SameHardSoft),
+            ((Soft, Some(3)), (Soft, Some(3)), SameSoftSoft),
+            ((Hard, Some(1)), (Hard, Some(3)), DifferentHardHard),
+            ((Soft, Some(1)), (Hard, Some(3)), DifferentHardSoft),
+            ((Soft, Some(1)), (Soft, Some(2)), DifferentSoftSoft),
+            ((Follower, None), (Hard, Some(2)), HardFollower),
+            ((Soft, Some(2)), (Follower, None), SoftFollower),
+            ((Follower, None), (Follower, None), Other),
+        ] {
+            let pair = [cfg(a.0, a.1), cfg(b.0, b.1)];
+            assert_eq!(ConfigClass::of(&pair), class, "{pair:?}");
+        }
         assert_eq!(ConfigClass::DifferentSoftSoft.kind(), ClassKind::Conflict);
     }
 }

@@ -194,32 +194,27 @@ mod tests {
 
     #[test]
     fn a_force_step_is_caught() {
-        let c = Carry {
-            pushes: vec![Push {
-                partner: 0,
-                from: 4.0,
-                to: 9.0,
-                force: [3.0, 0.0],
-                ramp_s: 0.0,
-            }],
-            ..Carry::default()
+        // The first partner pushes 3 N along x from 4 s to 9 s, built up over
+        // `ramp_s` (0: a step).
+        let push_3n = |ramp_s: f64| {
+            run(&Carry {
+                pushes: vec![Push {
+                    partner: 0,
+                    from: 4.0,
+                    to: 9.0,
+                    force: [3.0, 0.0],
+                    ramp_s,
+                }],
+                ..Carry::default()
+            })
+            .0
         };
-        let (f, _, _) = run(&c);
+        let f = push_3n(0.0);
         let m = f.step_max.unwrap();
         assert!((m - 3.0).abs() < 0.3, "{m}");
         assert_eq!(f.steps_total - f.steps_within, 1, "one sample over 1.5 N");
         // The same 3 N built up over 0.2 s stays under the limit.
-        let c = Carry {
-            pushes: vec![Push {
-                partner: 0,
-                from: 4.0,
-                to: 9.0,
-                force: [3.0, 0.0],
-                ramp_s: 0.2,
-            }],
-            ..Carry::default()
-        };
-        let (f, _, _) = run(&c);
+        let f = push_3n(0.2);
         assert!(f.step_max.unwrap() < 0.5, "{f:?}");
     }
 

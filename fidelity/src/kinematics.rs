@@ -46,26 +46,8 @@ impl Kinematics {
     pub fn of(rec: &Recording, defs: &Definitions) -> Kinematics {
         let n = rec.len();
         let [h1, h2] = &rec.handles;
-        let centre: Vec<[f64; 3]> = (0..n)
-            .map(|i| {
-                let (a, b) = (h1.position[i], h2.position[i]);
-                [
-                    0.5 * (a[0] + b[0]),
-                    0.5 * (a[1] + b[1]),
-                    0.5 * (a[2] + b[2]),
-                ]
-            })
-            .collect();
-        let vel: Vec<[f64; 3]> = (0..n)
-            .map(|i| {
-                let (a, b) = (h1.velocity[i], h2.velocity[i]);
-                [
-                    0.5 * (a[0] + b[0]),
-                    0.5 * (a[1] + b[1]),
-                    0.5 * (a[2] + b[2]),
-                ]
-            })
-            .collect();
+        let centre = midpoints(&h1.position[..n], &h2.position[..n]);
+        let vel = midpoints(&h1.velocity[..n], &h2.velocity[..n]);
         let speed_h = vel.iter().map(|v| v[0].hypot(v[1])).collect();
         let speed_3d = vel.iter().map(norm3).collect();
         let mut axis = Vec::with_capacity(n);
@@ -120,6 +102,21 @@ impl Kinematics {
     pub fn is_empty(&self) -> bool {
         self.carried.is_empty()
     }
+}
+
+/// The midpoint of each pair of 3-vectors (of the handles: the tray
+/// centre, or with velocities its velocity).
+fn midpoints(a: &[[f64; 3]], b: &[[f64; 3]]) -> Vec<[f64; 3]> {
+    a.iter()
+        .zip(b)
+        .map(|(a, b)| {
+            [
+                0.5 * (a[0] + b[0]),
+                0.5 * (a[1] + b[1]),
+                0.5 * (a[2] + b[2]),
+            ]
+        })
+        .collect()
 }
 
 /// Euclidean norm of a 3-vector.

@@ -153,17 +153,43 @@ fn flat(ts: &[&TrialMeasures], f: impl Fn(&TrialMeasures) -> Vec<f64>) -> Vec<f6
     ts.iter().flat_map(|t| f(t)).collect()
 }
 
-/// Median with p90 and max in the detail.
-fn median_stat(v: &[f64]) -> Stat {
+/// `value` computed from the values `v`, with the `detail` that exist.
+fn summary(v: &[f64], value: Option<f64>, detail: &[(&'static str, Option<f64>)]) -> Stat {
     Stat {
-        value: median(v),
+        value,
         checked: None,
         n: v.len(),
-        detail: opt_detail(&[("p90", quantile(v, 0.9)), ("max", quantile(v, 1.0))]),
+        detail: opt_detail(detail),
     }
 }
 
-/// Percentage of `v` for which `pred` holds.
+/// Median with p90 and max in the detail.
+fn median_stat(v: &[f64]) -> Stat {
+    summary(
+        v,
+        median(v),
+        &[("p90", quantile(v, 0.9)), ("max", quantile(v, 1.0))],
+    )
+}
+
+/// Median with p10 and p90 in the detail.
+fn spread_stat(v: &[f64]) -> Stat {
+    summary(
+        v,
+        median(v),
+        &[("p10", quantile(v, 0.1)), ("p90", quantile(v, 0.9))],
+    )
+}
+
+/// The 5th percentile, with the minimum and the median in the detail.
+fn p5_stat(v: &[f64]) -> Stat {
+    summary(
+        v,
+        quantile(v, 0.05),
+        &[("min", quantile(v, 0.0)), ("median", median(v))],
+    )
+}
+
 /// Share of latencies within 0.5 s, with their median, p90 and the count
 /// that never came.
 fn latency_stat(v: &[f64]) -> Stat {
@@ -179,13 +205,9 @@ fn latency_stat(v: &[f64]) -> Stat {
     s
 }
 
+/// Percentage of `v` for which `pred` holds.
 fn percent_stat(v: &[f64], pred: impl Fn(f64) -> bool) -> Stat {
-    Stat {
-        value: fraction(v, pred).map(|f| 100.0 * f),
-        checked: None,
-        n: v.len(),
-        detail: Vec::new(),
-    }
+    summary(v, fraction(v, pred).map(|f| 100.0 * f), &[])
 }
 
 fn opt_detail(d: &[(&'static str, Option<f64>)]) -> Vec<(&'static str, f64)> {
@@ -243,19 +265,18 @@ pub fn catalogue() -> Vec<RowSpec> {
             source: "bound; Brooks 1990",
             compute: |ts, _| {
                 let v = vals(ts, |t| t.force.step_max);
-                Stat {
-                    value: quantile(&v, 1.0),
-                    checked: None,
-                    n: v.len(),
-                    detail: opt_detail(&[
+                summary(
+                    &v,
+                    quantile(&v, 1.0),
+                    &[
                         ("median", median(&v)),
                         ("p90", quantile(&v, 0.9)),
                         (
                             "trials_over_1.5",
                             fraction(&v, |x| x > 1.5).map(|f| f * v.len() as f64),
                         ),
-                    ]),
-                }
+                    ],
+                )
             },
         },
         RowSpec {
@@ -330,15 +351,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             applies: Applies::All,
             range: info,
             source: "info",
-            compute: |ts, _| {
-                let v = vals(ts, |t| t.stretch.median);
-                Stat {
-                    value: median(&v),
-                    checked: None,
-                    n: v.len(),
-                    detail: opt_detail(&[("p10", quantile(&v, 0.1)), ("p90", quantile(&v, 0.9))]),
-                }
-            },
+            compute: |ts, _| spread_stat(&vals(ts, |t| t.stretch.median)),
         },
         RowSpec {
             id: "stretch_peak",
@@ -572,15 +585,11 @@ pub fn catalogue() -> Vec<RowSpec> {
             source: "bound",
             compute: |ts, _| {
                 let v: Vec<f64> = ts.iter().map(|t| truth_of(t).stand_still).collect();
-                Stat {
-                    value: Some(v.iter().filter(|&&x| x > 1.0).count() as f64),
-                    checked: None,
-                    n: v.len(),
-                    detail: opt_detail(&[
-                        ("p95_s", quantile(&v, 0.95)),
-                        ("max_s", quantile(&v, 1.0)),
-                    ]),
-                }
+                summary(
+                    &v,
+                    Some(v.iter().filter(|&&x| x > 1.0).count() as f64),
+                    &[("p95_s", quantile(&v, 0.95)), ("max_s", quantile(&v, 1.0))],
+                )
             },
         },
         RowSpec {
@@ -662,15 +671,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             applies: Applies::All,
             range: |_| Some(Range::AtLeast { min: 0.15 }),
             source: "Crago 1976; paper",
-            compute: |ts, _| {
-                let v = vals(ts, |t| t.idle.reaction);
-                Stat {
-                    value: quantile(&v, 0.05),
-                    checked: None,
-                    n: v.len(),
-                    detail: opt_detail(&[("min", quantile(&v, 0.0)), ("median", median(&v))]),
-                }
-            },
+            compute: |ts, _| p5_stat(&vals(ts, |t| t.idle.reaction)),
         },
         RowSpec {
             id: "reaction_truth",
@@ -681,15 +682,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             applies: Applies::All,
             range: |_| Some(Range::AtLeast { min: 0.15 }),
             source: "Crago 1976; paper",
-            compute: |ts, _| {
-                let v = flat(ts, |t| truth_of(t).reactions.clone());
-                Stat {
-                    value: quantile(&v, 0.05),
-                    checked: None,
-                    n: v.len(),
-                    detail: opt_detail(&[("min", quantile(&v, 0.0)), ("median", median(&v))]),
-                }
-            },
+            compute: |ts, _| p5_stat(&flat(ts, |t| truth_of(t).reactions.clone())),
         },
         RowSpec {
             id: "lift_duration",
@@ -734,15 +727,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             applies: Applies::All,
             range: |_| Some(Range::Between { min: 1.6, max: 2.1 }),
             source: "bound; Bachmann & Ammann 1987",
-            compute: |ts, _| {
-                let v = flat(ts, |t| t.gait.iter().map(|g| g.freq).collect());
-                Stat {
-                    value: median(&v),
-                    checked: None,
-                    n: v.len(),
-                    detail: opt_detail(&[("p10", quantile(&v, 0.1)), ("p90", quantile(&v, 0.9))]),
-                }
-            },
+            compute: |ts, _| spread_stat(&flat(ts, |t| t.gait.iter().map(|g| g.freq).collect())),
         },
         RowSpec {
             id: "gait_slope",
@@ -791,13 +776,9 @@ pub fn catalogue() -> Vec<RowSpec> {
             },
             source: "Bachmann & Ammann 1987",
             compute: |ts, _| {
-                let v = flat(ts, |t| t.gait.iter().map(|g| g.harmonic_db).collect());
-                Stat {
-                    value: median(&v),
-                    checked: None,
-                    n: v.len(),
-                    detail: opt_detail(&[("p10", quantile(&v, 0.1)), ("p90", quantile(&v, 0.9))]),
-                }
+                spread_stat(&flat(ts, |t| {
+                    t.gait.iter().map(|g| g.harmonic_db).collect()
+                }))
             },
         },
         RowSpec {
@@ -813,16 +794,15 @@ pub fn catalogue() -> Vec<RowSpec> {
                 let b = vals(ts, |t| t.rest.map(|r| r.shape.beta));
                 let fl = vals(ts, |t| t.rest.map(|r| r.shape.flatness));
                 let span = vals(ts, |t| t.rest.map(|r| r.span_s));
-                Stat {
-                    value: median(&b),
-                    checked: None,
-                    n: b.len(),
-                    detail: opt_detail(&[
+                summary(
+                    &b,
+                    median(&b),
+                    &[
                         ("p10", quantile(&b, 0.1)),
                         ("median_flatness", median(&fl)),
                         ("median_span_s", median(&span)),
-                    ]),
-                }
+                    ],
+                )
             },
         },
     ]

@@ -11,6 +11,18 @@ pub fn cfg(importance: Importance, goal: Option<usize>) -> GoalConfig {
     GoalConfig { importance, goal }
 }
 
+/// A pull-apart exchange over `[from, to)`: partner 1 pulls `n` newtons
+/// toward -y, partner 2 as hard toward +y, with ramps of `ramp_s`.
+pub fn pull_apart(from: f64, to: f64, n: f64, ramp_s: f64) -> [Push; 2] {
+    [(0, -n), (1, n)].map(|(partner, f)| Push {
+        partner,
+        from,
+        to,
+        force: [0.0, f],
+        ramp_s,
+    })
+}
+
 /// A different-goal trial: partner 1 (hard, g3) against partner 2 (soft,
 /// g1) with one 12 N pull-apart exchange of 0.8 s, a concession at 2.6 s and
 /// the force turned 0.2 s later; the dyad walks to g3.
@@ -18,13 +30,7 @@ pub fn conflict(id: &str, seed: u64) -> Carry {
     let g3 = icmi_goals()[2].position;
     let n = g3[0].hypot(g3[1]);
     let u3 = [g3[0] / n, g3[1] / n];
-    let pull = |partner: usize, s: f64| Push {
-        partner,
-        from: 1.9,
-        to: 2.7,
-        force: [0.0, s * 6.0],
-        ramp_s: 0.25,
-    };
+    let [pull1, pull2] = pull_apart(1.9, 2.7, 6.0, 0.25);
     Carry {
         id: id.into(),
         seed,
@@ -36,8 +42,8 @@ pub fn conflict(id: &str, seed: u64) -> Carry {
         ],
         intents: [vec![(1.75, 3)], vec![(1.8, 1), (2.6, 3)]],
         pushes: vec![
-            pull(0, -1.0),
-            pull(1, 1.0),
+            pull1,
+            pull2,
             Push {
                 partner: 1,
                 from: 2.8,

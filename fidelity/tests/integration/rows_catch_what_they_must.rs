@@ -6,7 +6,7 @@
 use fidelity::synthetic::{Carry, Push};
 use fidelity::{analyze, Block, ConfigClass, Definitions, Report, Status};
 
-use crate::common::{study, write};
+use crate::common::{pull_apart, study, write};
 
 fn report_of(carries: &[Carry]) -> Report {
     let dir = tempfile::tempdir().unwrap();
@@ -137,20 +137,7 @@ fn long_negotiations_and_forces_that_ignore_the_intent_fail() {
         c.pushes.clear();
         for j in 0..3 {
             let t = 2.0 + 1.2 * f64::from(j);
-            c.pushes.push(Push {
-                partner: 0,
-                from: t,
-                to: t + 0.6,
-                force: [0.0, -7.5],
-                ramp_s: 0.2,
-            });
-            c.pushes.push(Push {
-                partner: 1,
-                from: t,
-                to: t + 0.6,
-                force: [0.0, 7.5],
-                ramp_s: 0.2,
-            });
+            c.pushes.extend(pull_apart(t, t + 0.6, 7.5, 0.2));
         }
         c.intents[1] = vec![(1.8, 1), (5.5, 3)];
         c.pushes.push(Push {
