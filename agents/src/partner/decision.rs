@@ -52,6 +52,12 @@ pub(super) const STALL_SPEED: f64 = 0.05;
 /// Time for which a conceded own goal is excluded from the inference, s.
 const EXCLUDE_TIME: f64 = 2.0;
 
+/// The tray, as the partner perceives it, moves faster than `COMING_SPEED`
+/// and within `cosine` of the way to goal `g`.
+fn moves_toward(goals: Goals, g: usize, seen: &Percept, cosine: f64) -> bool {
+    seen.velocity.norm() > COMING_SPEED && goals.cosine_to(g, seen.velocity, seen.centre) > cosine
+}
+
 /// What the partner has decided and the timers its decisions run on.
 #[derive(Debug, Clone)]
 pub(super) struct DecisionState {
@@ -192,10 +198,7 @@ impl DecisionState {
         let calm = self.disagreement < 0.2 * t.concession_threshold;
         self.agreeing = !self.in_conflict
             && calm
-            && walking_to.is_some_and(|g| {
-                seen.velocity.norm() > COMING_SPEED
-                    && goals.cosine_to(g, seen.velocity, seen.centre) > AGREE_COSINE
-            });
+            && walking_to.is_some_and(|g| moves_toward(goals, g, seen, AGREE_COSINE));
     }
 
     /// Disagreement effort. While the tray makes progress toward the own
@@ -242,8 +245,7 @@ impl DecisionState {
             // A partner who feels the tray come along toward its own goal
             // does not count the remaining force as disagreement: the
             // other is already yielding.
-            let coming = seen.velocity.norm() > COMING_SPEED
-                && env.goals.cosine_to(g, seen.velocity, seen.centre) > COMING_COSINE;
+            let coming = moves_toward(env.goals, g, seen, COMING_COSINE);
             // Urgency: the longer the tray does not come toward the own
             // goal, the less opposition it takes to give in (an urgency
             // signal growing with elapsed time, Cisek et al. 2009): a
@@ -384,10 +386,9 @@ impl DecisionState {
         // (two who both gave in follow each other round in circles) is
         // in a stall as much as one whose dyad stands still.
         let following = self.following();
-        let heading_there = self.current_goal().is_some_and(|g| {
-            seen.velocity.norm() > COMING_SPEED
-                && env.goals.cosine_to(g, seen.velocity, seen.centre) > COMING_COSINE
-        });
+        let heading_there = self
+            .current_goal()
+            .is_some_and(|g| moves_toward(env.goals, g, seen, COMING_COSINE));
         let still = seen.velocity.norm() < STALL_SPEED
             && !self.in_conflict
             && effort < t.opposition_deadband;
@@ -529,108 +530,113 @@ mod tests {
         }
     }
 
-    /// Runs the decision stage from `t0` for `secs` on a constant percept;
-    /// returns the time of the first step at which `stop` held, if any.
-    #[allow(clippy::too_many_arguments)]
-    fn run(
-        d: &mut DecisionState,
-        pulse: &mut PulseState,
-        phase: &mut PhaseState,
-        importance: Importance,
-        seen: &Percept,
-        t0: f64,
-        secs: f64,
-        stop: impl Fn(&DecisionState, &PulseState) -> bool,
-    ) -> Option<f64> {
-        let traits = PartnerTraits::default();
-        let ctx = testkit::ctx();
-        let timing = testkit::timing();
-        let env = testkit::env(&traits, &ctx, importance, &timing);
-        let steps = (secs / ctx.dt).round() as usize;
-        for i in 0..steps {
-            let time = t0 + i as f64 * ctx.dt;
-            let s = testkit::sensation(time, Vector3::new(0.0, -0.33, 0.9), Vector3::zeros());
-            let now = testkit::now(&timing, &ctx, &s);
-            decide(d, pulse, phase, &env, &now, seen);
-            if stop(d, pulse) {
-                return Some(time);
+    /// What the decision stage reads and writes: the decision, the pulse and
+    /// the phase of one partner.
+    struct Stage {
+        d: DecisionState,
+        pulse: PulseState,
+        phase: PhaseState,
+    }
+
+    impl Stage {
+        /// A partner with `own_goal` (none for a `follower`) and `patience`,
+        /// its pulse and phase as at the start of a trial.
+        fn new(own_goal: Option<usize>, follower: bool, patience: f64) -> Self {
+            Stage {
+                d: DecisionState::new(own_goal, follower, patience),
+                pulse: PulseState::new(),
+                phase: PhaseState::new(),
             }
         }
-        None
+
+        /// Runs the decision stage of a partner of `importance` from `t0`
+        /// for `secs` on a constant percept; returns the time of the first
+        /// step at which `stop` held, if any.
+        fn run_until(
+            &mut self,
+            importance: Importance,
+            seen: &Percept,
+            t0: f64,
+            secs: f64,
+            stop: impl Fn(&DecisionState, &PulseState) -> bool,
+        ) -> Option<f64> {
+            let traits = PartnerTraits::default();
+            let ctx = testkit::ctx();
+            let timing = testkit::timing();
+            let env = testkit::env(&traits, &ctx, importance, &timing);
+            let steps = (secs / ctx.dt).round() as usize;
+            for i in 0..steps {
+                let time = t0 + i as f64 * ctx.dt;
+                let s = testkit::sensation(time, Vector3::new(0.0, -0.33, 0.9), Vector3::zeros());
+                let now = testkit::now(&timing, &ctx, &s);
+                decide(
+                    &mut self.d,
+                    &mut self.pulse,
+                    &mut self.phase,
+                    &env,
+                    &now,
+                    seen,
+                );
+                if stop(&self.d, &self.pulse) {
+                    return Some(time);
+                }
+            }
+            None
+        }
+
+        /// Runs the decision stage for all of `secs`.
+        fn run(&mut self, importance: Importance, seen: &Percept, t0: f64, secs: f64) {
+            self.run_until(importance, seen, t0, secs, |_, _| false);
+        }
     }
 
     /// A soft partner with own goal g1, navigating, standing still from
     /// 1 s while it pushes 8 N toward g1's side and the other pulls toward
-    /// g3 (it feels 8 N toward g3), run until it concedes: its state and
+    /// g3 (it feels 8 N toward g3), run until it concedes: its stage and
     /// the time of the concession.
-    fn conceded_to_g3() -> (DecisionState, PulseState, PhaseState, f64) {
-        let mut d = DecisionState::new(Some(0), false, 1.0);
-        let (mut pulse, mut phase) = (PulseState::new(), PhaseState::new());
-        phase.phase = Phase::Navigate;
+    fn conceded_to_g3() -> (Stage, f64) {
+        let mut s = Stage::new(Some(0), false, 1.0);
+        s.phase.phase = Phase::Navigate;
         let seen = percept(-8.0 * toward(2), Vector2::zeros());
-        let tc = run(
-            &mut d,
-            &mut pulse,
-            &mut phase,
-            Importance::Soft,
-            &seen,
-            1.0,
-            5.0,
-            |d, _| d.conceded_at.is_some(),
-        )
-        .expect("a soft partner opposed by 8 N concedes");
-        (d, pulse, phase, tc)
+        let tc = s
+            .run_until(Importance::Soft, &seen, 1.0, 5.0, |d, _| {
+                d.conceded_at.is_some()
+            })
+            .expect("a soft partner opposed by 8 N concedes");
+        (s, tc)
     }
 
     #[test]
     fn soft_partner_concedes_to_a_sustained_opposing_force_and_adopts_the_other_goal() {
-        let (mut d, mut pulse, mut phase, tc) = conceded_to_g3();
+        let (mut s, tc) = conceded_to_g3();
         // Drive 8 N - 2 N deadband (growing with the urgency) into a
         // 1.5 s leaky integral against a 4 N s threshold: 0.715 s.
         assert!(tc > 1.7 && tc < 1.73, "conceded at {tc}");
-        assert_eq!(d.first_concession, Some(tc));
-        assert_eq!(d.concessions, 1);
+        assert_eq!(s.d.first_concession, Some(tc));
+        assert_eq!(s.d.concessions, 1);
         // The accumulator that crossed the threshold starts again.
-        assert_eq!(d.disagreement, 0.0);
+        assert_eq!(s.d.disagreement, 0.0);
         // It adopts the goal the felt force points to, not its own.
-        assert_eq!(d.inferred, Some(2));
-        assert_eq!(d.current_goal(), Some(2));
+        assert_eq!(s.d.inferred, Some(2));
+        assert_eq!(s.d.current_goal(), Some(2));
         // The concession sends a navigating partner back to negotiation.
-        assert_eq!(phase.phase, Phase::Negotiate);
+        assert_eq!(s.phase.phase, Phase::Negotiate);
         // Over the concession ramp the own weight goes to 0 and the partner
         // assists toward the adopted goal, where the dyad now goes.
         let going = percept(-8.0 * toward(2), 0.3 * toward(2));
-        run(
-            &mut d,
-            &mut pulse,
-            &mut phase,
-            Importance::Soft,
-            &going,
-            tc + 0.001,
-            2.0,
-            |_, _| false,
-        );
-        assert_eq!(d.a_own, 0.0);
+        s.run(Importance::Soft, &going, tc + 0.001, 2.0);
+        assert_eq!(s.d.a_own, 0.0);
         let assist = PartnerTraits::default().follower_assist;
-        assert!((d.a_inf - assist).abs() < 0.01, "a_inf {}", d.a_inf);
-        assert_eq!(d.walking_goal(), Some(2));
+        assert!((s.d.a_inf - assist).abs() < 0.01, "a_inf {}", s.d.a_inf);
+        assert_eq!(s.d.walking_goal(), Some(2));
     }
 
     #[test]
     fn a_hard_partner_concedes_later_than_a_soft_one() {
         let seen = percept(-8.0 * toward(2), Vector2::zeros());
         let concede = |importance| {
-            let mut d = DecisionState::new(Some(0), false, 1.0);
-            run(
-                &mut d,
-                &mut PulseState::new(),
-                &mut PhaseState::new(),
-                importance,
-                &seen,
-                1.0,
-                30.0,
-                |d, _| d.conceded_at.is_some(),
-            )
+            Stage::new(Some(0), false, 1.0)
+                .run_until(importance, &seen, 1.0, 30.0, |d, _| d.conceded_at.is_some())
         };
         let soft = concede(Importance::Soft).unwrap();
         let hard = concede(Importance::Hard).expect("urgency ends a hard stalemate too");
@@ -641,229 +647,123 @@ mod tests {
     fn urgency_grows_while_stuck_so_a_weak_opposition_ends_a_stalemate() {
         // 1.9 N of effort, below the 2 N deadband: it counts only once
         // the urgency has grown (after 3 s * (2/1.9 - 1) = 0.16 s stuck).
-        let mut d = DecisionState::new(Some(0), false, 1.0);
-        let (mut pulse, mut phase) = (PulseState::new(), PhaseState::new());
+        let mut s = Stage::new(Some(0), false, 1.0);
         let seen = percept(-1.9 * toward(2), Vector2::zeros());
-        run(
-            &mut d,
-            &mut pulse,
-            &mut phase,
-            Importance::Soft,
-            &seen,
-            1.0,
-            0.15,
-            |_, _| false,
-        );
-        assert_eq!(d.disagreement, 0.0);
-        assert!((d.stuck_timer - 0.15).abs() < 1e-9, "{}", d.stuck_timer);
-        let tc = run(
-            &mut d,
-            &mut pulse,
-            &mut phase,
-            Importance::Soft,
-            &seen,
-            1.15,
-            20.0,
-            // (standing still past its patience, it takes the lead toward
-            // the adopted goal in the same step: `first_concession` stays)
-            |d, _| d.first_concession.is_some(),
-        )
-        .expect("urgency makes a weak endless opposition end the stalemate");
+        s.run(Importance::Soft, &seen, 1.0, 0.15);
+        assert_eq!(s.d.disagreement, 0.0);
+        assert!((s.d.stuck_timer - 0.15).abs() < 1e-9, "{}", s.d.stuck_timer);
+        let tc = s
+            .run_until(
+                Importance::Soft,
+                &seen,
+                1.15,
+                20.0,
+                // (standing still past its patience, it takes the lead toward
+                // the adopted goal in the same step: `first_concession` stays)
+                |d, _| d.first_concession.is_some(),
+            )
+            .expect("urgency makes a weak endless opposition end the stalemate");
         // 5.8 s after the opposition began (integrating the same model).
         assert!(tc > 6.7 && tc < 6.9, "conceded at {tc}");
         // The tray coming along toward the own goal resets the urgency and
-        // nothing counts as disagreement.
-        let mut d = DecisionState::new(Some(0), false, 1.0);
-        run(
-            &mut d,
-            &mut pulse,
-            &mut phase,
-            Importance::Soft,
-            &seen,
-            1.0,
-            1.0,
-            |_, _| false,
-        );
-        let before = d.disagreement;
-        assert!(before > 0.0 && d.stuck_timer > 0.99);
+        // nothing counts as disagreement (a fresh decision, the same pulse
+        // and phase as before).
+        s.d = DecisionState::new(Some(0), false, 1.0);
+        s.run(Importance::Soft, &seen, 1.0, 1.0);
+        let before = s.d.disagreement;
+        assert!(before > 0.0 && s.d.stuck_timer > 0.99);
         let coming = percept(-1.9 * toward(2), 0.3 * toward(0));
-        run(
-            &mut d,
-            &mut pulse,
-            &mut phase,
-            Importance::Soft,
-            &coming,
-            2.0,
-            0.5,
-            |_, _| false,
-        );
-        assert_eq!(d.stuck_timer, 0.0);
+        s.run(Importance::Soft, &coming, 2.0, 0.5);
+        assert_eq!(s.d.stuck_timer, 0.0);
         assert!(
-            d.disagreement < before * 0.8,
+            s.d.disagreement < before * 0.8,
             "{} vs {before}",
-            d.disagreement
+            s.d.disagreement
         );
     }
 
     #[test]
     fn hard_partner_pulses_after_its_effort_stays_above_the_trigger() {
         let t = PartnerTraits::default();
-        let mut d = DecisionState::new(Some(0), false, 1.0);
-        let (mut pulse, mut phase) = (PulseState::new(), PhaseState::new());
+        let mut s = Stage::new(Some(0), false, 1.0);
         // 6 N of effort against the 4 N trigger.
         let seen = percept(6.0 * toward(0), Vector2::zeros());
-        let start = run(
-            &mut d,
-            &mut pulse,
-            &mut phase,
-            Importance::Hard,
-            &seen,
-            1.0,
-            1.0,
-            |_, p| p.start.is_some(),
-        )
-        .expect("a hard partner pulses");
+        let start = s
+            .run_until(Importance::Hard, &seen, 1.0, 1.0, |_, p| p.start.is_some())
+            .expect("a hard partner pulses");
         let held = start - 1.0 + 0.001;
         assert!(
             (held - t.pulse_trigger_time).abs() < 1.5e-3,
             "pulse after {held} s of effort"
         );
-        assert!(d.in_conflict);
-        assert_eq!(pulse.start, Some(start));
+        assert!(s.d.in_conflict);
+        assert_eq!(s.pulse.start, Some(start));
         // A soft partner with the same effort never pulses.
-        let mut soft = DecisionState::new(Some(0), false, 1.0);
-        let mut soft_pulse = PulseState::new();
-        run(
-            &mut soft,
-            &mut soft_pulse,
-            &mut PhaseState::new(),
-            Importance::Soft,
-            &seen,
-            1.0,
-            0.6,
-            |_, _| false,
-        );
-        assert_eq!(soft_pulse.start, None);
-        assert!(!soft.in_conflict);
+        let mut soft = Stage::new(Some(0), false, 1.0);
+        soft.run(Importance::Soft, &seen, 1.0, 0.6);
+        assert_eq!(soft.pulse.start, None);
+        assert!(!soft.d.in_conflict);
         // Calm for a second ends the conflict.
         let calm = percept(Vector2::zeros(), Vector2::zeros());
-        let end = run(
-            &mut d,
-            &mut pulse,
-            &mut phase,
-            Importance::Hard,
-            &calm,
-            2.0,
-            2.0,
-            |d, _| !d.in_conflict,
-        )
-        .expect("calm ends the conflict");
+        let end = s
+            .run_until(Importance::Hard, &calm, 2.0, 2.0, |d, _| !d.in_conflict)
+            .expect("calm ends the conflict");
         assert!(end > 2.99 && end < 3.01, "conflict ended at {end}");
     }
 
     #[test]
     fn follower_infers_the_goal_from_the_motion_and_assists() {
-        let mut d = DecisionState::new(None, true, 1.0);
-        assert_eq!(d.a_own, 0.0);
-        let (mut pulse, mut phase) = (PulseState::new(), PhaseState::new());
+        let mut s = Stage::new(None, true, 1.0);
+        assert_eq!(s.d.a_own, 0.0);
         // The tray moves at 0.4 m/s toward g3, nothing felt.
         let seen = percept(Vector2::zeros(), 0.4 * toward(2));
-        let found = run(
-            &mut d,
-            &mut pulse,
-            &mut phase,
-            Importance::Follower,
-            &seen,
-            1.0,
-            2.0,
-            |d, _| d.inferred.is_some(),
-        )
-        .expect("a follower infers a goal");
+        let found = s
+            .run_until(Importance::Follower, &seen, 1.0, 2.0, |d, _| {
+                d.inferred.is_some()
+            })
+            .expect("a follower infers a goal");
         // The perceived direction (time constant 0.3 s toward 0.8) passes
         // 0.4 after 0.3 ln 2 = 0.21 s.
         assert!(found > 1.18 && found < 1.23, "inferred at {found}");
-        assert_eq!(d.inferred, Some(2));
-        run(
-            &mut d,
-            &mut pulse,
-            &mut phase,
-            Importance::Follower,
-            &seen,
-            found,
-            3.0,
-            |_, _| false,
-        );
+        assert_eq!(s.d.inferred, Some(2));
+        s.run(Importance::Follower, &seen, found, 3.0);
         // The tray heads where it believes (within 14 degrees): the
         // belief is confirmed and it walks there with all its effort.
-        assert!(d.agreeing);
-        assert!((d.a_inf - 1.0).abs() < 1e-3, "a_inf {}", d.a_inf);
-        assert_eq!(d.walking_goal(), Some(2));
+        assert!(s.d.agreeing);
+        assert!((s.d.a_inf - 1.0).abs() < 1e-3, "a_inf {}", s.d.a_inf);
+        assert_eq!(s.d.walking_goal(), Some(2));
         // Heading where it believes: no stall, it keeps following.
-        assert_eq!(d.own_goal, None);
-        assert_eq!(d.stall_timer, 0.0);
+        assert_eq!(s.d.own_goal, None);
+        assert_eq!(s.d.stall_timer, 0.0);
         // The tray veers 20 degrees off the believed goal: the belief is
         // untested again and the follower assists with its share only.
         let r = nalgebra::Rotation2::new(20f64.to_radians());
         let veering = percept(Vector2::zeros(), 0.4 * (r * toward(2)));
         let t1 = found + 3.0;
-        run(
-            &mut d,
-            &mut pulse,
-            &mut phase,
-            Importance::Follower,
-            &veering,
-            t1,
-            0.3,
-            |_, _| false,
-        );
-        assert!(!d.agreeing);
-        assert_eq!(d.inferred, Some(2));
-        run(
-            &mut d,
-            &mut pulse,
-            &mut phase,
-            Importance::Follower,
-            &veering,
-            t1 + 0.3,
-            3.0,
-            |_, _| false,
-        );
+        s.run(Importance::Follower, &veering, t1, 0.3);
+        assert!(!s.d.agreeing);
+        assert_eq!(s.d.inferred, Some(2));
+        s.run(Importance::Follower, &veering, t1 + 0.3, 3.0);
         let assist = PartnerTraits::default().follower_assist;
-        assert!((d.a_inf - assist).abs() < 1e-3, "a_inf {}", d.a_inf);
+        assert!((s.d.a_inf - assist).abs() < 1e-3, "a_inf {}", s.d.a_inf);
     }
 
     #[test]
     fn a_follower_in_a_stall_takes_the_lead_after_its_patience() {
-        let mut d = DecisionState::new(None, true, 0.8);
-        d.inferred = Some(1);
-        let (mut pulse, mut phase) = (PulseState::new(), PhaseState::new());
+        let mut s = Stage::new(None, true, 0.8);
+        s.d.inferred = Some(1);
         let still = percept(Vector2::zeros(), Vector2::zeros());
-        let led = run(
-            &mut d,
-            &mut pulse,
-            &mut phase,
-            Importance::Follower,
-            &still,
-            1.0,
-            2.0,
-            |d, _| d.own_goal.is_some(),
-        )
-        .expect("a follower in a stall takes the lead");
+        let led = s
+            .run_until(Importance::Follower, &still, 1.0, 2.0, |d, _| {
+                d.own_goal.is_some()
+            })
+            .expect("a follower in a stall takes the lead");
         assert!(led > 1.79 && led < 1.81, "took the lead at {led}");
-        assert_eq!(d.own_goal, Some(1));
-        assert_eq!(d.stall_timer, 0.0);
+        assert_eq!(s.d.own_goal, Some(1));
+        assert_eq!(s.d.stall_timer, 0.0);
         // Its own drive then builds up over the concession ramp.
-        run(
-            &mut d,
-            &mut pulse,
-            &mut phase,
-            Importance::Follower,
-            &still,
-            led,
-            0.2,
-            |_, _| false,
-        );
-        assert!(d.a_own > 0.4 && d.a_own < 0.5, "a_own {}", d.a_own);
+        s.run(Importance::Follower, &still, led, 0.2);
+        assert!(s.d.a_own > 0.4 && s.d.a_own < 0.5, "a_own {}", s.d.a_own);
     }
 
     #[test]
@@ -893,26 +793,17 @@ mod tests {
 
     #[test]
     fn a_conceding_partner_agrees_once_the_dyad_heads_for_the_adopted_goal() {
-        let (mut d, mut pulse, mut phase, tc) = conceded_to_g3();
-        assert_eq!(d.inferred, Some(2));
+        let (mut s, tc) = conceded_to_g3();
+        assert_eq!(s.d.inferred, Some(2));
         // The dyad then heads straight for g3 with no force between the
         // two: past the concession ramp the partner walks toward g3 and
         // takes the dyad to agree on the way (its disagreement, frozen at
         // the threshold, used to keep it from ever agreeing).
         let going = percept(Vector2::zeros(), 0.4 * toward(2));
-        let agreed = run(
-            &mut d,
-            &mut pulse,
-            &mut phase,
-            Importance::Soft,
-            &going,
-            tc + 0.001,
-            2.0,
-            |d, _| d.agreeing,
-        );
+        let agreed = s.run_until(Importance::Soft, &going, tc + 0.001, 2.0, |d, _| d.agreeing);
         let at = agreed.expect("a partner that gave in agrees on the adopted way");
         assert!(at - tc < 1.0, "agreed {:.3} s after conceding", at - tc);
-        assert_eq!(d.walking_goal(), Some(2));
+        assert_eq!(s.d.walking_goal(), Some(2));
     }
 
     #[test]

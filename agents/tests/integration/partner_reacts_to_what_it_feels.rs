@@ -31,6 +31,19 @@ fn partner(importance: Importance, goal: Option<usize>, seed: u64) -> Partner {
     .unwrap()
 }
 
+/// The sensation at `time` of a handle at `h` moving with `v`, the tray
+/// level with its long axis along +y.
+fn sensation(time: f64, h: Vector3<f64>, v: Vector3<f64>) -> Sensation {
+    Sensation {
+        time,
+        handle_position: h,
+        handle_velocity: v,
+        tray_axis: Vector3::y(),
+        tray_up: Vector3::z(),
+        tray_angular_velocity: Vector3::zeros(),
+    }
+}
+
 /// Runs with the handle on a light point mass that an opposing partner pulls
 /// with a steady 15 N toward g3 (left front) from t = 1 s; the partner's own
 /// force acts on the same mass. Returns (the mass's mean velocity toward
@@ -42,15 +55,7 @@ fn against_a_pull(mut p: Partner, secs: f64) -> (f64, Partner) {
     let (mut held, mut n_held) = (0.0, 0);
     for i in 0..(secs / 0.001) as usize {
         let time = i as f64 * 0.001;
-        let s = Sensation {
-            time,
-            handle_position: h,
-            handle_velocity: v,
-            tray_axis: Vector3::y(),
-            tray_up: Vector3::z(),
-            tray_angular_velocity: Vector3::zeros(),
-        };
-        let a = p.step(&s);
+        let a = p.step(&sensation(time, h, v));
         // After the first half second of the pull (its onset transient is
         // the same for everyone), for a second.
         if time > 1.5 && time <= 2.5 {
@@ -115,15 +120,7 @@ fn follower_moves_along_the_felt_pull_and_infers_the_goal() {
     let m = 1.05;
     for i in 0..4000 {
         let time = i as f64 * 0.001;
-        let s = Sensation {
-            time,
-            handle_position: h,
-            handle_velocity: v,
-            tray_axis: Vector3::y(),
-            tray_up: Vector3::z(),
-            tray_angular_velocity: Vector3::zeros(),
-        };
-        let a = p.step(&s);
+        let a = p.step(&sensation(time, h, v));
         let pull = if time > 1.5 {
             dir * 8.0
         } else {
