@@ -376,26 +376,16 @@ mod tests {
         assert!(e.contains("a number or a table"), "{e}");
         let e = parse("d = { normal = [1.0] }").unwrap_err();
         assert!(e.contains('2') || e.contains("length"), "{e}");
-        assert!(parse("d = { normal = [1.0, -2.0] }")
-            .unwrap()
-            .check()
-            .is_err());
-        assert!(parse("d = { lognormal = [0.0, 1.0] }")
-            .unwrap()
-            .check()
-            .is_err());
-        assert!(parse("d = { uniform = [2.0, 1.0] }")
-            .unwrap()
-            .check()
-            .is_err());
-        assert!(parse("d = { normal = [0.0, 1.0], min = 2.0, max = 1.0 }")
-            .unwrap()
-            .check()
-            .is_err());
-        assert!(parse("d = { uniform = [0.0, 1.0], min = 2.0 }")
-            .unwrap()
-            .check()
-            .is_err());
+        // Parsed, but refused by the checks.
+        for bad in [
+            "d = { normal = [1.0, -2.0] }",
+            "d = { lognormal = [0.0, 1.0] }",
+            "d = { uniform = [2.0, 1.0] }",
+            "d = { normal = [0.0, 1.0], min = 2.0, max = 1.0 }",
+            "d = { uniform = [0.0, 1.0], min = 2.0 }",
+        ] {
+            assert!(parse(bad).unwrap().check().is_err(), "{bad}");
+        }
     }
 
     #[test]

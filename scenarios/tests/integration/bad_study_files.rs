@@ -263,6 +263,18 @@ fn folder(files: &[(&str, &str)]) -> tempfile::TempDir {
     d
 }
 
+/// The error of loading `name` in folder `d`, as text.
+fn file_err(d: &tempfile::TempDir, name: &str) -> String {
+    Study::from_file(d.path().join(name))
+        .unwrap_err()
+        .to_string()
+}
+
+/// The path of `name` in folder `d`, as the errors print it.
+fn path_in(d: &tempfile::TempDir, name: &str) -> String {
+    d.path().join(name).display().to_string()
+}
+
 #[test]
 fn a_missing_base_is_named_with_the_including_line() {
     let top = "# a study\nbase = \"nothere.toml\"\nname = \"x\"\n";
@@ -274,30 +286,23 @@ fn a_missing_base_is_named_with_the_including_line() {
         "{e}"
     );
     assert!(
-        e.contains("nothere.toml")
-            && e.contains(&d.path().join("nothere.toml").display().to_string()),
+        e.contains("nothere.toml") && e.contains(&path_in(&d, "nothere.toml")),
         "names the file looked for: {e}"
     );
     assert_eq!(e.lines().count(), 1, "{e}");
     // A built-in name that is not beside the file: the hint says how to
     // name the built-in study.
     let d = folder(&[("top.toml", "base = \"icmi23.toml\"\n")]);
-    let e = Study::from_file(d.path().join("top.toml"))
-        .unwrap_err()
-        .to_string();
+    let e = file_err(&d, "top.toml");
     assert!(e.contains("`builtin:icmi23.toml`"), "{e}");
     let d = folder(&[("top.toml", "base = \"builtin:icmi99\"\n")]);
-    let e = Study::from_file(d.path().join("top.toml"))
-        .unwrap_err()
-        .to_string();
+    let e = file_err(&d, "top.toml");
     assert!(
         e.contains("no built-in study `icmi99`") && e.contains("builtin:quick.toml"),
         "{e}"
     );
     let d = folder(&[("top.toml", "base = 3\n")]);
-    let e = Study::from_file(d.path().join("top.toml"))
-        .unwrap_err()
-        .to_string();
+    let e = file_err(&d, "top.toml");
     assert!(
         e.contains(":1:8: `base`: expected the base study as a non-empty string"),
         "{e}"
@@ -311,10 +316,8 @@ fn a_cycle_of_bases_is_refused_naming_the_files() {
         ("b.toml", "name = \"b\"\nbase = \"c.toml\"\n"),
         ("c.toml", "\n\nbase = \"./a.toml\"\n"),
     ]);
-    let p = |n: &str| d.path().join(n).display().to_string();
-    let e = Study::from_file(d.path().join("a.toml"))
-        .unwrap_err()
-        .to_string();
+    let p = |n: &str| path_in(&d, n);
+    let e = file_err(&d, "a.toml");
     // Reported where the cycle closes (c.toml's `base`), with the chain.
     assert!(
         e.starts_with(&format!("{}:3:8: `base`: ", p("c.toml"))),
@@ -333,9 +336,7 @@ fn a_cycle_of_bases_is_refused_naming_the_files() {
     assert!(e.contains("cycle"), "{e}");
     // A file naming itself.
     let d = folder(&[("self.toml", "base = \"self.toml\"\n")]);
-    let e = Study::from_file(d.path().join("self.toml"))
-        .unwrap_err()
-        .to_string();
+    let e = file_err(&d, "self.toml");
     assert!(e.contains("cycle"), "{e}");
 }
 
@@ -348,10 +349,8 @@ fn an_error_inside_a_base_names_the_base_file_line_and_key() {
         "arrival_radius = 0.15\narival_radius = 0.2",
     );
     let d = folder(&[("top.toml", top), ("base.toml", &base)]);
-    let e = Study::from_file(d.path().join("top.toml"))
-        .unwrap_err()
-        .to_string();
-    let bp = d.path().join("base.toml").display().to_string();
+    let e = file_err(&d, "top.toml");
+    let bp = path_in(&d, "base.toml");
     assert!(
         e.starts_with(&format!(
             "{bp}:{}:1: `timing.arival_radius`: ",
@@ -362,10 +361,8 @@ fn an_error_inside_a_base_names_the_base_file_line_and_key() {
     // A value out of range in the base (found by the checks after the merge).
     let base = replace("max_duration = 20.0", "max_duration = -3.0");
     let d = folder(&[("top.toml", top), ("base.toml", &base)]);
-    let e = Study::from_file(d.path().join("top.toml"))
-        .unwrap_err()
-        .to_string();
-    let bp = d.path().join("base.toml").display().to_string();
+    let e = file_err(&d, "top.toml");
+    let bp = path_in(&d, "base.toml");
     assert!(
         e.starts_with(&format!("{bp}:{}:", line_of(&base, "max_duration"))),
         "{e}"
@@ -377,10 +374,8 @@ fn an_error_inside_a_base_names_the_base_file_line_and_key() {
     // A syntax error in the base.
     let base = replace("seed = 2023", "seed = = 2023");
     let d = folder(&[("top.toml", top), ("base.toml", &base)]);
-    let e = Study::from_file(d.path().join("top.toml"))
-        .unwrap_err()
-        .to_string();
-    let bp = d.path().join("base.toml").display().to_string();
+    let e = file_err(&d, "top.toml");
+    let bp = path_in(&d, "base.toml");
     assert!(
         e.starts_with(&format!("{bp}:{}:", line_of(&base, "seed = ="))),
         "{e}"
@@ -394,10 +389,8 @@ fn an_error_inside_a_base_names_the_base_file_line_and_key() {
     assert_eq!(s.timing.max_duration, 25.0);
     let bad = format!("{top}[timing]\nmax_duration = -4.0\n");
     let d = folder(&[("top.toml", &bad), ("base.toml", ICMI23_TOML)]);
-    let e = Study::from_file(d.path().join("top.toml"))
-        .unwrap_err()
-        .to_string();
-    let tp = d.path().join("top.toml").display().to_string();
+    let e = file_err(&d, "top.toml");
+    let tp = path_in(&d, "top.toml");
     assert!(
         e.starts_with(&format!("{tp}:4:1: `timing.max_duration`: -4")),
         "{e}"

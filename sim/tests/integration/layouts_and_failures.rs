@@ -86,15 +86,21 @@ fn turned(
         position: [0.7, -0.4],
         heading_deg: heading,
     };
-    s.goals = [-40.0, 0.0, 40.0]
+    s.goals = goals_around(&s.start, &[-40.0, 0.0, 40.0]);
+    s
+}
+
+/// Goals `g1`, `g2`, ... 2.4 m from `start`, at `angles` (degrees) off its
+/// heading.
+fn goals_around(start: &sim::StartPose, angles: &[f64]) -> Vec<recording::Goal> {
+    angles
         .iter()
         .enumerate()
         .map(|(i, &a)| recording::Goal {
             name: format!("g{}", i + 1),
-            position: s.start.ahead(2.4, a),
+            position: start.ahead(2.4, a),
         })
-        .collect();
-    s
+        .collect()
 }
 
 #[test]
@@ -146,14 +152,7 @@ fn a_rotated_start_turns_the_whole_trial() {
 fn goals_behind_the_dyad_are_reached_after_a_turn() {
     let mut s = turned("behind", [hard(2), follower()], 811, 30.0);
     // g1 to the right, g2 behind, g3 to the left of the start heading.
-    s.goals = [-90.0, 180.0, 90.0]
-        .iter()
-        .enumerate()
-        .map(|(i, &a)| recording::Goal {
-            name: format!("g{}", i + 1),
-            position: s.start.ahead(2.4, a),
-        })
-        .collect();
+    s.goals = goals_around(&s.start, &[-90.0, 180.0, 90.0]);
     s.max_duration = 30.0;
     let out = run(&s);
     assert_eq!(out.outcome.reached_goal, Some(2), "{:?}", out.outcome);
