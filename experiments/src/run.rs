@@ -498,39 +498,36 @@ pub fn tune_once(
                 let kept = a == 1.0
                     && b == mp.svm.box_constraint
                     && mp.svm.kernel_scale == classifiers::svm::KernelScale::Auto;
-                notes.push(if kept {
-                    format!(
-                        "svm: tuning kept the default (the automatic kernel scale, C = {b:.4}): \
-                         no candidate scored better in cross-validation on {}",
-                        key.describe()
-                    )
+                let what = if kept {
+                    format!("the automatic kernel scale, C = {b:.4}")
                 } else {
-                    format!(
-                        "svm: kernel scale {a:.4} x the automatic scale, C = {b:.4} (tuned once on {})",
-                        key.describe()
-                    )
-                });
+                    format!("kernel scale {a:.4} x the automatic scale, C = {b:.4}")
+                };
+                notes.push(tuning_note("svm", kept, &what, &key.describe()));
             }
             classifiers::Tuned::Mlp(c) => {
                 let (a, b, c) = (c.a1, c.a2, c.lambda);
                 let kept = (a, b, c) == (mp.mlp.a1, mp.mlp.a2, mp.mlp.lambda);
-                notes.push(if kept {
-                    format!(
-                        "mlp: tuning kept the default (a1 = {a:.4}, a2 = {b:.4}, lambda = {c:.3e}): \
-                         no candidate scored better in cross-validation on {}",
-                        key.describe()
-                    )
-                } else {
-                    format!(
-                        "mlp: a1 = {a:.4}, a2 = {b:.4}, lambda = {c:.3e} (tuned once on {})",
-                        key.describe()
-                    )
-                });
+                let what = format!("a1 = {a:.4}, a2 = {b:.4}, lambda = {c:.3e}");
+                notes.push(tuning_note("mlp", kept, &what, &key.describe()));
             }
         }
         progress.say(notes.last().cloned().unwrap_or_default());
     }
     Ok((out, notes))
+}
+
+/// The note on one model's tuning on `cell`: `what` it kept (the default,
+/// when no candidate scored better) or what it tuned to.
+fn tuning_note(model: &str, kept: bool, what: &str, cell: &str) -> String {
+    if kept {
+        format!(
+            "{model}: tuning kept the default ({what}): \
+             no candidate scored better in cross-validation on {cell}"
+        )
+    } else {
+        format!("{model}: {what} (tuned once on {cell})")
+    }
 }
 
 /// A rough relative cost of a cell, for scheduling only (longest first):

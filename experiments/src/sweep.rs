@@ -48,23 +48,15 @@ impl Sweep {
             "feature set",
             cols,
         );
-        for (i, fs) in self.feature_sets.iter().enumerate() {
-            t.push(
-                format!("fs{fs}"),
-                self.f1[i]
-                    .iter()
-                    .map(|v| v.map_or(Cell::Missing, Cell::Num))
-                    .collect(),
-            );
-        }
-        for (i, fs) in self.feature_sets.iter().enumerate() {
-            t.push(
-                format!("fs{fs}.transition"),
-                self.transition[i]
-                    .iter()
-                    .map(|v| v.map_or(Cell::Missing, Cell::Num))
-                    .collect(),
-            );
+        for (suffix, per_set) in [("", &self.f1), (".transition", &self.transition)] {
+            for (fs, row) in self.feature_sets.iter().zip(per_set) {
+                t.push(
+                    format!("fs{fs}{suffix}"),
+                    row.iter()
+                        .map(|v| v.map_or(Cell::Missing, Cell::Num))
+                        .collect(),
+                );
+            }
         }
         t
     }

@@ -393,54 +393,48 @@ pub fn findings(rs: &ResultSet, g: &Grid) -> Vec<Finding> {
         "table2",
     ));
     // 2. FS1 >= FS2 >= FS3 per model.
-    let mut ok = true;
-    let mut ev = Vec::new();
-    for m in &g.models {
-        let v: Vec<Option<f64>> = [1, 2, 3]
-            .iter()
-            .map(|&fs| rs.f1(&CellKey::new(m, fs, 60, "lda")))
-            .collect();
-        let vals: Vec<f64> = v.iter().flatten().copied().collect();
-        let holds = vals.len() == 3 && vals.windows(2).all(|w| w[0] >= w[1]);
-        ok &= holds;
-        ev.push(format!(
-            "{m}: {} / {} / {}{}",
-            fmt(v[0]),
-            fmt(v[1]),
-            fmt(v[2]),
-            if holds { "" } else { " ✗" }
-        ));
-    }
-    out.push(Finding::new(
+    out.push(every_model(
+        g,
         "FS1 ≥ FS2 ≥ FS3 for every model",
-        ok,
-        ev.join("; "),
         "table2",
+        |m| {
+            let v: Vec<Option<f64>> = [1, 2, 3]
+                .iter()
+                .map(|&fs| rs.f1(&CellKey::new(m, fs, 60, "lda")))
+                .collect();
+            let vals: Vec<f64> = v.iter().flatten().copied().collect();
+            let holds = vals.len() == 3 && vals.windows(2).all(|w| w[0] >= w[1]);
+            let ev = format!(
+                "{m}: {} / {} / {}{}",
+                fmt(v[0]),
+                fmt(v[1]),
+                fmt(v[2]),
+                cross(holds)
+            );
+            Some((holds, ev))
+        },
     ));
     // 3. F1 rises from window 20 to 60.
-    let mut ok = true;
-    let mut ev = Vec::new();
-    for m in &g.models {
-        let v: Vec<Option<f64>> = [20, 40, 60]
-            .iter()
-            .map(|&w| rs.f1(&CellKey::new(m, 1, w, "lda")))
-            .collect();
-        let vals: Vec<f64> = v.iter().flatten().copied().collect();
-        let holds = vals.len() == 3 && non_decreasing(&vals, 0.0) && vals[2] > vals[0];
-        ok &= holds;
-        ev.push(format!(
-            "{m}: {} → {} → {}{}",
-            fmt(v[0]),
-            fmt(v[1]),
-            fmt(v[2]),
-            if holds { "" } else { " ✗" }
-        ));
-    }
-    out.push(Finding::new(
+    out.push(every_model(
+        g,
         "macro-F1 rises from window 20 to 60 (every model)",
-        ok,
-        ev.join("; "),
         "table4",
+        |m| {
+            let v: Vec<Option<f64>> = [20, 40, 60]
+                .iter()
+                .map(|&w| rs.f1(&CellKey::new(m, 1, w, "lda")))
+                .collect();
+            let vals: Vec<f64> = v.iter().flatten().copied().collect();
+            let holds = vals.len() == 3 && non_decreasing(&vals, 0.0) && vals[2] > vals[0];
+            let ev = format!(
+                "{m}: {} → {} → {}{}",
+                fmt(v[0]),
+                fmt(v[1]),
+                fmt(v[2]),
+                cross(holds)
+            );
+            Some((holds, ev))
+        },
     ));
     // 4. Delay grows with the window (AdaBoost).
     let d: Vec<Option<f64>> = g
@@ -462,95 +456,114 @@ pub fn findings(rs: &ResultSet, g: &Grid) -> Vec<Finding> {
         "table4",
     ));
     // 5. g2 is the hardest goal class.
-    let mut ok = true;
-    let mut ev = Vec::new();
-    for m in &g.models {
-        let Some(x) = rs.metrics(&CellKey::default_for(m)) else {
-            ok = false;
-            continue;
-        };
-        let goals: Vec<(String, f64)> = x
-            .labels
-            .iter()
-            .zip(&x.per_class)
-            .filter(|(l, _)| l.as_str() != "idle")
-            .map(|(l, c)| (l.clone(), c.f1))
-            .collect();
-        let hardest = goals
-            .iter()
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(l, _)| l.clone())
-            .unwrap_or_default();
-        let holds = hardest == "g2";
-        ok &= holds;
-        ev.push(format!(
-            "{m}: {}{}",
-            goals
-                .iter()
-                .map(|(l, f)| format!("{l} {f:.3}"))
-                .collect::<Vec<_>>()
-                .join(", "),
-            if holds {
-                String::new()
-            } else {
-                format!(" (hardest {hardest})")
-            }
-        ));
-    }
-    out.push(Finding::new(
+    out.push(every_model(
+        g,
         "g2 is the hardest goal class (lowest F1, every model)",
-        ok,
-        ev.join("; "),
         "table3, fig4_confusion.png",
+        |m| {
+            let x = rs.metrics(&CellKey::default_for(m))?;
+            let goals: Vec<(String, f64)> = x
+                .labels
+                .iter()
+                .zip(&x.per_class)
+                .filter(|(l, _)| l.as_str() != "idle")
+                .map(|(l, c)| (l.clone(), c.f1))
+                .collect();
+            let hardest = goals
+                .iter()
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(l, _)| l.clone())
+                .unwrap_or_default();
+            let holds = hardest == "g2";
+            let ev = format!(
+                "{m}: {}{}",
+                goals
+                    .iter()
+                    .map(|(l, f)| format!("{l} {f:.3}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                if holds {
+                    String::new()
+                } else {
+                    format!(" (hardest {hardest})")
+                }
+            );
+            Some((holds, ev))
+        },
     ));
     // 6. Idle F1 > 0.95.
-    let mut ok = true;
-    let mut ev = Vec::new();
-    for m in &g.models {
-        let f = rs
-            .metrics(&CellKey::default_for(m))
-            .and_then(|x| x.class("idle").map(|c| c.f1));
-        let holds = f.is_some_and(|v| v > 0.95);
-        ok &= holds;
-        ev.push(format!("{m}: {}", fmt(f)));
-    }
-    out.push(Finding::new(
+    out.push(every_model(
+        g,
         "idle F1 > 0.95 (every model)",
-        ok,
-        ev.join("; "),
         "table3",
+        |m| {
+            let f = rs
+                .metrics(&CellKey::default_for(m))
+                .and_then(|x| x.class("idle").map(|c| c.f1));
+            Some((f.is_some_and(|v| v > 0.95), format!("{m}: {}", fmt(f))))
+        },
     ));
     // 7. LDA >= PCA >= none.
+    out.push(every_model(
+        g,
+        "LDA ≥ PCA ≥ no reduction (best over components, every model)",
+        "fig3_reduction.png",
+        |m| {
+            let best = |cols: Vec<String>| {
+                cols.iter()
+                    .filter_map(|c| rs.f1(&CellKey::new(m, 1, 60, c)))
+                    .fold(None, |a: Option<f64>, v| Some(a.map_or(v, |a| a.max(v))))
+            };
+            let mut lda_cols: Vec<String> = g.lda.iter().map(|k| format!("lda:{k}")).collect();
+            lda_cols.push("lda".into());
+            let lda = best(lda_cols);
+            let pca = best(g.pca.iter().map(|k| format!("pca:{k}")).collect());
+            let none = rs.f1(&CellKey::new(m, 1, 60, "none"));
+            let holds = matches!((lda, pca, none), (Some(l), Some(p), Some(n)) if l >= p && p >= n);
+            let ev = format!(
+                "{m}: best LDA {} / best PCA {} / none {}{}",
+                fmt(lda),
+                fmt(pca),
+                fmt(none),
+                cross(holds)
+            );
+            Some((holds, ev))
+        },
+    ));
+    out
+}
+
+/// A `claim` (shown in `figure`) checked on each model of `g`: `check` gives
+/// whether it holds for the model and the model's evidence, or `None` when
+/// the model was not measured (the claim then fails, with no evidence). It
+/// holds when it holds for every model.
+fn every_model(
+    g: &Grid,
+    claim: &str,
+    figure: &str,
+    check: impl Fn(&str) -> Option<(bool, String)>,
+) -> Finding {
     let mut ok = true;
     let mut ev = Vec::new();
     for m in &g.models {
-        let best = |cols: Vec<String>| {
-            cols.iter()
-                .filter_map(|c| rs.f1(&CellKey::new(m, 1, 60, c)))
-                .fold(None, |a: Option<f64>, v| Some(a.map_or(v, |a| a.max(v))))
-        };
-        let mut lda_cols: Vec<String> = g.lda.iter().map(|k| format!("lda:{k}")).collect();
-        lda_cols.push("lda".into());
-        let lda = best(lda_cols);
-        let pca = best(g.pca.iter().map(|k| format!("pca:{k}")).collect());
-        let none = rs.f1(&CellKey::new(m, 1, 60, "none"));
-        let holds = matches!((lda, pca, none), (Some(l), Some(p), Some(n)) if l >= p && p >= n);
-        ok &= holds;
-        ev.push(format!(
-            "{m}: best LDA {} / best PCA {} / none {}{}",
-            fmt(lda),
-            fmt(pca),
-            fmt(none),
-            if holds { "" } else { " ✗" }
-        ));
+        match check(m) {
+            Some((holds, line)) => {
+                ok &= holds;
+                ev.push(line);
+            }
+            None => ok = false,
+        }
     }
-    out.push(Finding::new(
-        "LDA ≥ PCA ≥ no reduction (best over components, every model)",
-        ok,
-        ev.join("; "),
-        "fig3_reduction.png",
-    ));
-    out
+    Finding::new(claim, ok, ev.join("; "), figure)
+}
+
+/// The mark after a model's evidence when the claim fails for it.
+fn cross(holds: bool) -> &'static str {
+    if holds {
+        ""
+    } else {
+        " ✗"
+    }
 }
 
 #[cfg(test)]

@@ -30,21 +30,18 @@ pub struct PartnerTrace {
 }
 
 fn shade(mut p: Panel, tr: &PartnerTrace) -> Panel {
-    if let Some((a, b)) = tr.idle {
-        p = p.span(Span {
-            start: a,
-            end: b,
-            name: "idle".into(),
-            color: IDLE_COLOR,
-        });
-    }
-    if let Some((a, b)) = tr.action {
-        p = p.span(Span {
-            start: a,
-            end: b,
-            name: "action phase".into(),
-            color: ACTION_COLOR,
-        });
+    for (phase, name, color) in [
+        (tr.idle, "idle", IDLE_COLOR),
+        (tr.action, "action phase", ACTION_COLOR),
+    ] {
+        if let Some((start, end)) = phase {
+            p = p.span(Span {
+                start,
+                end,
+                name: name.into(),
+                color,
+            });
+        }
     }
     p.vline(tr.beep, "beep")
 }
