@@ -5,6 +5,8 @@
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 
+use super::common::{failed, succeeded};
+
 fn fixtures() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("dataset/tests/fixtures")
 }
@@ -35,12 +37,7 @@ fn import_writes_a_dataset_that_loads_back() {
         good.as_os_str(),
     ];
     let o = comanip(&base);
-    assert!(
-        o.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let stdout = String::from_utf8_lossy(&o.stdout);
+    let stdout = succeeded(&o);
     assert!(stdout.contains("imported 1 of 1 trials"), "{stdout}");
     let ds = dataset::Dataset::open(&out).unwrap();
     assert_eq!(ds.len(), 1);
@@ -60,17 +57,13 @@ fn import_writes_a_dataset_that_loads_back() {
         .all(|p| (p[1] + 0.3).abs() < 1e-9));
     // again without --force: refused, dataset kept
     let o = comanip(&base);
-    assert!(!o.status.success());
+    failed(&o);
     assert!(dataset::Dataset::open(&out).is_ok());
     // with --force: replaced
     let mut forced = base.to_vec();
     forced.push(os("--force"));
     let o = comanip(&forced);
-    assert!(
-        o.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    succeeded(&o);
 }
 
 #[test]
@@ -91,8 +84,7 @@ fn two_bad_files_are_both_named_and_nothing_is_written() {
     ];
     args.extend(files.iter().map(|f| f.as_os_str()));
     let o = comanip(&args);
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = failed(&o);
     assert!(err.contains("2 of 3 trials could not be imported"), "{err}");
     assert!(err.contains("gap.csv") && err.contains("line 8"), "{err}");
     assert!(
@@ -108,11 +100,7 @@ fn two_bad_files_are_both_named_and_nothing_is_written() {
 
     args.push(os("--skip-bad"));
     let o = comanip(&args);
-    assert!(
-        o.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    succeeded(&o);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         err.contains("skipped 2 bad file(s)") && err.contains("gap.csv"),
@@ -140,11 +128,7 @@ fn csv_dir_imports_every_csv_in_name_order() {
         os("--csv-dir"),
         src.as_os_str(),
     ]);
-    assert!(
-        o.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    succeeded(&o);
     let ds = dataset::Dataset::open(&out).unwrap();
     let ids: Vec<(&str, usize)> = ds
         .trials()
@@ -168,8 +152,7 @@ fn a_bad_mapping_is_named_with_its_line() {
         out.as_os_str(),
         good.as_os_str(),
     ]);
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = failed(&o);
     assert!(
         err.contains("m.toml") && err.contains("line 3") && err.contains("fortnights"),
         "{err}"

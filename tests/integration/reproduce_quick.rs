@@ -3,7 +3,7 @@
 //! per table, the figures as PNG and SVG, and the regression reference; bad
 //! arguments get a clear error.
 
-use super::common::comanip;
+use super::common::{comanip, failed, run};
 
 #[test]
 fn quick_reproduction_writes_tables_figures_and_reference() {
@@ -129,48 +129,28 @@ fn quick_reproduction_writes_tables_figures_and_reference() {
 
 #[test]
 fn bad_arguments_are_refused_clearly() {
-    let o = comanip()
-        .args(["reproduce", "--quick", "--models", "knn"])
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    let e = String::from_utf8_lossy(&o.stderr);
+    let e = failed(&run(&["reproduce", "--quick", "--models", "knn"]));
     assert!(e.contains("unknown model `knn`"), "{e}");
-    let o = comanip()
-        .args([
-            "sweep",
-            "--quick",
-            "--param",
-            "no.such.param",
-            "--values",
-            "1,2",
-        ])
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    let e = String::from_utf8_lossy(&o.stderr);
+    let e = failed(&run(&[
+        "sweep",
+        "--quick",
+        "--param",
+        "no.such.param",
+        "--values",
+        "1,2",
+    ]));
     assert!(e.contains("no.such.param"), "{e}");
-    let o = comanip()
-        .args([
-            "sweep",
-            "--quick",
-            "--param",
-            "variability.gait_scale",
-            "--values",
-            "1,x",
-        ])
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("`x` is not a finite number"));
+    let e = failed(&run(&[
+        "sweep",
+        "--quick",
+        "--param",
+        "variability.gait_scale",
+        "--values",
+        "1,x",
+    ]));
+    assert!(e.contains("`x` is not a finite number"), "{e}");
     let d = tempfile::tempdir().unwrap();
     let missing = d.path().join("nope.toml");
-    let o = comanip()
-        .arg("reproduce")
-        .arg("--study")
-        .arg(&missing)
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("nope.toml"));
+    let e = failed(&run(&["reproduce", "--study", missing.to_str().unwrap()]));
+    assert!(e.contains("nope.toml"), "{e}");
 }

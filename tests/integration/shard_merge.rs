@@ -5,12 +5,20 @@
 //! clear message and leave nothing behind.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, Output};
 
 use super::common::{comanip, failed, names, run, succeeded, QUICK};
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
+}
+
+/// `comanip simulate --study QUICK` with `args`, into `out`.
+fn simulate_quick(args: &[&str], out: &Path) -> Output {
+    let mut all = vec!["simulate", "--study", QUICK];
+    all.extend(args);
+    all.extend(["--out", s(out)]);
+    run(&all)
 }
 
 /// Every file under `dir`, as (relative path, bytes), sorted.
@@ -36,17 +44,7 @@ fn tree(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
 fn four_shards_in_separate_processes_merge_to_the_unsharded_bytes() {
     let tmp = tempfile::tempdir().unwrap();
     let full = tmp.path().join("full");
-    succeeded(&run(&[
-        "simulate",
-        "--study",
-        QUICK,
-        "--trials",
-        "10",
-        "--jobs",
-        "2",
-        "--out",
-        s(&full),
-    ]));
+    succeeded(&simulate_quick(&["--trials", "10", "--jobs", "2"], &full));
     // Four processes at once, as four array tasks would run.
     let study_dir = tmp.path().join("study");
     let children: Vec<_> = (0..4)
@@ -142,6 +140,8 @@ fn four_shards_in_separate_processes_merge_to_the_unsharded_bytes() {
 fn bad_shard_specs_and_incomplete_or_mixed_merges_are_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("x");
+    // The refusal of shard `spec` of a run of 3 trials.
+    let refused = |spec: &str| failed(&simulate_quick(&["--trials", "3", "--shard", spec], &out));
     for (spec, expect) in [
         (
             "4/4",
@@ -151,51 +151,21 @@ fn bad_shard_specs_and_incomplete_or_mixed_merges_are_refused() {
         ("two/4", "I `two` is not a whole number"),
         ("1", "expected I/N"),
     ] {
-        let e = failed(&run(&[
-            "simulate",
-            "--study",
-            QUICK,
-            "--trials",
-            "3",
-            "--shard",
-            spec,
-            "--out",
-            s(&out),
-        ]));
+        let e = refused(spec);
         assert!(e.contains("--shard") && e.contains(expect), "{spec}: {e}");
     }
-    let e = failed(&run(&[
-        "simulate",
-        "--study",
-        QUICK,
-        "--trials",
-        "3",
-        "--shard",
-        "0/5",
-        "--out",
-        s(&out),
-    ]));
+    let e = refused("0/5");
     assert!(e.contains("5 shards for a run of 3 trials"), "{e}");
     assert!(!out.exists());
 
     // Two runs of 2 trials in 2 shards, with different seeds.
     let shard = |seed: &str, i: usize| {
         let dir = tmp.path().join(format!("s{seed}-{i}"));
-        succeeded(&run(&[
-            "simulate",
-            "--study",
-            QUICK,
-            "--trials",
-            "2",
-            "--seed",
-            seed,
-            "--jobs",
-            "1",
-            "--shard",
-            &format!("{i}/2"),
-            "--out",
-            s(&dir),
-        ]));
+        let spec = format!("{i}/2");
+        let args = [
+            "--trials", "2", "--seed", seed, "--jobs", "1", "--shard", &spec,
+        ];
+        succeeded(&simulate_quick(&args, &dir));
         dir
     };
     let (a0, a1, b1) = (shard("1", 0), shard("1", 1), shard("2", 1));
@@ -297,14 +267,6 @@ fn the_cluster_scripts_take_the_shard_from_each_engines_variables() {
         .unwrap();
     assert!(succeeded(&o).contains("merged 2 shards (4 trials)"));
     let full = tmp.path().join("full");
-    succeeded(&run(&[
-        "simulate",
-        "--study",
-        QUICK,
-        "--trials",
-        "4",
-        "--out",
-        s(&full),
-    ]));
+    succeeded(&simulate_quick(&["--trials", "4"], &full));
     assert!(tree(&merged) == tree(&full), "merged != unsharded");
 }
