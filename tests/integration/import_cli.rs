@@ -1,4 +1,4 @@
-//! `comanip import` on the recording crate's fixtures: a good batch becomes a
+//! `comanip import` on the dataset crate's fixtures (`dataset/tests/fixtures`): a good batch becomes a
 //! dataset that loads back; a batch with two bad files names both, exits
 //! non-zero and writes nothing; `--skip-bad` imports the good ones.
 

@@ -1,4 +1,4 @@
-//! The one integration-test binary of the `recording` package: each module is
+//! The one integration-test binary of the `dataset` package: each module is
 //! one behaviour (formerly one test binary each; every binary linked the
 //! whole dependency tree, so one binary links once).
 
