@@ -1,6 +1,7 @@
-//! `comanip import` on the dataset crate's fixtures (`dataset/tests/fixtures`): a good batch becomes a
-//! dataset that loads back; a batch with two bad files names both, exits
-//! non-zero and writes nothing; `--skip-bad` imports the good ones.
+//! `comanip import` on the dataset crate's fixtures (`dataset/tests/fixtures`):
+//! a good batch becomes a dataset that loads back; a batch with two bad files
+//! names both, exits non-zero and writes nothing; `--skip-bad` imports the
+//! good ones.
 
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
