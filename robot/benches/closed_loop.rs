@@ -20,6 +20,13 @@
 //! travel's 1.14, 1.21, 1.05, 0.88. This machine is noisy: open loop alone
 //! ranged 21.4-25.5 ms over the runs, and the leader took 37.8 ms in one
 //! idle run and 23.2-26.2 ms in the others.
+//!
+//! Session 11, with the recognizer controller's axial give, three runs one
+//! after the other on an otherwise idle machine: open loop 36.3 / 25.3 /
+//! 28.8 ms; ratios to it follower 1.11 / 0.88 / 0.89, leader 1.06 / 0.89 /
+//! 0.83, travel 0.89 / 1.15 / 0.81, recognizer 0.75 / 0.99 / 0.80 (median
+//! 0.80). The give costs a few flops per control step; the spread is the
+//! machine's.
 use criterion::{criterion_group, criterion_main, Criterion};
 use recording::GoalConfig;
 use robot::closed_loop::build_controller;
