@@ -341,6 +341,11 @@ mod tests {
         p
     }
 
+    /// `fit_reporting` with seed 3 and a callback that ignores the progress.
+    fn fit_quietly(kind: ModelKind, p: &ModelParams, data: &TrainSet) -> (AnyModel, Option<Tuned>) {
+        fit_reporting(kind, p, data, &mut ChaCha8Rng::seed_from_u64(3), &|_, _| {}).unwrap()
+    }
+
     /// `fit_reporting` is `fit` (same model from the same RNG), and `tune`
     /// chooses what it reports, without fitting.
     #[test]
@@ -350,14 +355,7 @@ mod tests {
         for kind in [ModelKind::Svm, ModelKind::Mlp] {
             let json = |m: &AnyModel| serde_json::to_string(m).unwrap();
             let plain = fit(kind, &p, &data, &mut ChaCha8Rng::seed_from_u64(3)).unwrap();
-            let (reported, tuned) = fit_reporting(
-                kind,
-                &p,
-                &data,
-                &mut ChaCha8Rng::seed_from_u64(3),
-                &|_, _| {},
-            )
-            .unwrap();
+            let (reported, tuned) = fit_quietly(kind, &p, &data);
             assert_eq!(json(&plain), json(&reported), "{kind}");
             let tuned = tuned.unwrap();
             let searched = tune(kind, &p, &data, &mut ChaCha8Rng::seed_from_u64(3))
@@ -416,14 +414,7 @@ mod tests {
                 &|done, total| seen.lock().unwrap().push((done, total)),
             )
             .unwrap();
-            let (silent, silent_tuned) = fit_reporting(
-                kind,
-                &p,
-                &data,
-                &mut ChaCha8Rng::seed_from_u64(3),
-                &|_, _| {},
-            )
-            .unwrap();
+            let (silent, silent_tuned) = fit_quietly(kind, &p, &data);
             assert_eq!(json(&observed), json(&silent), "{kind}");
             assert_eq!(tuned, silent_tuned, "{kind}");
             let expected: Vec<(usize, usize)> = (1..=n).map(|k| (k, n)).collect();
