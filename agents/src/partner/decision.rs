@@ -32,15 +32,24 @@ use crate::PartnerTraits;
 /// dyad as making progress toward it.
 const PROGRESS_SPEED: f64 = 0.2;
 
-/// Speed (m/s) and cosine to the own goal above which a partner feels the
-/// tray come along toward its goal (the other is yielding).
+/// Speed (m/s) and cosine to a goal above which a partner feels the tray
+/// head roughly there: the looser test of a following partner's belief (its
+/// stall, and whether a conceder's adoption is borne out).
 const COMING_SPEED: f64 = 0.15;
 const COMING_COSINE: f64 = 0.9;
 
 /// Cosine between the tray's motion and the way to the partner's goal above
-/// which the partner takes the dyad to agree on the way (about 14 degrees):
-/// stricter than `COMING_COSINE`, so that a dyad between two adjacent goals
-/// (20 degrees off each) still negotiates rather than keeps formation.
+/// which the partner takes the tray to go its way (about 14 degrees): it
+/// agrees on the way, counts no disagreement (the other is yielding) and
+/// counts only the force across the goal as effort. Stricter than
+/// `COMING_COSINE`, so that a dyad between two adjacent goals (20 degrees
+/// off each) still negotiates: with `COMING_COSINE` there (26 degrees) both
+/// partners of such a conflict took the tray to come their way, no
+/// disagreement built up until it left the compromise, and adjacent-goal
+/// conflicts took a median 3.1 s from the beep to the first concession
+/// against 1.6 s for goals 80 degrees apart (`docs/agent-model.md`).
+/// People judge their direction of travel to 1-2 degrees (Warren & Hannon
+/// 1988).
 const AGREE_COSINE: f64 = 0.97;
 
 /// Time over which the urgency to resolve a stalemate doubles, s (est).
@@ -49,8 +58,14 @@ const URGENCY_TIME: f64 = 3.0;
 /// Tray speed below which the dyad stands still, m/s.
 pub(super) const STALL_SPEED: f64 = 0.05;
 
-/// Time for which a conceded own goal is excluded from the inference, s.
-const EXCLUDE_TIME: f64 = 2.0;
+/// Time for which a conceded own goal is excluded from the inference, s:
+/// about a reaction time plus the arm's relaxing after the concession, while
+/// the tray still carries the motion toward the goal just given up (the
+/// partner's own doing, not a lead). Longer, it hid the one lead that
+/// matters after two concessions at once: the other, having given in too,
+/// walks toward the goal this partner gave up, and the partner inferred a
+/// third goal instead for 2 s (`docs/agent-model.md`).
+const EXCLUDE_TIME: f64 = 0.5;
 
 /// The tray, as the partner perceives it, moves faster than `COMING_SPEED`
 /// and within `cosine` of the way to goal `g`.
@@ -214,7 +229,7 @@ impl DecisionState {
                 if to.norm() > 1e-6 {
                     let d = to.normalize();
                     if seen.velocity.dot(&d) > PROGRESS_SPEED
-                        && goals.cosine_to(g, seen.velocity, seen.centre) > COMING_COSINE
+                        && goals.cosine_to(g, seen.velocity, seen.centre) > AGREE_COSINE
                     {
                         (seen.applied - d * seen.applied.dot(&d)).norm()
                     } else {
@@ -245,7 +260,7 @@ impl DecisionState {
             // A partner who feels the tray come along toward its own goal
             // does not count the remaining force as disagreement: the
             // other is already yielding.
-            let coming = moves_toward(env.goals, g, seen, COMING_COSINE);
+            let coming = moves_toward(env.goals, g, seen, AGREE_COSINE);
             // Urgency: the longer the tray does not come toward the own
             // goal, the less opposition it takes to give in (an urgency
             // signal growing with elapsed time, Cisek et al. 2009): a
@@ -449,7 +464,7 @@ impl DecisionState {
     }
 
     /// Own-goal and assist weights.
-    pub(super) fn weights(&mut self, t: &PartnerTraits, now: &Now) {
+    pub(super) fn weights(&mut self, t: &PartnerTraits, goals: Goals, now: &Now, seen: &Percept) {
         let dt = now.dt;
         let time = now.time;
         if let Some(tc) = self.conceded_at {
@@ -460,25 +475,37 @@ impl DecisionState {
             self.a_own = (self.a_own + dt / t.concession_ramp).min(1.0);
         }
         if self.following() {
-            // A conceding partner has chosen the goal it adopts and assists
-            // toward it at once with `follower_assist` of its effort. A
-            // follower assists once confident of where the dyad is heading:
-            // with that share while its belief is untested, with all of its
-            // effort once the tray is seen to head there (the agreement on
-            // the way). It has no goal of its own to hold back for, and a
-            // follower who only half walks is dragged at its admittance's
-            // lag (2-3 N and -1 W over the whole carry). A conceding
-            // partner keeps its share: it has just lost a conflict about the
-            // way, and one in four adopted goals is wrong (with the whole
-            // effort, conflicts resolved in the first round fell from 47 to
-            // 43 %, `docs/agent-model.md`).
+            // A conceding partner assists toward the goal it adopted with
+            // `follower_assist` of its effort once something says the other
+            // leads there: the tray comes that way, or the other's pull
+            // points there (within `COMING_COSINE`). Until then it only gives
+            // way. Two who give in at once (14 % of conflicts, mostly two
+            // soft partners pulling apart with the same force) then stand
+            // and wait, and the stall rule decides, instead of each walking
+            // at once toward the other's goal and starting the exchange
+            // again reversed (`docs/agent-model.md`). A follower assists
+            // once confident of where the dyad is heading: with that share
+            // while its belief is untested, with all of its effort once the
+            // tray is seen to head there (the agreement on the way). It has
+            // no goal of its own to hold back for, and a follower who only
+            // half walks is dragged at its admittance's lag (2-3 N and -1 W
+            // over the whole carry). A conceding partner keeps its share: it
+            // has just lost a conflict about the way, and some adopted goals
+            // are wrong (with the whole effort, conflicts resolved in the
+            // first round fell from 47 to 43 %, `docs/agent-model.md`).
+            let felt = -seen.applied;
+            let confirmed = |g: usize| {
+                moves_toward(goals, g, seen, COMING_COSINE)
+                    || (felt.norm() > t.follow_deadband
+                        && goals.cosine_to(g, felt, seen.centre) > COMING_COSINE)
+            };
             let share = if self.agreeing {
                 1.0
             } else {
                 t.follower_assist
             };
             let target = match (self.inferred, self.conceded_at) {
-                (Some(_), Some(_)) => t.follower_assist * (1.0 - self.a_own),
+                (Some(g), Some(_)) if confirmed(g) => t.follower_assist * (1.0 - self.a_own),
                 (Some(_), None) if self.confident_timer > 0.3 => share * (1.0 - self.a_own),
                 _ => 0.0,
             };
@@ -505,7 +532,7 @@ pub(super) fn decide(
         d.stall(env, now, seen, effort);
         d.perceive_direction(env, now, seen);
     }
-    d.weights(env.t, now);
+    d.weights(env.t, env.goals, now, seen);
 }
 
 #[cfg(test)]
@@ -629,6 +656,59 @@ mod tests {
         let assist = PartnerTraits::default().follower_assist;
         assert!((s.d.a_inf - assist).abs() < 0.01, "a_inf {}", s.d.a_inf);
         assert_eq!(s.d.walking_goal(), Some(2));
+    }
+
+    #[test]
+    fn a_conceder_walks_to_the_adopted_goal_only_once_the_tray_or_the_pull_shows_it() {
+        // Two who gave in at once: nobody pulls and the tray stands. The
+        // conceder gives way but does not walk toward the goal it adopted.
+        let (mut s, tc) = conceded_to_g3();
+        let nothing = percept(Vector2::zeros(), Vector2::zeros());
+        s.run(Importance::Soft, &nothing, tc + 0.001, 0.5);
+        assert_eq!(s.d.a_inf, 0.0);
+        assert_eq!(s.d.walking_goal(), None);
+        assert_eq!(s.d.current_goal(), Some(2));
+        // The other's pull toward g3 bears the adoption out: it assists
+        // (0.4 s of the 0.3 s onset, before its 1 s patience with a still
+        // tray runs out).
+        let pulled = percept(-5.0 * toward(2), Vector2::zeros());
+        s.run(Importance::Soft, &pulled, tc + 0.501, 0.4);
+        assert!(s.d.a_inf > 0.3, "a_inf {}", s.d.a_inf);
+        assert_eq!(s.d.conceded_at, Some(tc));
+        assert_eq!(s.d.walking_goal(), Some(2));
+        let assist = PartnerTraits::default().follower_assist;
+        // So does the tray heading there with no pull at all.
+        let (mut s, tc) = conceded_to_g3();
+        let going = percept(Vector2::zeros(), 0.3 * toward(2));
+        s.run(Importance::Soft, &going, tc + 0.001, 1.5);
+        assert!((s.d.a_inf - assist).abs() < 0.01, "a_inf {}", s.d.a_inf);
+    }
+
+    #[test]
+    fn a_tray_between_two_adjacent_goals_does_not_come_toward_either() {
+        // The compromise of a g1-g2 conflict: the tray moves 20 degrees
+        // off the way to g1 (-40 degrees) while the partner feels 8 N of
+        // opposition. It is not the other yielding: disagreement builds up
+        // and the soft partner concedes.
+        let (sn, cs) = (-20.0_f64).to_radians().sin_cos();
+        let between = Vector2::new(cs, sn) * 0.4;
+        let c1 = toward(0).dot(&between.normalize());
+        assert!(c1 < AGREE_COSINE && c1 > COMING_COSINE, "cosine {c1}");
+        let seen = percept(-8.0 * toward(1), between);
+        let mut s = Stage::new(Some(0), false, 1.0);
+        s.phase.phase = Phase::Navigate;
+        s.run(Importance::Soft, &seen, 1.0, 0.3);
+        assert!(s.d.disagreement > 0.5, "{}", s.d.disagreement);
+        let tc = s.run_until(Importance::Soft, &seen, 1.3, 5.0, |d, _| {
+            d.conceded_at.is_some()
+        });
+        assert!(tc.is_some(), "no concession on a compromise heading");
+        // Heading straight for g1 it counts no disagreement.
+        let mut s = Stage::new(Some(0), false, 1.0);
+        let coming = percept(-8.0 * toward(1), 0.4 * toward(0));
+        s.run(Importance::Soft, &coming, 1.0, 2.0);
+        assert_eq!(s.d.disagreement, 0.0);
+        assert_eq!(s.d.conceded_at, None);
     }
 
     #[test]
