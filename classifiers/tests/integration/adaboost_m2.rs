@@ -7,6 +7,8 @@ use classifiers::{Classifier, TrainSet};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use super::common::assert_same_scores;
+
 /// Three classes separable by thresholds on different features:
 /// class 1 has `x0 > 1`, class 2 has `x1 > 1`, class 0 neither; `x2` is noise.
 fn threshold_set(n: usize, seed: u64) -> TrainSet {
@@ -153,12 +155,7 @@ fn fit_is_deterministic_and_round_trips_through_serde() {
     assert_eq!(a, b);
     let json = serde_json::to_string(&a).unwrap();
     let back: AdaBoostModel = serde_json::from_str(&json).unwrap();
-    let (mut sa, mut sb) = ([0.0; 4], [0.0; 4]);
-    for i in 0..data.len() {
-        a.scores(data.row(i), &mut sa);
-        back.scores(data.row(i), &mut sb);
-        assert_eq!(sa, sb);
-    }
+    assert_same_scores(&a, &back, &data);
 }
 
 /// Four overlapping classes in 3-D, idle-heavy like the recognizer's windows

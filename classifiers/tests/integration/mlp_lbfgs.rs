@@ -3,11 +3,11 @@
 //! validates its parameters, and tunes its shape inside the paper's box.
 
 use classifiers::mlp::{layer_widths, MlpModel, MlpParams, MlpTuning};
-use classifiers::{AnyModel, Classifier, TrainSet};
+use classifiers::{AnyModel, TrainSet};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::common::accuracy;
+use super::common::{accuracy, assert_same_scores, on_threads};
 
 /// Two concentric rings (class 0 inside, class 1 outside) and a third class
 /// in one quadrant of the outer ring: not linearly separable.
@@ -57,11 +57,7 @@ fn mlp_fit_is_identical_for_one_and_two_threads() {
         .check()
         .unwrap();
     let fit = |threads: usize| -> String {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        on_threads(threads, || {
             serde_json::to_string(&p.fit(&train, &mut ChaCha8Rng::seed_from_u64(5)).unwrap())
                 .unwrap()
         })
@@ -85,12 +81,7 @@ fn mlp_round_trip_gives_identical_predictions() {
         .unwrap();
     let back: AnyModel =
         serde_json::from_str(&serde_json::to_string(&AnyModel::Mlp(m.clone())).unwrap()).unwrap();
-    let (mut a, mut b) = ([0.0; 3], [0.0; 3]);
-    for i in 0..train.len() {
-        m.scores(train.row(i), &mut a);
-        back.scores(train.row(i), &mut b);
-        assert_eq!(a, b);
-    }
+    assert_same_scores(&m, &back, &train);
     let plain: MlpModel = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
     plain.validate().unwrap();
     assert_eq!(plain, m);

@@ -8,6 +8,8 @@ use classifiers::{Classifier, TrainSet};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use super::common::{assert_same_scores, on_threads};
+
 /// Class = quadrant parity of (x0, x1) with `flip` label noise; x2, x3 noise.
 fn xor_set(n: usize, flip: f64, seed: u64) -> TrainSet {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -121,13 +123,7 @@ fn without_bootstrap_there_is_no_oob_error() {
 fn same_seed_same_forest_for_one_or_two_threads() {
     let train = xor_set(800, 0.1, 10);
     let p = ForestParams::default().n_trees(16);
-    let run = |threads: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| fit(&p, &train, 42))
-    };
+    let run = |threads: usize| on_threads(threads, || fit(&p, &train, 42));
     let one = run(1);
     let two = run(2);
     assert_eq!(one, two);
@@ -141,12 +137,7 @@ fn serde_round_trip_gives_identical_predictions() {
     let forest = fit(&ForestParams::default().n_trees(10), &train, 12);
     let back: ForestModel = serde_json::from_str(&serde_json::to_string(&forest).unwrap()).unwrap();
     assert_eq!(back, forest);
-    let (mut a, mut b) = ([0.0; 2], [0.0; 2]);
-    for i in 0..train.len() {
-        forest.scores(train.row(i), &mut a);
-        back.scores(train.row(i), &mut b);
-        assert_eq!(a, b);
-    }
+    assert_same_scores(&forest, &back, &train);
 }
 
 #[test]

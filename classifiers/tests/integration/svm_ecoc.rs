@@ -7,7 +7,7 @@ use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::common::accuracy;
+use super::common::{accuracy, assert_same_scores, on_threads};
 use classifiers::argmax;
 
 /// `k` Gaussian blobs on a circle of radius `r` in 2-D plus one noise
@@ -72,11 +72,7 @@ fn svm_tuning_is_identical_for_one_and_two_threads() {
         .check()
         .unwrap();
     let fit = |threads: usize| -> String {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        on_threads(threads, || {
             serde_json::to_string(
                 &params
                     .fit(&train, &mut ChaCha8Rng::seed_from_u64(9))
@@ -128,12 +124,7 @@ fn svm_round_trip_gives_identical_predictions() {
         panic!("wrong kind")
     };
     inner.validate().unwrap();
-    let (mut a, mut b) = ([0.0; 3], [0.0; 3]);
-    for i in 0..train.len() {
-        m.scores(train.row(i), &mut a);
-        back.scores(train.row(i), &mut b);
-        assert_eq!(a, b);
-    }
+    assert_same_scores(&m, &back, &train);
     let back2: SvmModel = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
     assert_eq!(back2, m);
 }
