@@ -8,10 +8,11 @@ use criterion::Criterion;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::shared::{bench_scores, gaussian_classes};
+use crate::shared::bench_scores;
+use crate::synthetic::{gaussian_classes, idle_heavy};
 
 pub fn bench(c: &mut Criterion) {
-    let data = gaussian_classes(3000, 3, 1, |i| if i % 5 < 2 { 0 } else { i % 4 });
+    let data = gaussian_classes(3000, 3, 1, idle_heavy);
     let model = AdaBoostParams::default()
         .check()
         .unwrap()

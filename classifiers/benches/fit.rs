@@ -10,7 +10,8 @@ use criterion::Criterion;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::shared::{bench_fit, bench_scores, gaussian_classes};
+use crate::shared::{bench_fit, bench_scores};
+use crate::synthetic::gaussian_classes;
 
 pub fn adaboost(c: &mut Criterion) {
     let data = gaussian_classes(13_000, 3, 1, |i| i % 4);

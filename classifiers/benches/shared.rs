@@ -1,38 +1,12 @@
-//! What the benchmarks share: the overlapping Gaussian classes of the
-//! recognizer's shape, and benchmarking a fit then scoring its model.
+//! What the benchmarks share: benchmarking a fit then scoring its model.
+//! (The data generator, `gaussian_classes`, is shared with the integration
+//! tests: `tests/integration/synthetic.rs`.)
 
 use std::hint::black_box;
 
-use classifiers::{Classifier, TrainSet};
+use classifiers::Classifier;
 use criterion::measurement::WallTime;
 use criterion::BenchmarkGroup;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-
-/// `n` samples of `d` features in 4 overlapping Gaussian classes whose means
-/// differ in the first three features (the rest are noise); sample `i` has
-/// class `class(i)`; groups of 20.
-pub fn gaussian_classes(n: usize, d: usize, seed: u64, class: impl Fn(usize) -> usize) -> TrainSet {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let means = [
-        [0.0, 0.0, 0.0],
-        [1.5, 0.0, 0.5],
-        [0.0, 1.5, 0.5],
-        [1.5, 1.5, -0.5],
-    ];
-    let mut x = Vec::with_capacity(n * d);
-    let mut y = Vec::with_capacity(n);
-    for i in 0..n {
-        let c = class(i);
-        for f in 0..d {
-            let z: f64 = rng.sample(rand_distr::StandardNormal);
-            x.push(means[c].get(f).copied().unwrap_or(0.0) + z);
-        }
-        y.push(c);
-    }
-    TrainSet::new(x, d, y, 4, (0..n).map(|i| (i / 20) as u32).collect())
-        .expect("valid synthetic set")
-}
 
 /// Benchmarks `fit` as `name`, then fits once more and returns the model.
 pub fn bench_fit<M>(g: &mut BenchmarkGroup<'_, WallTime>, name: &str, fit: impl Fn() -> M) -> M {

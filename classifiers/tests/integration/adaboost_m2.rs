@@ -8,6 +8,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::common::assert_same_scores;
+use super::synthetic::{gaussian_classes, idle_heavy};
 
 /// Three classes separable by thresholds on different features:
 /// class 1 has `x0 > 1`, class 2 has `x1 > 1`, class 0 neither; `x2` is noise.
@@ -159,26 +160,10 @@ fn fit_is_deterministic_and_round_trips_through_serde() {
 }
 
 /// Four overlapping classes in 3-D, idle-heavy like the recognizer's windows
-/// (40 % class 0).
+/// (40 % class 0): the benchmark's set (its groups do not matter, AdaBoost
+/// does not cross-validate).
 fn windows_like(n: usize, seed: u64) -> TrainSet {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let means = [
-        [0.0, 0.0, 0.0],
-        [1.5, 0.0, 0.5],
-        [0.0, 1.5, 0.5],
-        [1.5, 1.5, -0.5],
-    ];
-    let mut x = Vec::new();
-    let mut y = Vec::new();
-    for i in 0..n {
-        let c = if i % 5 < 2 { 0 } else { i % 4 };
-        for m in means[c] {
-            let z: f64 = rng.sample(rand_distr::StandardNormal);
-            x.push(m + z);
-        }
-        y.push(c);
-    }
-    TrainSet::new(x, 3, y, 4, (0..n as u32).collect()).unwrap()
+    gaussian_classes(n, 3, seed, idle_heavy)
 }
 
 #[test]

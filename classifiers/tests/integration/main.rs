@@ -3,6 +3,7 @@
 //! whole dependency tree, so one binary links once).
 
 mod common;
+mod synthetic;
 
 mod adaboost_m2;
 mod bayesopt_minimises;
