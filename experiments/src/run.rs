@@ -18,8 +18,7 @@ use recognizer::annotate::{Instance, LabelSource};
 use recognizer::eval::{evaluate, evaluate_windows, Metrics};
 use recognizer::features::FeatureSet;
 use recognizer::pipeline::{
-    check_window_fits, sample_windows, train, Pipeline, PipelineParams, Prepared, Reduced, Use,
-    WindowSet,
+    sample_windows, train, Pipeline, PipelineParams, Prepared, Reduced, Use, WindowSet,
 };
 use recognizer::power::PowerSignals;
 use recognizer::reduce::ReduceSpec;
@@ -376,8 +375,9 @@ impl<'a> CellCache<'a> {
         params.check().map_err(rec)?;
         let trials = self.trials;
         let prep = self.prep(&params).map_err(err)?;
-        let train_pos = prep.positions(false);
-        check_window_fits(trials, &train_pos, params.features.window, "training").map_err(rec)?;
+        let train_pos = prep
+            .checked_positions(trials, &params, Use::Train)
+            .map_err(rec)?;
         let ws = self.windows(&params, &prep, Use::Train).map_err(err)?;
         let first = &trials[train_pos[0]].recording;
         let rkey = format!(
@@ -436,8 +436,9 @@ impl<'a> CellCache<'a> {
             .map_err(rec)?;
         let score = |scored: &Pipeline<AnyModel>| -> Result<Metrics> {
             let prep = self.prep(&scored.params).map_err(err)?;
-            let test = prep.positions(true);
-            check_window_fits(trials, &test, scored.params.features.window, "test").map_err(rec)?;
+            // The window must fit a test trial; the memo samples them.
+            prep.checked_positions(trials, &scored.params, Use::Test)
+                .map_err(rec)?;
             let ws = self
                 .windows(&scored.params, &prep, Use::Test)
                 .map_err(err)?;

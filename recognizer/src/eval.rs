@@ -16,7 +16,7 @@ use classifiers::Classifier;
 use recording::Label;
 use serde::{Deserialize, Serialize};
 
-use crate::pipeline::{check_window_fits, sample_windows, Pipeline, Prepared, Use};
+use crate::pipeline::{Pipeline, Prepared, Use};
 use crate::vote::vote_sequence;
 use crate::{Error, Result, Trial};
 
@@ -232,23 +232,15 @@ pub fn evaluate<M: Classifier>(
 ) -> Result<Metrics> {
     let params = &pipe.params;
     check_model_fits_data(pipe, trials, prep)?;
-    let test = prep.positions(true);
-    check_window_fits(trials, &test, params.features.window, "test")?;
-    let ws = sample_windows(
-        trials,
-        prep.instances(),
-        &test,
-        params,
-        pipe.seed,
-        Use::Test,
-    )?;
+    let (_, ws) = prep.sample(trials, params, pipe.seed, Use::Test)?;
     evaluate_windows(pipe, trials, prep, &ws)
 }
 
-/// [`evaluate`] on test windows already sampled (by [`sample_windows`] with
-/// the pipeline's parameters and seed, [`Use::Test`], over the test trials
-/// of `prep`): `reproduce` samples them once for every model of a feature
-/// set and window.
+/// [`evaluate`] on test windows already sampled (by
+/// [`sample_windows`](crate::pipeline::sample_windows) with the pipeline's
+/// parameters and seed, [`Use::Test`], over the test trials of `prep`):
+/// `reproduce` samples them once for every model of a feature set and
+/// window.
 pub fn evaluate_windows<M: Classifier>(
     pipe: &Pipeline<M>,
     trials: &[Trial],
@@ -297,8 +289,9 @@ pub fn evaluate_windows<M: Classifier>(
 
 /// The metrics of predictions made by anything (comanip's models, or a
 /// lab's own recognizer through `comanip score`): `window_pred[i]` is the
-/// prediction for window `i` of `ws` (the test windows [`sample_windows`]
-/// draws with `params` over the test trials of `prep`), `stream(rec)` the
+/// prediction for window `i` of `ws` (the test windows
+/// [`sample_windows`](crate::pipeline::sample_windows) draws with `params`
+/// over the test trials of `prep`), `stream(rec)` the
 /// raw per-sample predictions of both partners on a test trial (`None`
 /// before the first prediction), voted with `params.evaluation.vote_buffer`
 /// exactly as [`evaluate`] does. `n_classes` is 1 + the goal count.

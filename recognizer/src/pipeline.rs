@@ -982,6 +982,41 @@ impl Prepared {
             .filter(|&i| self.is_test[i] == test)
             .collect()
     }
+
+    /// The positions of the trials a `usage` pass samples (the test trials
+    /// for [`Use::Test`], the training ones for [`Use::Train`]), checked by
+    /// [`check_window_fits`] to hold a window of `params.features.window`
+    /// samples: the one place that ties a pass to its side of the split and
+    /// to the name ("training", "test") the error gives it.
+    pub fn checked_positions(
+        &self,
+        trials: &[Trial],
+        params: &PipelineParams,
+        usage: Use,
+    ) -> Result<Vec<usize>> {
+        let (test, role) = match usage {
+            Use::Train => (false, "training"),
+            Use::Test => (true, "test"),
+        };
+        let which = self.positions(test);
+        check_window_fits(trials, &which, params.features.window, role)?;
+        Ok(which)
+    }
+
+    /// [`Prepared::checked_positions`] and the windows [`sample_windows`]
+    /// samples there: what training ([`train`]), evaluating
+    /// ([`crate::eval::evaluate`]) and scoring predictions start from.
+    pub fn sample(
+        &self,
+        trials: &[Trial],
+        params: &PipelineParams,
+        seed: u64,
+        usage: Use,
+    ) -> Result<(Vec<usize>, WindowSet)> {
+        let which = self.checked_positions(trials, params, usage)?;
+        let ws = sample_windows(trials, self.instances(), &which, params, seed, usage)?;
+        Ok((which, ws))
+    }
 }
 
 /// Splits, annotates, samples and fits: the whole training path.
@@ -996,16 +1031,7 @@ where
     F: FnOnce(&TrainSet, &mut ChaCha8Rng) -> Result<M>,
 {
     let prep = Prepared::new(trials, params, seed)?;
-    let train_pos = prep.positions(false);
-    check_window_fits(trials, &train_pos, params.features.window, "training")?;
-    let ws = sample_windows(
-        trials,
-        prep.instances(),
-        &train_pos,
-        params,
-        seed,
-        Use::Train,
-    )?;
+    let (train_pos, ws) = prep.sample(trials, params, seed, Use::Train)?;
     let first = &trials[train_pos[0]].recording;
     let p = Reduced::fit(&ws, first.goals.len(), params)?.fit_model(
         first.goals.clone(),

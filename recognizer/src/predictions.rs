@@ -25,7 +25,7 @@ use recording::Label;
 
 use crate::annotate::LabelSource;
 use crate::eval::score_predictions;
-use crate::pipeline::{check_window_fits, sample_windows, Prepared, Split, Use};
+use crate::pipeline::{Prepared, Split, Use};
 use crate::{Error, Metrics, PipelineParams, Result, Trial};
 
 /// The predictions of one partner: `(t, label)` in file order.
@@ -250,16 +250,7 @@ impl Predictions {
         params.evaluation.vote_buffer = opts.vote_buffer;
         params.check()?;
         let prep = Prepared::with_split(trials, &params, opts.seed, opts.split)?;
-        let test = prep.positions(true);
-        check_window_fits(trials, &test, opts.window, "test")?;
-        let ws = sample_windows(
-            trials,
-            prep.instances(),
-            &test,
-            &params,
-            opts.seed,
-            Use::Test,
-        )?;
+        let (test, ws) = prep.sample(trials, &params, opts.seed, Use::Test)?;
         if ws.is_empty() {
             return Err(Error::NoTestWindows {
                 trials: test.len(),
