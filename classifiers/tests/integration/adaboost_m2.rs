@@ -7,6 +7,9 @@ use classifiers::{Classifier, TrainSet};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use super::common::assert_same_scores;
+use super::synthetic::{gaussian_classes, idle_heavy};
+
 /// Three classes separable by thresholds on different features:
 /// class 1 has `x0 > 1`, class 2 has `x1 > 1`, class 0 neither; `x2` is noise.
 fn threshold_set(n: usize, seed: u64) -> TrainSet {
@@ -153,35 +156,14 @@ fn fit_is_deterministic_and_round_trips_through_serde() {
     assert_eq!(a, b);
     let json = serde_json::to_string(&a).unwrap();
     let back: AdaBoostModel = serde_json::from_str(&json).unwrap();
-    let (mut sa, mut sb) = ([0.0; 4], [0.0; 4]);
-    for i in 0..data.len() {
-        a.scores(data.row(i), &mut sa);
-        back.scores(data.row(i), &mut sb);
-        assert_eq!(sa, sb);
-    }
+    assert_same_scores(&a, &back, &data);
 }
 
 /// Four overlapping classes in 3-D, idle-heavy like the recognizer's windows
-/// (40 % class 0).
+/// (40 % class 0): the benchmark's set (its groups do not matter, AdaBoost
+/// does not cross-validate).
 fn windows_like(n: usize, seed: u64) -> TrainSet {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let means = [
-        [0.0, 0.0, 0.0],
-        [1.5, 0.0, 0.5],
-        [0.0, 1.5, 0.5],
-        [1.5, 1.5, -0.5],
-    ];
-    let mut x = Vec::new();
-    let mut y = Vec::new();
-    for i in 0..n {
-        let c = if i % 5 < 2 { 0 } else { i % 4 };
-        for m in means[c] {
-            let z: f64 = rng.sample(rand_distr::StandardNormal);
-            x.push(m + z);
-        }
-        y.push(c);
-    }
-    TrainSet::new(x, 3, y, 4, (0..n as u32).collect()).unwrap()
+    gaussian_classes(n, 3, seed, idle_heavy)
 }
 
 #[test]
