@@ -8,13 +8,22 @@ use robot::{run_robot_trial, ControllerSpec, RobotParams};
 
 use crate::common::spec;
 
-/// Runs the limit cases with the default and with tight limits, asserting
-/// the limits at every control step; returns whether any step saturated.
-fn run_limit_cases() -> bool {
+/// Runs the limit cases with the default limits, tight speed limits and a
+/// tight force limit, asserting the limits at every control step; returns
+/// whether any step's force saturated and whether any reference speed
+/// reached its limit.
+fn run_limit_cases() -> (bool, bool) {
     let tight = RobotParams {
         max_force: 16.0,
         max_speed: 0.35,
         lead_speed: 0.3,
+        ..RobotParams::default()
+    };
+    // The lowest force limit a robot may have (1.5 x half the tray's
+    // weight, 15.45 N) with the default speeds: the conflict against a hard
+    // person needs more (16.1 N at the default limits).
+    let weak = RobotParams {
+        max_force: 15.5,
         ..RobotParams::default()
     };
     let cases = [
@@ -35,8 +44,9 @@ fn run_limit_cases() -> bool {
         ),
     ];
     let mut saturated_somewhere = false;
+    let mut speed_reached = false;
     for (s, cs) in &cases {
-        for p in [RobotParams::default(), tight.clone()] {
+        for p in [RobotParams::default(), tight.clone(), weak.clone()] {
             let t = run_robot_trial(s, &p, cs, None).unwrap();
             assert!(
                 t.max_force <= p.max_force * (1.0 + 1e-12),
@@ -52,6 +62,7 @@ fn run_limit_cases() -> bool {
                 s.id,
                 t.max_reference_speed
             );
+            speed_reached |= t.max_reference_speed >= p.max_speed * (1.0 - 1e-9);
             for r in &t.log.rows {
                 assert!(
                     r.force <= p.max_force * (1.0 + 1e-12),
@@ -72,7 +83,7 @@ fn run_limit_cases() -> bool {
             assert!(peak <= p.max_force + 3.0, "{}: logged {peak} N", s.id);
         }
     }
-    saturated_somewhere
+    (saturated_somewhere, speed_reached)
 }
 
 #[test]
@@ -82,8 +93,11 @@ fn force_and_speed_limits_hold_in_a_conflict_and_in_free_carrying() {
 
 #[test]
 fn the_tight_limits_are_reached() {
-    // The tight limits are reached (the test exercises the clamp).
-    assert!(run_limit_cases());
+    // Both clamps are exercised: some step's force saturates and some
+    // reference speed reaches its limit.
+    let (force, speed) = run_limit_cases();
+    assert!(force, "no control step saturated its force");
+    assert!(speed, "no reference speed reached its limit");
 }
 
 /// At either control rate the robot's log runs at that rate and a dyad
