@@ -700,15 +700,7 @@ impl MlpModel {
         layer_rows(&t[o[2]..o[3]], &t[o[3]..o[3] + w[2]], w[1], h1, h2);
         h2.iter_mut().for_each(|v| *v = v.max(0.0));
         layer_rows(&t[o[4]..o[5]], &t[o[5]..o[5] + w[3]], w[2], h2, out);
-        for out in out.chunks_exact_mut(w[3]) {
-            let mx = out.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b));
-            let mut s = 0.0;
-            for v in out.iter_mut() {
-                *v = (*v - mx).exp();
-                s += *v;
-            }
-            out.iter_mut().for_each(|v| *v /= s);
-        }
+        out.chunks_exact_mut(w[3]).for_each(softmax);
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -772,14 +764,21 @@ impl MlpModel {
         layer(&t[o[2]..o[3]], &t[o[3]..o[3] + w[2]], h1, h2);
         h2.iter_mut().for_each(|v| *v = v.max(0.0));
         layer(&t[o[4]..o[5]], &t[o[5]..o[5] + w[3]], h2, out);
-        let mx = out.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b));
-        let mut s = 0.0;
-        for v in out.iter_mut() {
-            *v = (*v - mx).exp();
-            s += *v;
-        }
-        out.iter_mut().for_each(|v| *v /= s);
+        softmax(out);
     }
+}
+
+/// The scores `out` as class probabilities, in place: `exp(v − max)`, each
+/// divided by their sum (added in order).
+#[inline(always)]
+fn softmax(out: &mut [f64]) {
+    let mx = out.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b));
+    let mut s = 0.0;
+    for v in out.iter_mut() {
+        *v = (*v - mx).exp();
+        s += *v;
+    }
+    out.iter_mut().for_each(|v| *v /= s);
 }
 
 #[cfg(test)]

@@ -683,19 +683,9 @@ impl SvmModel {
                     *sl += t * t;
                 }
             }
-            let mut k = [0.0f64; BLOCK];
-            for (kl, &sl) in k.iter_mut().zip(&s) {
-                *kl = smo::exp_neg(-self.fit.gamma * sl);
-            }
-            for (a, c) in acc.iter_mut().zip(coefs.chunks_exact(BLOCK)) {
-                for ((al, &cl), &kl) in a.iter_mut().zip(c).zip(&k) {
-                    *al += cl * kl;
-                }
-            }
+            add_block(self.fit.gamma, &s, coefs, acc);
         }
-        for ((o, a), r) in out.iter_mut().zip(acc.iter()).zip(&self.fit.rho) {
-            *o = a.iter().sum::<f64>() - r;
-        }
+        learner_sums(acc, &self.fit.rho, out);
     }
 
     /// [`Self::learner_scores`] of [`ROWS`] rows at once (`xs`: `ROWS`
@@ -772,21 +762,11 @@ impl SvmModel {
                 }
             }
             for (accq, s) in acc.iter_mut().zip(&dist) {
-                let mut k = [0.0f64; BLOCK];
-                for (kl, &sl) in k.iter_mut().zip(s) {
-                    *kl = smo::exp_neg(-self.fit.gamma * sl);
-                }
-                for (a, c) in accq[..nl].iter_mut().zip(coefs.chunks_exact(BLOCK)) {
-                    for ((al, &cl), &kl) in a.iter_mut().zip(c).zip(&k) {
-                        *al += cl * kl;
-                    }
-                }
+                add_block(self.fit.gamma, s, coefs, &mut accq[..nl]);
             }
         }
         for (accq, o) in acc.iter().zip(out.chunks_exact_mut(nl)) {
-            for ((o, a), r) in o.iter_mut().zip(accq.iter()).zip(&self.fit.rho) {
-                *o = a.iter().sum::<f64>() - r;
-            }
+            learner_sums(accq, &self.fit.rho, o);
         }
     }
 
@@ -817,6 +797,33 @@ impl SvmModel {
         } else {
             Err(Error::InvalidData("inconsistent SVM model shapes".into()))
         }
+    }
+}
+
+/// One block of support vectors into the learners' lane accumulators:
+/// `k = exp(−γ d²)` of each lane's squared distance `dist`, then each
+/// learner's lanes `acc[l] += coef · k` (`coefs`: the block's coefficients,
+/// [`BLOCK`] per learner). The one step of [`SvmModel::kernel_sums`] and
+/// [`SvmModel::kernel_sums_rows`].
+#[inline(always)]
+fn add_block(gamma: f64, dist: &[f64; BLOCK], coefs: &[f64], acc: &mut [[f64; BLOCK]]) {
+    let mut k = [0.0f64; BLOCK];
+    for (kl, &sl) in k.iter_mut().zip(dist) {
+        *kl = smo::exp_neg(-gamma * sl);
+    }
+    for (a, c) in acc.iter_mut().zip(coefs.chunks_exact(BLOCK)) {
+        for ((al, &cl), &kl) in a.iter_mut().zip(c).zip(&k) {
+            *al += cl * kl;
+        }
+    }
+}
+
+/// Each learner's score from its lane accumulators: the lanes summed in
+/// order, minus `ρ_l`.
+#[inline(always)]
+fn learner_sums(acc: &[[f64; BLOCK]], rho: &[f64], out: &mut [f64]) {
+    for ((o, a), r) in out.iter_mut().zip(acc).zip(rho) {
+        *o = a.iter().sum::<f64>() - r;
     }
 }
 
