@@ -429,9 +429,27 @@ fn loss_grad_with(
             })
         })
         .collect();
+    let chunks = losses
+        .into_iter()
+        .zip(scratch.grads.iter().map(Vec::as_slice));
+    sum_chunks(chunks, n, &o, lambda, theta, grad)
+}
+
+/// The mean loss and gradient over `n` samples from the chunks' sums (in
+/// chunk order), plus the L2 penalty `λ/2 · |W|²` on the three weight
+/// matrices (not the biases). Shared with the test's nalgebra reference, so
+/// that the two passes differ only in their products.
+fn sum_chunks<'g>(
+    chunks: impl Iterator<Item = (f64, &'g [f64])>,
+    n: usize,
+    o: &[usize; 6],
+    lambda: f64,
+    theta: &[f64],
+    grad: &mut [f64],
+) -> f64 {
     grad.iter_mut().for_each(|g| *g = 0.0);
     let mut loss = 0.0;
-    for (l, g) in losses.into_iter().zip(&scratch.grads) {
+    for (l, g) in chunks {
         loss += l;
         grad.iter_mut().zip(g).for_each(|(a, b)| *a += b);
     }
@@ -829,23 +847,8 @@ mod tests {
                     (loss, g)
                 })
                 .collect();
-            grad.iter_mut().for_each(|g| *g = 0.0);
-            let mut loss = 0.0;
-            for (l, g) in parts {
-                loss += l;
-                grad.iter_mut().zip(&g).for_each(|(a, b)| *a += b);
-            }
-            let inv = 1.0 / n as f64;
-            loss *= inv;
-            grad.iter_mut().for_each(|g| *g *= inv);
-            for l in 0..3 {
-                let (a, b) = (o[2 * l], o[2 * l + 1]);
-                for (g, &t) in grad[a..b].iter_mut().zip(&theta[a..b]) {
-                    loss += 0.5 * lambda * t * t;
-                    *g += lambda * t;
-                }
-            }
-            loss
+            let chunks = parts.iter().map(|(l, g)| (*l, g.as_slice()));
+            sum_chunks(chunks, n, &o, lambda, theta, grad)
         }
 
         fn chunk_loss_grad(
