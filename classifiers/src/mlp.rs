@@ -51,7 +51,6 @@
 mod gemm;
 mod lbfgs;
 
-use nalgebra::DMatrixViewMut;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -536,17 +535,8 @@ impl Net<'_> {
         self.affine(2, Mat::col_major(a2, n2, m), d3);
         // Softmax, loss, and output delta P − Y in place.
         let mut loss = 0.0;
-        let mut d3m = DMatrixViewMut::from_slice(d3, nc, m);
-        for (mut col, &yi) in d3m.column_iter_mut().zip(y) {
-            let mx = col.max();
-            let mut s = 0.0;
-            for v in col.iter_mut() {
-                *v = (*v - mx).exp();
-                s += *v;
-            }
-            loss -= (col[yi] / s).max(1e-300).ln();
-            col /= s;
-            col[yi] -= 1.0;
+        for (col, &yi) in d3.chunks_exact_mut(nc).zip(y) {
+            loss += softmax_delta(col, yi);
         }
         let a2m = Mat::col_major(a2, n2, m);
         self.put(2, d3, a2m, g);
@@ -786,6 +776,17 @@ impl MlpModel {
     }
 }
 
+/// One sample's output layer in training: the scores `col` as class
+/// probabilities `P`, then `P − Y` (the output delta) in place; returns the
+/// sample's cross-entropy `−ln P[yi]` (floored at 1e-300 before the log).
+#[inline(always)]
+fn softmax_delta(col: &mut [f64], yi: usize) -> f64 {
+    softmax(col);
+    let loss = -col[yi].max(1e-300).ln();
+    col[yi] -= 1.0;
+    loss
+}
+
 /// The scores `out` as class probabilities, in place: `exp(v − max)`, each
 /// divided by their sum (added in order).
 #[inline(always)]
@@ -879,16 +880,8 @@ mod tests {
             a2.apply(|v| *v = v.max(0.0));
             let mut d3 = affine(2, &a2);
             let mut loss = 0.0;
-            for (mut col, &yi) in d3.column_iter_mut().zip(y) {
-                let mx = col.max();
-                let mut s = 0.0;
-                for v in col.iter_mut() {
-                    *v = (*v - mx).exp();
-                    s += *v;
-                }
-                loss -= (col[yi] / s).max(1e-300).ln();
-                col /= s;
-                col[yi] -= 1.0;
+            for (col, &yi) in d3.as_mut_slice().chunks_exact_mut(w[3]).zip(y) {
+                loss += softmax_delta(col, yi);
             }
             let mut put = |l: usize, delta: &DMatrix<f64>, input: &DMatrix<f64>| {
                 let gw = delta * input.transpose();
