@@ -37,6 +37,7 @@ pub mod gait;
 pub mod idle;
 pub mod kinematics;
 pub mod measure;
+pub mod per_trial;
 pub mod report;
 pub mod rows;
 pub mod spectrum;
@@ -56,24 +57,45 @@ pub use error::{Error, Result};
 pub use measure::{measure_trial, TrialMeasures};
 pub use report::{side_by_side, Report, Row, Status, Summary};
 
-/// Measures every trial of an open dataset (in parallel; the result does not
-/// depend on the thread count) and builds its report.
-pub fn analyze_dataset(ds: &Dataset, defs: &Definitions) -> Result<Report> {
+/// Measures every trial of an open dataset, in the manifest's order (in
+/// parallel; the result does not depend on the thread count).
+///
+/// # Errors
+///
+/// Invalid definitions, an empty dataset, a trial that cannot be loaded or
+/// measured.
+pub fn measure_dataset(ds: &Dataset, defs: &Definitions) -> Result<Vec<TrialMeasures>> {
     defs.check()?;
-    let name = ds.dir().display().to_string();
     if ds.is_empty() {
-        return Err(Error::Empty(name));
+        return Err(Error::Empty(ds.dir().display().to_string()));
     }
-    let measures = ds
-        .trials()
+    ds.trials()
         .par_iter()
         .enumerate()
         .map(|(i, meta)| {
             let (rec, truth) = ds.load(i)?;
             measure_trial(meta, &rec, truth.as_ref().filter(|_| meta.has_truth), defs)
         })
-        .collect::<Result<Vec<_>>>()?;
-    Ok(Report::build(&name, &ds.manifest().source, &measures, defs))
+        .collect()
+}
+
+/// The report of an open dataset's trials from their measurements
+/// ([`measure_dataset`]).
+#[must_use]
+pub fn report_of(ds: &Dataset, measures: &[TrialMeasures], defs: &Definitions) -> Report {
+    let name = ds.dir().display().to_string();
+    Report::build(&name, &ds.manifest().source, measures, defs)
+}
+
+/// Measures every trial of an open dataset (in parallel; the result does not
+/// depend on the thread count) and builds its report.
+///
+/// # Errors
+///
+/// As [`measure_dataset`].
+pub fn analyze_dataset(ds: &Dataset, defs: &Definitions) -> Result<Report> {
+    let measures = measure_dataset(ds, defs)?;
+    Ok(report_of(ds, &measures, defs))
 }
 
 /// Opens the dataset folder `dir` and builds its report.

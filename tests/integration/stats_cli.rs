@@ -23,6 +23,54 @@ fn strip_truth(from: &Path, to: &Path) {
     w.finish(manifest).unwrap();
 }
 
+/// The `--trials` table has one line per trial of the manifest, in its
+/// order, and its numbers are the rows' own: the fraction of trials within
+/// 60 degrees of yaw and the median peak stretch computed from it equal the
+/// report's `all` rows.
+fn per_trial_table_agrees_with_the_rows(csv: &Path, data: &Path, rows: &[serde_json::Value]) {
+    let ds = Dataset::open(data).unwrap();
+    let mut r = ::csv::Reader::from_path(csv).unwrap();
+    let header = r.headers().unwrap().clone();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let lines: Vec<::csv::StringRecord> = r.records().map(Result::unwrap).collect();
+    let ids: Vec<&str> = lines.iter().map(|l| &l[col("id")]).collect();
+    let want: Vec<&str> = ds.trials().iter().map(|t| t.id.as_str()).collect();
+    assert_eq!(ids, want);
+    let value = |id: &str| {
+        rows.iter().find(|r| r["id"] == id).unwrap()["value"]
+            .as_f64()
+            .unwrap()
+    };
+    let yaw: Vec<f64> = lines
+        .iter()
+        .map(|l| l[col("yaw_range_deg")].parse().unwrap())
+        .collect();
+    let within = 100.0 * yaw.iter().filter(|&&y| y <= 60.0).count() as f64 / yaw.len() as f64;
+    assert!((within - value("yaw_within_60")).abs() < 1e-9, "{within}");
+    let mut peak: Vec<f64> = lines
+        .iter()
+        .filter_map(|l| l[col("stretch_peak_n")].parse().ok())
+        .collect();
+    peak.sort_by(f64::total_cmp);
+    let n = peak.len();
+    let median = if n % 2 == 1 {
+        peak[n / 2]
+    } else {
+        0.5 * (peak[n / 2 - 1] + peak[n / 2])
+    };
+    // The table rounds to 4 decimals.
+    assert!((median - value("stretch_peak")).abs() < 1e-4, "{median}");
+    // Pulses are listed as many times as they are counted.
+    for l in &lines {
+        let n: usize = l[col("pulses_5n")].parse().unwrap();
+        let listed = l[col("pulses")]
+            .split(';')
+            .filter(|p| !p.is_empty())
+            .count();
+        assert_eq!(n, listed, "{l:?}");
+    }
+}
+
 #[test]
 fn stats_reports_a_simulated_study_and_the_same_study_without_truth() {
     let tmp = tempfile::tempdir().unwrap();
@@ -35,12 +83,15 @@ fn stats_reports_a_simulated_study_and_the_same_study_without_truth() {
     succeeded(&o);
 
     let json = tmp.path().join("report.json");
+    let per_trial = tmp.path().join("trials.csv");
     let out = succeeded(&run(&[
         "stats".as_ref(),
         "--data".as_ref(),
         sim.as_os_str(),
         "--json".as_ref(),
         json.as_os_str(),
+        "--trials".as_ref(),
+        per_trial.as_os_str(),
     ]));
     assert!(
         out.contains("== all: 12 trials (12 with ground truth) =="),
@@ -77,6 +128,7 @@ fn stats_reports_a_simulated_study_and_the_same_study_without_truth() {
     assert!(p > 90.0 && p <= 100.0, "{p}");
     // Every class of the first 12 interactions has its block.
     assert!(v["blocks"].as_array().unwrap().len() > 2);
+    per_trial_table_agrees_with_the_rows(&per_trial, &sim, rows);
 
     // The same trials without ground truth: the truth rows say so; the rest
     // is the same measurement.
@@ -172,6 +224,30 @@ fn bad_input_is_a_clear_error() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("nowhere"));
     assert!(!json.exists());
+
+    // A per-trial table into a folder that does not exist: refused, and
+    // the JSON report asked for beside it is not written either.
+    let table = missing.join("trials.csv");
+    let o = run(&[
+        "stats".as_ref(),
+        "--data".as_ref(),
+        sim.as_os_str(),
+        "--json".as_ref(),
+        json.as_os_str(),
+        "--trials".as_ref(),
+        table.as_os_str(),
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("trials.csv"), "{err}");
+    assert!(o.stdout.is_empty());
+    assert!(!json.exists());
+    let left: Vec<_> = std::fs::read_dir(tmp.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .filter(|n| n.to_string_lossy().contains(".tmp-"))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
 }
 
 /// The default study's first 40 trials pass the fidelity rows that the
