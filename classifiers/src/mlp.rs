@@ -8,6 +8,30 @@
 //! are chosen by Bayesian optimisation ([`crate::bayesopt`]) of the grouped
 //! 5-fold cross-validated loss `1 − macro-F1`, as in the paper.
 //!
+//! # Dead networks are drawn again
+//!
+//! The paper's shape rule gives a narrow input narrow layers: one LDA
+//! component (`reproduce`'s `lda:1` cell, a1 = 1.21 and a2 = 1.08 tuned on
+//! `lda`) makes a `1 → 1 → 1 → 4` network. A ReLU unit that is negative on
+//! every input passes no gradient, and with one unit per layer that kills
+//! the network: its output is the same for every input and training can
+//! only fit the class priors. Narrow ReLU networks die this way with high
+//! probability, at the initialisation or during training (Lu, Shin, Su &
+//! Karniadakis 2020, "Dying ReLU and initialization: theory and numerical
+//! examples", Commun. Comput. Phys. 28). Here it happened in 2 of 6 seeds
+//! of the quick study (`train --reduce lda:1` with those factors and
+//! `tuning = "none"`, seeds 0-5: macro-F1 0.000, 0.591, 0.000, 0.487,
+//! 0.581, 0.550), and in the published `results/` (mlp `lda:1` 0.0000: the
+//! model predicted idle for every window). A fit whose start, or whose
+//! result, leaves every unit of a hidden layer inactive on every training
+//! sample now draws a new initialisation from the same RNG and trains again
+//! (at most 64 draws, then a clear error); seeds 0 and 2 above now give
+//! 0.482 and 0.611, the others the same bytes. The check stops at the first
+//! sample on which both layers have an active unit, so a network of usual
+//! width pays one forward pass of one sample and keeps its first draw: its
+//! model files are byte-identical to before (fs1 and fs2 on the quick study
+//! checked).
+//!
 //! The loss and gradient are evaluated on fixed chunks of 1024 samples in
 //! parallel (rayon); chunk results are summed in chunk order, so the fit is
 //! the same for any thread count. The chunk's matrix products are our own
@@ -561,6 +585,49 @@ fn relu_mask(d: &mut [f64], a: &[f64]) {
         .for_each(|(d, &a)| *d = if a <= 0.0 { 0.0 } else { *d });
 }
 
+/// Most initialisations a fit draws before it gives up on a network whose
+/// every draw leaves a hidden layer dead (module docs).
+const MAX_INIT_DRAWS: usize = 64;
+
+/// Glorot-uniform weights and biases (as scikit-learn initialises both),
+/// drawn from `rng` into `theta`.
+fn init_glorot(theta: &mut [f64], w: &[usize; 4], o: &[usize; 6], rng: &mut ChaCha8Rng) {
+    for l in 0..3 {
+        let bound = (6.0 / (w[l] + w[l + 1]) as f64).sqrt();
+        for t in &mut theta[o[2 * l]..o[2 * l + 1] + w[l + 1]] {
+            *t = rng.random_range(-bound..bound);
+        }
+    }
+}
+
+/// `true` when, with parameters `theta`, every unit of the first or of the
+/// second hidden layer is clipped by its ReLU on every training sample:
+/// the network's output is then the same for every input and no gradient
+/// reaches any weight below the output layer, so training can only fit the
+/// class priors. Stops at the first sample on which both layers have an
+/// active unit (the first, for any network of usual width).
+fn dead_hidden_layer(theta: &[f64], w: &[usize; 4], o: &[usize; 6], data: &TrainSet) -> bool {
+    let mut h1 = vec![0.0; w[1]];
+    let mut h2 = vec![0.0; w[2]];
+    let (mut alive1, mut alive2) = (false, false);
+    for i in 0..data.len() {
+        layer(
+            &theta[o[0]..o[1]],
+            &theta[o[1]..o[1] + w[1]],
+            data.row(i),
+            &mut h1,
+        );
+        h1.iter_mut().for_each(|v| *v = v.max(0.0));
+        alive1 |= h1.iter().any(|&v| v > 0.0);
+        layer(&theta[o[2]..o[3]], &theta[o[3]..o[3] + w[2]], &h1, &mut h2);
+        alive2 |= h2.iter().any(|&v| v > 0.0);
+        if alive1 && alive2 {
+            return false;
+        }
+    }
+    true
+}
+
 fn fit_net(
     data: &TrainSet,
     a1: f64,
@@ -577,13 +644,6 @@ fn fit_net(
     }
     let (o, len) = offsets(&w);
     let mut theta = vec![0.0; len];
-    for l in 0..3 {
-        // Glorot-uniform weights and biases (as scikit-learn initialises both).
-        let bound = (6.0 / (w[l] + w[l + 1]) as f64).sqrt();
-        for t in &mut theta[o[2 * l]..o[2 * l + 1] + w[l + 1]] {
-            *t = rng.random_range(-bound..bound);
-        }
-    }
     let settings = lbfgs::LbfgsSettings {
         memory: p.memory,
         max_iter: p.max_iter,
@@ -591,17 +651,37 @@ fn fit_net(
         ..lbfgs::LbfgsSettings::default()
     };
     let mut scratch = LossScratch::default();
-    let res = lbfgs::minimize(
-        |t, g| loss_grad(data, &w, lambda, t, g, &mut scratch),
-        &mut theta,
-        &settings,
-    );
-    if !res.f.is_finite() || theta.iter().any(|v| !v.is_finite()) {
-        return Err(Error::Fit(format!(
-            "MLP training diverged (loss {})",
-            res.f
-        )));
-    }
+    // A start, or a fit, that leaves a hidden layer dead is drawn again
+    // (module docs): the first draw stands for any network of usual width.
+    let mut draws = 0;
+    let res = loop {
+        init_glorot(&mut theta, &w, &o, rng);
+        draws += 1;
+        let dead_start = dead_hidden_layer(&theta, &w, &o, data);
+        if !dead_start {
+            let res = lbfgs::minimize(
+                |t, g| loss_grad(data, &w, lambda, t, g, &mut scratch),
+                &mut theta,
+                &settings,
+            );
+            if !res.f.is_finite() || theta.iter().any(|v| !v.is_finite()) {
+                return Err(Error::Fit(format!(
+                    "MLP training diverged (loss {})",
+                    res.f
+                )));
+            }
+            if !dead_hidden_layer(&theta, &w, &o, data) {
+                break res;
+            }
+        }
+        if draws == MAX_INIT_DRAWS {
+            return Err(Error::Fit(format!(
+                "MLP {w:?}: each of {MAX_INIT_DRAWS} initialisations started or ended \
+                 with a hidden layer inactive on every training sample (the network \
+                 is too narrow for these features)"
+            )));
+        }
+    };
     Ok(MlpModel {
         widths: w,
         a1,
@@ -1032,6 +1112,72 @@ mod tests {
                 let got: Vec<u64> = rows[i * 3..i * 3 + 3].iter().map(|v| v.to_bits()).collect();
                 assert_eq!(got, want, "row {i}");
             }
+        }
+    }
+
+    /// One feature through a `1-1-1` network (the reproduce's `lda:1` cell:
+    /// `round(1.21 x 1) = 1` unit per hidden layer). With a seed whose first
+    /// Glorot draw leaves a layer dead on every sample, and with one whose
+    /// first fit ends with a dead layer, the fit draws again and learns the
+    /// classes instead of their priors (before: one class predicted for
+    /// every input, macro-F1 0).
+    #[test]
+    fn a_dead_start_or_fit_is_drawn_again() {
+        let n = 300;
+        let x: Vec<f64> = (0..n)
+            .map(|i| (i % 3) as f64 - 1.0 + 0.01 * (i % 7) as f64)
+            .collect();
+        let y: Vec<usize> = (0..n).map(|i| i % 3).collect();
+        let data = TrainSet::new(x, 1, y, 3, (0..n as u32).collect()).unwrap();
+        let (a1, a2, lambda) = (1.2, 1.0, 1e-5);
+        let w = layer_widths(1, a1, a2, 3);
+        assert_eq!(w, [1, 1, 1, 3]);
+        let (o, len) = offsets(&w);
+        let params = MlpParams::fixed(a1, a2, lambda);
+        // The first attempt alone: (dead at the start, dead after the fit).
+        let first = |seed: u64| {
+            let mut theta = vec![0.0; len];
+            init_glorot(&mut theta, &w, &o, &mut ChaCha8Rng::seed_from_u64(seed));
+            if dead_hidden_layer(&theta, &w, &o, &data) {
+                return (true, true);
+            }
+            let settings = lbfgs::LbfgsSettings {
+                memory: params.memory,
+                max_iter: params.max_iter,
+                gtol: params.gtol,
+                ..lbfgs::LbfgsSettings::default()
+            };
+            let mut scratch = LossScratch::default();
+            lbfgs::minimize(
+                |t, g| loss_grad(&data, &w, lambda, t, g, &mut scratch),
+                &mut theta,
+                &settings,
+            );
+            (false, dead_hidden_layer(&theta, &w, &o, &data))
+        };
+        let outcomes: Vec<(u64, (bool, bool))> = (0..60u64).map(|s| (s, first(s))).collect();
+        let dead_start = outcomes.iter().find(|o| o.1 .0).expect("a dead start").0;
+        let dead_fit = outcomes
+            .iter()
+            .find(|o| !o.1 .0 && o.1 .1)
+            .expect("a fit that dies")
+            .0;
+        for seed in [dead_start, dead_fit] {
+            let m = MlpValidParams(params.clone())
+                .fit(&data, &mut ChaCha8Rng::seed_from_u64(seed))
+                .unwrap();
+            assert!(!dead_hidden_layer(&m.theta, &w, &o, &data), "seed {seed}");
+            let mut out = [0.0; 3];
+            let predicted: std::collections::BTreeSet<usize> = (0..n)
+                .map(|i| {
+                    m.scores(data.row(i), &mut out);
+                    crate::argmax(&out)
+                })
+                .collect();
+            assert!(
+                predicted.len() > 1,
+                "seed {seed}: one class for every input"
+            );
         }
     }
 
