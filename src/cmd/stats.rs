@@ -82,10 +82,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 }
 
 /// Writes each `(path, bytes)` to its temporary sibling and renames them
-/// into place only once all are written: a failure (a missing folder, a
-/// full disk) leaves none of the outputs behind, nor a temporary file.
+/// into place only once all are written: a failure to write (a missing
+/// folder, a full disk, a folder where a file should go) leaves none of the
+/// outputs behind, nor a temporary file. Only a rename refused after an
+/// earlier one succeeded (a permission changed in between) can leave the
+/// earlier output in place.
 fn write_all_or_none(files: &[(&Path, &[u8])]) -> anyhow::Result<()> {
     use dataset::atomic::{finish_atomic, temp_sibling, TempGuard};
+    // The renames below can still fail one by one; a folder in the way is
+    // the failure a user meets, so it is refused before anything is written.
+    for (path, _) in files {
+        if path.is_dir() {
+            anyhow::bail!("cannot write {}: it is a folder", path.display());
+        }
+    }
     let mut staged = Vec::with_capacity(files.len());
     let mut guards = Vec::with_capacity(files.len());
     let mut result = Ok(());

@@ -248,6 +248,21 @@ fn bad_input_is_a_clear_error() {
         .filter(|n| n.to_string_lossy().contains(".tmp-"))
         .collect();
     assert!(left.is_empty(), "{left:?}");
+
+    // A per-trial table onto a folder: refused before the JSON is written.
+    let o = run(&[
+        "stats".as_ref(),
+        "--data".as_ref(),
+        sim.as_os_str(),
+        "--json".as_ref(),
+        json.as_os_str(),
+        "--trials".as_ref(),
+        tmp.path().as_os_str(),
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("it is a folder"), "{err}");
+    assert!(!json.exists());
 }
 
 /// The default study's first 40 trials pass the fidelity rows that the
