@@ -628,6 +628,36 @@ fn dead_hidden_layer(theta: &[f64], w: &[usize; 4], o: &[usize; 6], data: &Train
     true
 }
 
+/// Trains the network of widths `w` from the parameters in `theta` (in
+/// place) with L-BFGS; returns the final objective.
+fn train_from(
+    theta: &mut [f64],
+    data: &TrainSet,
+    w: &[usize; 4],
+    lambda: f64,
+    p: &MlpParams,
+    scratch: &mut LossScratch,
+) -> Result<f64> {
+    let settings = lbfgs::LbfgsSettings {
+        memory: p.memory,
+        max_iter: p.max_iter,
+        gtol: p.gtol,
+        ..lbfgs::LbfgsSettings::default()
+    };
+    let res = lbfgs::minimize(
+        |t, g| loss_grad(data, w, lambda, t, g, scratch),
+        theta,
+        &settings,
+    );
+    if !res.f.is_finite() || theta.iter().any(|v| !v.is_finite()) {
+        return Err(Error::Fit(format!(
+            "MLP training diverged (loss {})",
+            res.f
+        )));
+    }
+    Ok(res.f)
+}
+
 fn fit_net(
     data: &TrainSet,
     a1: f64,
@@ -644,34 +674,17 @@ fn fit_net(
     }
     let (o, len) = offsets(&w);
     let mut theta = vec![0.0; len];
-    let settings = lbfgs::LbfgsSettings {
-        memory: p.memory,
-        max_iter: p.max_iter,
-        gtol: p.gtol,
-        ..lbfgs::LbfgsSettings::default()
-    };
     let mut scratch = LossScratch::default();
     // A start, or a fit, that leaves a hidden layer dead is drawn again
     // (module docs): the first draw stands for any network of usual width.
     let mut draws = 0;
-    let res = loop {
+    let loss = loop {
         init_glorot(&mut theta, &w, &o, rng);
         draws += 1;
-        let dead_start = dead_hidden_layer(&theta, &w, &o, data);
-        if !dead_start {
-            let res = lbfgs::minimize(
-                |t, g| loss_grad(data, &w, lambda, t, g, &mut scratch),
-                &mut theta,
-                &settings,
-            );
-            if !res.f.is_finite() || theta.iter().any(|v| !v.is_finite()) {
-                return Err(Error::Fit(format!(
-                    "MLP training diverged (loss {})",
-                    res.f
-                )));
-            }
+        if !dead_hidden_layer(&theta, &w, &o, data) {
+            let loss = train_from(&mut theta, data, &w, lambda, p, &mut scratch)?;
             if !dead_hidden_layer(&theta, &w, &o, data) {
-                break res;
+                break loss;
             }
         }
         if draws == MAX_INIT_DRAWS {
@@ -687,7 +700,7 @@ fn fit_net(
         a1,
         a2,
         lambda,
-        train_loss: res.f,
+        train_loss: loss,
         theta,
     })
 }
@@ -1141,18 +1154,15 @@ mod tests {
             if dead_hidden_layer(&theta, &w, &o, &data) {
                 return (true, true);
             }
-            let settings = lbfgs::LbfgsSettings {
-                memory: params.memory,
-                max_iter: params.max_iter,
-                gtol: params.gtol,
-                ..lbfgs::LbfgsSettings::default()
-            };
-            let mut scratch = LossScratch::default();
-            lbfgs::minimize(
-                |t, g| loss_grad(&data, &w, lambda, t, g, &mut scratch),
+            train_from(
                 &mut theta,
-                &settings,
-            );
+                &data,
+                &w,
+                lambda,
+                &params,
+                &mut LossScratch::default(),
+            )
+            .unwrap();
             (false, dead_hidden_layer(&theta, &w, &o, &data))
         };
         let outcomes: Vec<(u64, (bool, bool))> = (0..60u64).map(|s| (s, first(s))).collect();

@@ -6,7 +6,9 @@
 //!   .<ext>`, extension last because plotters picks an image format from it),
 //!   flushes it to disk (`sync_all`, so a crash after the rename cannot leave
 //!   an empty file under the final name) and renames it over the target; on
-//!   any failure the temporary file is removed. [`temp_sibling`] and
+//!   any failure the temporary file is removed. [`write_all_atomic`] does
+//!   the same for files that belong together, renaming them only once all
+//!   are written. [`temp_sibling`] and
 //!   [`finish_atomic`] are the two halves, for writers that need a path to
 //!   write to themselves (a plotting backend).
 //! * [`rename_dir_into_place`] moves a finished temporary folder over its
@@ -131,17 +133,56 @@ pub fn finish_atomic(tmp: &Path, path: &Path) -> std::io::Result<()> {
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let tmp = temp_sibling(path);
     let _guard = TempGuard::new(&tmp);
-    let written = fs::File::create(&tmp).and_then(|mut f| {
-        f.write_all(bytes)?;
-        f.sync_all()
-    });
-    if let Err(e) = written {
-        let _ = fs::remove_file(&tmp);
-        return Err(e);
+    write_synced(&tmp, bytes)
+        .and_then(|()| fs::rename(&tmp, path))
+        .inspect_err(|_| {
+            let _ = fs::remove_file(&tmp);
+        })
+}
+
+/// [`write_atomic`] for several files that belong together (a report and
+/// its table): every file is written to its temporary sibling first and
+/// renamed into place only once all are written, so a failure to write any
+/// of them (a missing folder, a full disk, a folder where a file should go,
+/// refused before anything is written) leaves none of them, nor a
+/// temporary file. Only a rename refused after an earlier one succeeded
+/// (a permission changed in between) can leave the earlier files in place.
+/// Errors name the file concerned.
+pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> crate::Result<()> {
+    use crate::Error;
+    for (path, _) in files {
+        if path.is_dir() {
+            let e = std::io::Error::new(std::io::ErrorKind::IsADirectory, "it is a folder");
+            return Err(Error::io(path, e));
+        }
     }
-    fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = fs::remove_file(&tmp);
-    })
+    let tmps: Vec<PathBuf> = files.iter().map(|(p, _)| temp_sibling(p)).collect();
+    let _guards: Vec<TempGuard> = tmps.iter().map(|t| TempGuard::new(t)).collect();
+    let remove_all = || {
+        for t in &tmps {
+            let _ = fs::remove_file(t);
+        }
+    };
+    for ((path, bytes), tmp) in files.iter().zip(&tmps) {
+        write_synced(tmp, bytes).map_err(|e| {
+            remove_all();
+            Error::io(*path, e)
+        })?;
+    }
+    for ((path, _), tmp) in files.iter().zip(&tmps) {
+        fs::rename(tmp, path).map_err(|e| {
+            remove_all();
+            Error::io(*path, e)
+        })?;
+    }
+    Ok(())
+}
+
+/// Creates `path` with `bytes` and flushes it to disk (`sync_all`).
+fn write_synced(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let mut f = fs::File::create(path)?;
+    f.write_all(bytes)?;
+    f.sync_all()
 }
 
 /// Moves the finished temporary folder `tmp` to `dir`: the workspace's one
@@ -241,6 +282,24 @@ mod tests {
             .collect();
         v.sort();
         v
+    }
+
+    #[test]
+    fn files_that_belong_together_are_written_all_or_none() {
+        let d = tempfile::tempdir().unwrap();
+        let (a, b) = (d.path().join("a.json"), d.path().join("b.csv"));
+        write_all_atomic(&[(&a, b"1"), (&b, b"2")]).unwrap();
+        assert_eq!(fs::read_to_string(&a).unwrap(), "1");
+        assert_eq!(names(d.path()), ["a.json", "b.csv"]);
+        // The second into a missing folder, or onto a folder: neither is
+        // written, the first keeps its old content, no temporary is left.
+        let missing = d.path().join("nowhere").join("c.csv");
+        let e = write_all_atomic(&[(&a, b"3"), (&missing, b"4")]).unwrap_err();
+        assert!(e.to_string().contains("c.csv"), "{e}");
+        let e = write_all_atomic(&[(&a, b"3"), (d.path(), b"4")]).unwrap_err();
+        assert!(e.to_string().contains("it is a folder"), "{e}");
+        assert_eq!(fs::read_to_string(&a).unwrap(), "1");
+        assert_eq!(names(d.path()), ["a.json", "b.csv"]);
     }
 
     #[test]

@@ -151,7 +151,7 @@ fn max(v: &[f64]) -> Option<f64> {
 }
 
 /// One line's cells, in [`COLUMNS`] order.
-fn cells(meta: &TrialMeta, m: &TrialMeasures, n_samples: usize) -> Vec<String> {
+fn cells(meta: &TrialMeta, m: &TrialMeasures) -> Vec<String> {
     let st = &m.stretch;
     let idle = m.idle.span;
     let gait: Vec<f64> = m.gait.iter().map(|g| g.freq).collect();
@@ -177,7 +177,7 @@ fn cells(meta: &TrialMeta, m: &TrialMeasures, n_samples: usize) -> Vec<String> {
             .reached_goal
             .map_or_else(String::new, |g| g.to_string()),
         meta.outcome.timed_out.to_string(),
-        num(Some(n_samples as f64 * m.dt)),
+        num(Some(meta.n_samples as f64 * m.dt)),
         num(Some(meta.beep_time)),
         num(m.force.step_max),
         num(m.force.rate_p99),
@@ -225,13 +225,14 @@ pub fn csv(metas: &[TrialMeta], measures: &[TrialMeasures]) -> Result<Vec<u8>> {
             ),
         });
     }
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let header = |e: csv::Error| Error::BadTrial {
-        trial: String::from("(header)"),
-        message: e.to_string(),
+    // Writing into memory fails only on a record the writer refuses.
+    let refused = |trial: &str, e: csv::Error| Error::BadTrial {
+        trial: trial.to_string(),
+        message: format!("cannot be written as CSV: {e}"),
     };
+    let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(COLUMNS.iter().map(|c| c.0))
-        .map_err(header)?;
+        .map_err(|e| refused("(header)", e))?;
     for (meta, m) in metas.iter().zip(measures) {
         if meta.id != m.id {
             return Err(Error::BadTrial {
@@ -239,17 +240,12 @@ pub fn csv(metas: &[TrialMeta], measures: &[TrialMeasures]) -> Result<Vec<u8>> {
                 message: format!("measured as trial `{}`", m.id),
             });
         }
-        let row = cells(meta, m, meta.n_samples);
+        let row = cells(meta, m);
         debug_assert_eq!(row.len(), COLUMNS.len());
-        w.write_record(&row).map_err(|e| Error::BadTrial {
-            trial: meta.id.clone(),
-            message: e.to_string(),
-        })?;
+        w.write_record(&row).map_err(|e| refused(&meta.id, e))?;
     }
-    w.into_inner().map_err(|e| Error::BadTrial {
-        trial: String::from("(table)"),
-        message: e.to_string(),
-    })
+    w.into_inner()
+        .map_err(|e| refused("(table)", e.into_error().into()))
 }
 
 #[cfg(test)]

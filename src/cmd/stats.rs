@@ -2,7 +2,6 @@
 //! per configuration class, how human the partners' forces, motion, timing
 //! and gait are, each row beside its reference range (`docs/fidelity.md`).
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
@@ -32,7 +31,7 @@ pub struct Args {
 
 /// The dataset at `dir`, its trials' measurements and its report.
 fn measure(
-    dir: &PathBuf,
+    dir: &Path,
     defs: &Definitions,
 ) -> anyhow::Result<(Dataset, Vec<TrialMeasures>, Report)> {
     let go = || -> fidelity::Result<_> {
@@ -74,49 +73,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let (Some(path), Some(bytes)) = (&args.trials, &trials) {
         files.push((path, bytes));
     }
-    // The outputs go into place before the table is printed: an output that
-    // cannot be written is an error with nothing printed.
-    write_all_or_none(&files)?;
+    // The outputs go into place, all or none, before the table is printed:
+    // an output that cannot be written is an error with nothing printed.
+    dataset::atomic::write_all_atomic(&files).context("cannot write the report")?;
     out!("{table}")?;
     Ok(())
-}
-
-/// Writes each `(path, bytes)` to its temporary sibling and renames them
-/// into place only once all are written: a failure to write (a missing
-/// folder, a full disk, a folder where a file should go) leaves none of the
-/// outputs behind, nor a temporary file. Only a rename refused after an
-/// earlier one succeeded (a permission changed in between) can leave the
-/// earlier output in place.
-fn write_all_or_none(files: &[(&Path, &[u8])]) -> anyhow::Result<()> {
-    use dataset::atomic::{finish_atomic, temp_sibling, TempGuard};
-    // The renames below can still fail one by one; a folder in the way is
-    // the failure a user meets, so it is refused before anything is written.
-    for (path, _) in files {
-        if path.is_dir() {
-            anyhow::bail!("cannot write {}: it is a folder", path.display());
-        }
-    }
-    let mut staged = Vec::with_capacity(files.len());
-    let mut guards = Vec::with_capacity(files.len());
-    let mut result = Ok(());
-    for (path, bytes) in files {
-        let tmp = temp_sibling(path);
-        guards.push(TempGuard::new(&tmp));
-        let written = std::fs::File::create(&tmp).and_then(|mut f| f.write_all(bytes));
-        staged.push(tmp.clone());
-        if let Err(e) = written {
-            result = Err(e).with_context(|| format!("cannot write {}", path.display()));
-            break;
-        }
-    }
-    if result.is_ok() {
-        for ((path, _), tmp) in files.iter().zip(&staged) {
-            finish_atomic(tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
-        }
-        return Ok(());
-    }
-    for tmp in &staged {
-        let _ = std::fs::remove_file(tmp);
-    }
-    result
 }

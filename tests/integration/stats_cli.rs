@@ -23,6 +23,19 @@ fn strip_truth(from: &Path, to: &Path) {
     w.finish(manifest).unwrap();
 }
 
+/// `comanip stats --data data --json json --trials trials`.
+fn stats_with_outputs(data: &Path, json: &Path, trials: &Path) -> std::process::Output {
+    run(&[
+        "stats".as_ref(),
+        "--data".as_ref(),
+        data.as_os_str(),
+        "--json".as_ref(),
+        json.as_os_str(),
+        "--trials".as_ref(),
+        trials.as_os_str(),
+    ])
+}
+
 /// The `--trials` table has one line per trial of the manifest, in its
 /// order, and its numbers are the rows' own: the fraction of trials within
 /// 60 degrees of yaw and the median peak stretch computed from it equal the
@@ -84,15 +97,7 @@ fn stats_reports_a_simulated_study_and_the_same_study_without_truth() {
 
     let json = tmp.path().join("report.json");
     let per_trial = tmp.path().join("trials.csv");
-    let out = succeeded(&run(&[
-        "stats".as_ref(),
-        "--data".as_ref(),
-        sim.as_os_str(),
-        "--json".as_ref(),
-        json.as_os_str(),
-        "--trials".as_ref(),
-        per_trial.as_os_str(),
-    ]));
+    let out = succeeded(&stats_with_outputs(&sim, &json, &per_trial));
     assert!(
         out.contains("== all: 12 trials (12 with ground truth) =="),
         "{out}"
@@ -228,15 +233,7 @@ fn bad_input_is_a_clear_error() {
     // A per-trial table into a folder that does not exist: refused, and
     // the JSON report asked for beside it is not written either.
     let table = missing.join("trials.csv");
-    let o = run(&[
-        "stats".as_ref(),
-        "--data".as_ref(),
-        sim.as_os_str(),
-        "--json".as_ref(),
-        json.as_os_str(),
-        "--trials".as_ref(),
-        table.as_os_str(),
-    ]);
+    let o = stats_with_outputs(&sim, &json, &table);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("trials.csv"), "{err}");
@@ -250,15 +247,7 @@ fn bad_input_is_a_clear_error() {
     assert!(left.is_empty(), "{left:?}");
 
     // A per-trial table onto a folder: refused before the JSON is written.
-    let o = run(&[
-        "stats".as_ref(),
-        "--data".as_ref(),
-        sim.as_os_str(),
-        "--json".as_ref(),
-        json.as_os_str(),
-        "--trials".as_ref(),
-        tmp.path().as_os_str(),
-    ]);
+    let o = stats_with_outputs(&sim, &json, tmp.path());
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("it is a folder"), "{err}");
