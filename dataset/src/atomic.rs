@@ -68,7 +68,18 @@ fn lock() -> std::sync::MutexGuard<'static, Vec<(u64, PathBuf)>> {
 /// new entries is retried a few times). Returns the paths that could not be
 /// removed.
 pub fn remove_registered() -> Vec<PathBuf> {
-    let paths: Vec<PathBuf> = lock().iter().map(|(_, p)| p.clone()).collect();
+    remove_registered_where(|_| true)
+}
+
+/// [`remove_registered`] of the registered paths that `select` picks (the
+/// unit test's own, so that it does not remove the temporary files of tests
+/// running beside it in the same process).
+fn remove_registered_where(select: impl Fn(&Path) -> bool) -> Vec<PathBuf> {
+    let paths: Vec<PathBuf> = lock()
+        .iter()
+        .filter(|(_, p)| select(p))
+        .map(|(_, p)| p.clone())
+        .collect();
     let mut left = Vec::new();
     for p in paths {
         let mut removed = false;
@@ -377,7 +388,9 @@ mod tests {
         let g1 = TempGuard::new(&dir);
         let g2 = TempGuard::new(&file);
         drop(TempGuard::new(&kept));
-        assert!(remove_registered().is_empty());
+        // Only this test's paths: the whole register would include the
+        // temporary files of tests writing beside it in this process.
+        assert!(remove_registered_where(|p| p.starts_with(d.path())).is_empty());
         assert_eq!(names(d.path()), ["kept"]);
         drop((g1, g2));
         assert!(lock().iter().all(|(_, p)| !p.starts_with(d.path())));
