@@ -5,16 +5,19 @@
 //! `ModelFile::from_json` (byte mutations, and value mutations re-sealed
 //! with a valid checksum so that they reach the checks for meaning). The
 //! property: every input is accepted or refused with an error, never a
-//! panic. Outside the normal suite (ignored); run with
+//! panic; and a byte-mutated model file is accepted only when it still
+//! holds the same model (the checksum sees every change of the payload). Outside the normal suite (ignored); run with
 //!
 //! ```text
 //! FUZZ_CASES=100000 cargo test --test integration fuzz -- --ignored --nocapture
 //! ```
 //!
-//! Each test prints its count of cases, accepted and refused.
+//! Each test prints its count of cases, accepted and refused, and the seed
+//! (`FUZZ_SEED`, default 2023; each format draws from its own stream of
+//! it), so that a run can be repeated case for case.
 
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestRunner};
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -81,14 +84,43 @@ fn mutate(base: &[u8], edits: &[Edit]) -> Vec<u8> {
 }
 
 /// Runs `check` on `cases()` mutations of `base`; counts accepted inputs.
+/// The run's seed (`FUZZ_SEED`, default 2023).
+fn seed() -> u64 {
+    std::env::var("FUZZ_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(2023)
+}
+
+/// The 32-byte ChaCha seed of format `name`: `seed` and the name's FNV-1a
+/// hash, spread by SplitMix64.
+fn rng_for(seed: u64, name: &str) -> TestRng {
+    let mut x = name.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    }) ^ seed;
+    let mut bytes = [0u8; 32];
+    for chunk in bytes.chunks_mut(8) {
+        x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = x;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        chunk.copy_from_slice(&(z ^ (z >> 31)).to_le_bytes());
+    }
+    TestRng::from_seed(RngAlgorithm::ChaCha, &bytes)
+}
+
 fn fuzz(name: &str, base: &[u8], check: impl Fn(&[u8]) -> bool) {
     let n = cases();
+    let seed = seed();
     let (ok, total) = (AtomicU64::new(0), AtomicU64::new(0));
-    let mut runner = TestRunner::new(Config {
-        cases: n,
-        failure_persistence: None,
-        ..Config::default()
-    });
+    let mut runner = TestRunner::new_with_rng(
+        Config {
+            cases: n,
+            failure_persistence: None,
+            ..Config::default()
+        },
+        rng_for(seed, name),
+    );
     runner
         .run(&edits(), |e| {
             let input = mutate(base, &e);
@@ -100,7 +132,7 @@ fn fuzz(name: &str, base: &[u8], check: impl Fn(&[u8]) -> bool) {
         })
         .unwrap_or_else(|e| panic!("{name}: {e}"));
     eprintln!(
-        "fuzz {name}: {} cases without a panic ({} accepted, {} refused)",
+        "fuzz {name} (FUZZ_SEED={seed}): {} cases without a panic ({} accepted, {} refused)",
         total.load(Ordering::Relaxed),
         ok.load(Ordering::Relaxed),
         total.load(Ordering::Relaxed) - ok.load(Ordering::Relaxed)
@@ -278,8 +310,20 @@ fn fuzz_model_file() {
         Ok(m) => m.pipeline.predict_stream(&trials[0].recording).is_ok(),
         Err(_) => false,
     };
+    // A byte mutation the checksum lets through must leave the model as it
+    // was (white space, a number spelled another way): accepted means the
+    // same payload, never a changed model.
+    let original = serde_json::to_value(ModelFile::load(&path).unwrap()).unwrap();
     fuzz("model bytes", &base, |input| {
-        check(&String::from_utf8_lossy(input))
+        let text = String::from_utf8_lossy(input);
+        let same = ModelFile::from_json(&text, &path)
+            .is_ok_and(|m| serde_json::to_value(m).unwrap() == original);
+        let accepted = check(&text);
+        assert!(
+            !accepted || same,
+            "a mutated model file was accepted with another payload"
+        );
+        accepted
     });
     // Mutations of the payload with a valid checksum: the checks for meaning.
     fuzz("model sealed", &base, |input| {
