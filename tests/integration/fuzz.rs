@@ -6,7 +6,8 @@
 //! with a valid checksum so that they reach the checks for meaning). The
 //! property: every input is accepted or refused with an error, never a
 //! panic; and a byte-mutated model file is accepted only when it still
-//! holds the same model (the checksum sees every change of the payload). Outside the normal suite (ignored); run with
+//! holds the same model (its checksum covers the payload). Outside the
+//! normal suite (ignored); run with
 //!
 //! ```text
 //! FUZZ_CASES=100000 cargo test --test integration fuzz -- --ignored --nocapture
@@ -83,7 +84,6 @@ fn mutate(base: &[u8], edits: &[Edit]) -> Vec<u8> {
     v
 }
 
-/// Runs `check` on `cases()` mutations of `base`; counts accepted inputs.
 /// The run's seed (`FUZZ_SEED`, default 2023).
 fn seed() -> u64 {
     std::env::var("FUZZ_SEED")
@@ -109,6 +109,7 @@ fn rng_for(seed: u64, name: &str) -> TestRng {
     TestRng::from_seed(RngAlgorithm::ChaCha, &bytes)
 }
 
+/// Runs `check` on `cases()` mutations of `base`; counts accepted inputs.
 fn fuzz(name: &str, base: &[u8], check: impl Fn(&[u8]) -> bool) {
     let n = cases();
     let seed = seed();
@@ -315,15 +316,14 @@ fn fuzz_model_file() {
     // same payload, never a changed model.
     let original = serde_json::to_value(ModelFile::load(&path).unwrap()).unwrap();
     fuzz("model bytes", &base, |input| {
-        let text = String::from_utf8_lossy(input);
-        let same = ModelFile::from_json(&text, &path)
-            .is_ok_and(|m| serde_json::to_value(m).unwrap() == original);
-        let accepted = check(&text);
+        let Ok(m) = ModelFile::from_json(&String::from_utf8_lossy(input), &path) else {
+            return false;
+        };
         assert!(
-            !accepted || same,
+            serde_json::to_value(&m).unwrap() == original,
             "a mutated model file was accepted with another payload"
         );
-        accepted
+        m.pipeline.predict_stream(&trials[0].recording).is_ok()
     });
     // Mutations of the payload with a valid checksum: the checks for meaning.
     fuzz("model sealed", &base, |input| {
