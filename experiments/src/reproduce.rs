@@ -183,7 +183,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report> {
     results.insert(run::baseline(&trials, &base, seed, true)?);
 
     // Annotation, traces of figures 2 and 5.
-    let prep = Prepared::new(&trials, &base, seed).map_err(|e| Error::stage("annotate", e))?;
+    let prep = cache.prepared(&base)?;
     let agreement = run::label_agreement(&trials, prep.instances(), n_goals);
     let mut trace_figures = Vec::new();
     let ada = pipes.first();
@@ -222,6 +222,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Report> {
         let (t, models) = crate::transfer::run_transfer(
             &loaded.name,
             &trials,
+            &prep,
             &layouts,
             &mp,
             seed,

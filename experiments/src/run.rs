@@ -329,6 +329,13 @@ impl<'a> CellCache<'a> {
         })
     }
 
+    /// The split and annotation of the cache's trials for `params`' label
+    /// source, made once and shared with every cell (and with the
+    /// sections of a reproduction that need the same split).
+    pub fn prepared(&self, params: &PipelineParams) -> Result<std::sync::Arc<Prepared>> {
+        self.prep(params).map_err(|m| Error::stage("annotate", m))
+    }
+
     fn windows(
         &self,
         params: &PipelineParams,

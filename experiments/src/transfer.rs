@@ -194,6 +194,15 @@ impl<'a> Annotated<'a> {
         Ok(Annotated { trials, prep })
     }
 
+    /// `trials` with annotations made elsewhere (`prepared`, with the
+    /// default parameters), split at `seed`.
+    fn from_prepared(trials: &'a [Trial], prepared: &Prepared, seed: u64) -> Result<Self> {
+        let prep = prepared
+            .resplit(trials, &PipelineParams::default(), seed)
+            .map_err(|e| Error::stage("transfer: split", e))?;
+        Ok(Annotated { trials, prep })
+    }
+
     /// The split of split seed `seed`, for a recognizer with `params`.
     fn split(&self, params: &PipelineParams, seed: u64) -> Result<Prepared> {
         self.prep
@@ -262,13 +271,17 @@ fn repeat_on_training_study(
 }
 
 /// Runs the experiment: `trials` are the training study's (already
-/// simulated); the gaps are measured over `repeats` split seeds (at least
+/// simulated), `prepared` their annotation with the default parameters
+/// (the cells', reused instead of annotated again; other trials or
+/// settings are refused by [`Prepared::resplit`]); the gaps are measured over `repeats` split seeds (at least
 /// one; see the module doc). Returns the experiment and the models of
 /// [`RECOGNIZERS`] trained on `trials` with the first classifier of
 /// [`MODELS`] and the run seed.
+#[allow(clippy::too_many_arguments)]
 pub fn run_transfer(
     train_name: &str,
     trials: &[Trial],
+    prepared: &Prepared,
     layouts: &[LoadedStudy],
     mp: &ModelParams,
     seed: u64,
@@ -286,7 +299,7 @@ pub fn run_transfer(
     // the training study's own gaps (the run seed's first).
     let mut later: Vec<Vec<Pipeline<AnyModel>>> = Vec::new();
     let mut own_gaps: Vec<Vec<f64>> = Vec::new();
-    let own_data = Annotated::new(trials, seed)?;
+    let own_data = Annotated::from_prepared(trials, prepared, seed)?;
     for model in MODELS {
         progress.say(format!(
             "transfer: training {model} fs1-3 and relative on `{train_name}`"
