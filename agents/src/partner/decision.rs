@@ -409,7 +409,8 @@ impl DecisionState {
     /// start no new pulse while the tray gives way toward the own goal's
     /// side ([`gives_way_toward`]): pulses break a standoff, and a winner
     /// that counted a turning tray as stuck pulsed into a partner who had
-    /// already given in (`docs/agent-model.md`, session 13).
+    /// already given in (`docs/agent-model.md`, session 13). For the same
+    /// reason a pulse under way stops once the opposition gives way.
     pub(super) fn pulse_trigger(
         &mut self,
         env: &Env,
@@ -432,11 +433,24 @@ impl DecisionState {
                     self.in_conflict = false;
                 }
             }
+            let yielding = self
+                .own_goal
+                .is_some_and(|g| gives_way_toward(env.goals, g, seen));
+            // A push under way ends when what it pushes against gives way:
+            // the effort falls below the trigger or the tray gives way
+            // toward the own side (a push against a load that is suddenly
+            // withdrawn stops, the unloading reaction: Angel et al. 1965;
+            // here on the percept, a reaction delay late). Until session 22
+            // a pulse ran its full `pulse_duration` whatever happened: in
+            // t0012 the winner's pulse began 0.15 s after the other had
+            // given in (before it could feel it) and pushed on for 0.5 s
+            // into a partner already going along.
+            if pulse.start.is_some() && (effort < t.pulse_trigger_force || yielding) {
+                pulse.start = None;
+                pulse.next = time + t.pulse_pause;
+            }
             if self.effort_timer >= t.pulse_trigger_time {
                 self.in_conflict = true;
-                let yielding = self
-                    .own_goal
-                    .is_some_and(|g| gives_way_toward(env.goals, g, seen));
                 if pulse.start.is_none()
                     && time >= pulse.next
                     && t.pulse_amplitude > 0.0
@@ -871,6 +885,52 @@ mod tests {
             .run_until(Importance::Hard, &calm, 2.0, 2.0, |d, _| !d.in_conflict)
             .expect("calm ends the conflict");
         assert!(end > 2.99 && end < 3.01, "conflict ended at {end}");
+    }
+
+    #[test]
+    fn a_pulse_under_way_stops_when_the_opposition_gives_way() {
+        let t = PartnerTraits::default();
+        let pushing = percept(6.0 * toward(0), Vector2::zeros());
+        let started = |s: &mut Stage| {
+            s.run_until(Importance::Hard, &pushing, 1.0, 1.0, |_, p| {
+                p.start.is_some()
+            })
+            .expect("a hard partner pulses")
+        };
+        // Opposed on, the pulse runs its whole duration.
+        let mut s = Stage::new(Some(0), false, 1.0);
+        let t0 = started(&mut s);
+        s.run(
+            Importance::Hard,
+            &pushing,
+            t0 + 0.001,
+            0.5 * t.pulse_duration,
+        );
+        assert_eq!(s.pulse.start, Some(t0));
+        // The other gives way: the effort falls below the trigger, and the
+        // pulse ends at once, the next one no sooner than a pause later.
+        let mut s = Stage::new(Some(0), false, 1.0);
+        let t0 = started(&mut s);
+        let eased = percept(0.5 * t.pulse_trigger_force * toward(0), Vector2::zeros());
+        let end = s
+            .run_until(Importance::Hard, &eased, t0 + 0.1, 0.5, |_, p| {
+                p.start.is_none()
+            })
+            .expect("the pulse ends");
+        assert!((end - (t0 + 0.1)).abs() < 1e-9, "ended at {end}");
+        assert!((s.pulse.next - (end + t.pulse_pause)).abs() < 1e-9);
+        // The tray gives way toward the own side (0.3 m/s along its axis),
+        // the effort still above the trigger: it ends too.
+        let mut s = Stage::new(Some(0), false, 1.0);
+        let t0 = started(&mut s);
+        let axis = Vector2::new(0.0, 1.0);
+        let side = toward(0).dot(&axis).signum();
+        let giving = percept(6.0 * toward(0), axis * (0.3 * side));
+        assert!(s
+            .run_until(Importance::Hard, &giving, t0 + 0.1, 0.01, |_, p| p
+                .start
+                .is_none())
+            .is_some());
     }
 
     #[test]
