@@ -114,6 +114,24 @@ fn gives_way_toward(goals: Goals, g: usize, seen: &Percept) -> bool {
     side.abs() > SIDE_SHARE && seen.velocity.dot(&seen.axis) * side.signum() > COMING_SPEED
 }
 
+/// How much of the force `f` works against the way to goal `g`: while the
+/// tray makes progress toward `g` (faster than [`PROGRESS_SPEED`], within
+/// [`AGREE_COSINE`]) only its part across the goal direction, else all of it.
+fn against_way(goals: Goals, g: usize, seen: &Percept, f: Vector2<f64>) -> f64 {
+    let to = goals.pos(g) - seen.centre;
+    if to.norm() <= 1e-6 {
+        return 0.0;
+    }
+    let d = to.normalize();
+    if seen.velocity.dot(&d) > PROGRESS_SPEED
+        && goals.cosine_to(g, seen.velocity, seen.centre) > AGREE_COSINE
+    {
+        (f - d * f.dot(&d)).norm()
+    } else {
+        f.norm()
+    }
+}
+
 /// What the partner has decided and the timers its decisions run on.
 #[derive(Debug, Clone)]
 pub(super) struct DecisionState {
@@ -160,6 +178,11 @@ pub(super) struct DecisionState {
     pub(super) confident_timer: f64,
     /// The percept of the last step (for inspection).
     pub(super) seen: Option<Percept>,
+    /// The felt load along the tray axis (toward the other) when the
+    /// partner began to move: the balance of the two grips the dyad settled
+    /// on, which [`DecisionState::push`] leaves out (as length keeping does
+    /// with the body's `axial_ref`), N. `None` until then.
+    pub(super) grip: Option<f64>,
 }
 
 impl DecisionState {
@@ -186,6 +209,7 @@ impl DecisionState {
             inferred: None,
             confident_timer: 0.0,
             seen: None,
+            grip: None,
         }
     }
 
@@ -250,14 +274,55 @@ impl DecisionState {
     }
 
     /// Agreement on the way: the tray goes where the partner walks, no
-    /// push-pull is on, and no disagreement is still on its mind (after a
-    /// struggle the winner takes a while to trust the agreement).
+    /// push-pull is on (a hard partner's conflict state, or the other's
+    /// push against the own way beyond the deadband, [`DecisionState::push`]),
+    /// and no disagreement is still on its mind (after a struggle the winner
+    /// takes a while to trust the agreement).
+    ///
+    /// Until session 22 only the hard partner's conflict state (0.3 s of
+    /// effort above the pulse trigger) stood for the push-pull, and a
+    /// partner whose goal lay ahead, which its urgency never charges while
+    /// the tray comes its way, agreed while the other pushed the tray
+    /// sideways: its length keeping stepped aside to relieve the push, the
+    /// tray veered past the 14 degrees of [`AGREE_COSINE`], the agreement
+    /// ended, the push built up again, and so on: three exchanges of 11-16
+    /// N before the soft partner gave in (t0077); of the 55 hard-soft
+    /// conflicts with the hard goal ahead, 27 had a single exchange.
     pub(super) fn agreement(&mut self, t: &PartnerTraits, goals: Goals, seen: &Percept) {
         let walking_to = self.walking_goal();
         let calm = self.disagreement < 0.2 * t.concession_threshold;
+        let pushed = self.push(goals, seen) > t.opposition_deadband;
         self.agreeing = !self.in_conflict
+            && !pushed
             && calm
             && walking_to.is_some_and(|g| moves_toward(goals, g, seen, AGREE_COSINE));
+    }
+
+    /// The other's push against the own way, N: for a partner that holds
+    /// its own goal, the felt force beyond the grip balance it began to
+    /// move with ([`DecisionState::grip`]), measured like the effort (only
+    /// its part across the goal direction while the tray makes progress
+    /// there), less what of it pulls toward the goal: a partner ahead on
+    /// the way (a same-goal dyad walking diagonally, one of them off a
+    /// reaction time later) pulls the one behind along, and that one keeps
+    /// its formation and catches up. Taken off rather than judged by the
+    /// sign of the pull, so the push does not jump to zero when a sideways
+    /// push turns a little forward (it did, by 6 N in t0077). Counted from the settled grip,
+    /// not from zero, because a firm grip (`grasp_offset` 1 N, spread 2 N)
+    /// is felt as a steady squeeze along the tray that nobody takes for a
+    /// push: counted from zero, a hard leader stopped agreeing with its
+    /// follower before it took a step (t0085). Zero for everyone else.
+    pub(super) fn push(&self, goals: Goals, seen: &Percept) -> f64 {
+        let (Some(g), None, Some(grip)) = (self.own_goal, self.conceded_at, self.grip) else {
+            return 0.0;
+        };
+        let to = goals.pos(g) - seen.centre;
+        if to.norm() < 1e-6 {
+            return 0.0;
+        }
+        let felt = -seen.applied - seen.axis * grip;
+        let toward = felt.dot(&to.normalize()).max(0.0);
+        (against_way(goals, g, seen, felt) - toward).max(0.0)
     }
 
     /// Disagreement effort. While the tray makes progress toward the own
@@ -268,21 +333,7 @@ impl DecisionState {
     /// effort counts (pushing toward the goal and getting nowhere).
     pub(super) fn effort(&self, goals: Goals, seen: &Percept) -> f64 {
         match self.own_goal {
-            Some(g) if self.conceded_at.is_none() => {
-                let to = goals.pos(g) - seen.centre;
-                if to.norm() > 1e-6 {
-                    let d = to.normalize();
-                    if seen.velocity.dot(&d) > PROGRESS_SPEED
-                        && goals.cosine_to(g, seen.velocity, seen.centre) > AGREE_COSINE
-                    {
-                        (seen.applied - d * seen.applied.dot(&d)).norm()
-                    } else {
-                        seen.applied.norm()
-                    }
-                } else {
-                    0.0
-                }
-            }
+            Some(g) if self.conceded_at.is_none() => against_way(goals, g, seen, seen.applied),
             _ => seen.applied.norm(),
         }
     }
@@ -618,6 +669,12 @@ pub(super) fn decide(
     now: &Now,
     seen: &Percept,
 ) {
+    // The grip balance: read once the lift is over and the partner starts
+    // to move (the beep in the paper's protocol; the end of the lift when
+    // the dyad lifts on the beep and pushes part-way through).
+    if now.moving && d.grip.is_none() && now.since >= env.t.lift_duration {
+        d.grip = Some((-seen.applied).dot(&seen.axis));
+    }
     d.agreement(env.t, env.goals, seen);
     let effort = d.effort(env.goals, seen);
     d.seen = Some(*seen);
@@ -1101,6 +1158,58 @@ mod tests {
             &percept(Vector2::zeros(), Vector2::new(0.5, 0.0)),
         );
         assert!(!d.agreeing);
+    }
+
+    #[test]
+    fn a_push_across_the_way_beyond_the_grip_ends_the_agreement() {
+        let t = PartnerTraits::default();
+        let goals = Goals(&[[1.84, -1.54], [2.4, 0.0], [1.84, 1.54]]);
+        // Own goal g2 straight ahead (+x), the tray coming that way; the
+        // tray axis is +y (`percept`), the grip balance 3 N felt along it.
+        let mut d = DecisionState::new(Some(1), false, 1.0);
+        d.grip = Some(3.0);
+        let going = Vector2::new(0.5, 0.0);
+        let felt = |f: Vector2<f64>| percept(-f, going);
+        // The settled grip alone is no push.
+        let grip = felt(Vector2::new(0.0, 3.0));
+        assert!(d.push(goals, &grip).abs() < 1e-12);
+        d.agreement(&t, goals, &grip);
+        assert!(d.agreeing);
+        // The other pushes the tray sideways, 3 N beyond the grip (and a
+        // little back): the push is the part across the way.
+        let pushed = felt(Vector2::new(-0.5, 6.0));
+        assert!((d.push(goals, &pushed) - 3.0).abs() < 1e-12);
+        d.agreement(&t, goals, &pushed);
+        assert!(!d.agreeing, "a push beyond the deadband is a push-pull");
+        // Below the deadband it is not.
+        let slight = felt(Vector2::new(-0.5, 3.0 + 0.8 * t.opposition_deadband));
+        d.agreement(&t, goals, &slight);
+        assert!(d.agreeing);
+        // A pull toward the goal (the other ahead on the way) is no push:
+        // what of it pulls along the way is taken off the part across.
+        let led = felt(Vector2::new(5.0, 7.0));
+        assert_eq!(d.push(goals, &led), 0.0);
+        let half = felt(Vector2::new(2.0, 7.0));
+        assert!((d.push(goals, &half) - 2.0).abs() < 1e-12);
+        d.agreement(&t, goals, &led);
+        assert!(d.agreeing);
+        // The grip balance is the felt axial load read once, when the
+        // partner first moves after the lift (test timing: lift from 0.5 s
+        // for 0.7 s, moving from 0.85 s).
+        let mut s = Stage::new(Some(1), false, 1.0);
+        let holding = percept(Vector2::new(0.0, -2.5), Vector2::zeros());
+        s.run(Importance::Soft, &holding, 0.9, 0.2);
+        assert_eq!(s.d.grip, None, "still lifting");
+        s.run(Importance::Soft, &holding, 1.2, 0.1);
+        assert_eq!(s.d.grip, Some(2.5));
+        s.run(Importance::Soft, &pushed, 1.3, 0.1);
+        assert_eq!(s.d.grip, Some(2.5), "read once");
+        // Nor before the grip balance is known, nor for one that gave in.
+        let mut fresh = DecisionState::new(Some(1), false, 1.0);
+        assert_eq!(fresh.push(goals, &pushed), 0.0);
+        fresh.grip = Some(3.0);
+        fresh.conceded_at = Some(1.0);
+        assert_eq!(fresh.push(goals, &pushed), 0.0);
     }
 
     #[test]

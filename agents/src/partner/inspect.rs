@@ -47,6 +47,10 @@ pub struct PartnerState {
     pub in_conflict: bool,
     /// The partner takes the dyad to agree on the way.
     pub agreeing: bool,
+    /// The other's push against the own way beyond the grip balance, N
+    /// (what ends an agreement above the opposition deadband; 0 unless the
+    /// partner holds its own goal).
+    pub push: f64,
     /// Time the inferred goal has stood, s.
     pub confident_timer: f64,
     /// A push-pull pulse is commanded.
@@ -73,7 +77,7 @@ pub struct PartnerState {
 
 impl PartnerState {
     /// Column names with their units, in the order of [`PartnerState::fields`].
-    pub const COLUMNS: [&'static str; 25] = [
+    pub const COLUMNS: [&'static str; 26] = [
         "own_goal",
         "conceded",
         "concessions",
@@ -88,6 +92,7 @@ impl PartnerState {
         "a_inf",
         "in_conflict",
         "agreeing",
+        "push_n",
         "confident_s",
         "pulsing",
         "pulse_force_n",
@@ -104,7 +109,7 @@ impl PartnerState {
     /// The values of [`PartnerState::COLUMNS`] (flags as 0 or 1; a goal
     /// that is not there as `None`).
     #[must_use]
-    pub fn fields(&self) -> [Option<f64>; 25] {
+    pub fn fields(&self) -> [Option<f64>; 26] {
         let flag = |b: bool| Some(if b { 1.0 } else { 0.0 });
         let goal = |g: Option<usize>| g.map(|g| g as f64);
         [
@@ -122,6 +127,7 @@ impl PartnerState {
             Some(self.a_inf),
             flag(self.in_conflict),
             flag(self.agreeing),
+            Some(self.push),
             Some(self.confident_timer),
             flag(self.pulsing),
             Some(self.pulse_force),
@@ -149,7 +155,7 @@ impl Partner {
         };
         let felt = -self.hand.last_interaction;
         let goals = super::Goals(&self.ctx.goals);
-        let (effort, seen_velocity, walk_error_deg) = match d.seen {
+        let (effort, push, seen_velocity, walk_error_deg) = match d.seen {
             Some(seen) => {
                 let error = d
                     .walking_goal()
@@ -163,11 +169,12 @@ impl Partner {
                     });
                 (
                     d.effort(goals, &seen),
+                    d.push(goals, &seen),
                     [seen.velocity.x, seen.velocity.y],
                     error,
                 )
             }
-            None => (0.0, [0.0; 2], None),
+            None => (0.0, 0.0, [0.0; 2], None),
         };
         PartnerState {
             own_goal: d.own_goal.map(|g| g + 1),
@@ -184,6 +191,7 @@ impl Partner {
             a_inf: d.a_inf,
             in_conflict: d.in_conflict,
             agreeing: d.agreeing,
+            push,
             confident_timer: d.confident_timer,
             pulsing: self.pulse.start.is_some(),
             pulse_force: self.pulse.force.norm(),

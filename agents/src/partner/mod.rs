@@ -268,7 +268,7 @@ struct Now<'a> {
     /// Hands engaged (from the lift on).
     acting: bool,
     /// Time since the lift began, s.
-    since: f64,
+    pub(super) since: f64,
     /// Own walking and body compliance are on.
     moving: bool,
     /// What the partner senses now (undelayed: the impedance, the body's
