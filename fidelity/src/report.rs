@@ -227,7 +227,7 @@ impl Report {
                     .iter()
                     .filter_map(|spec| {
                         if let Some(k) = block.kind() {
-                            if !spec.applies.to(k) {
+                            if !spec.applies.in_classes() || !spec.applies.to(k) {
                                 return None;
                             }
                         }

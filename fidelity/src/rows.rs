@@ -92,6 +92,11 @@ pub enum Applies {
     Conflict,
     /// Trials with a follower.
     Follower,
+    /// Trials with different goals, pooled: a row of the `all` block only
+    /// (where a class row would repeat a class's own row).
+    PooledConflict,
+    /// Same-goal trials, pooled: a row of the `all` block only.
+    PooledSameGoal,
 }
 
 impl Applies {
@@ -102,7 +107,15 @@ impl Applies {
             Applies::All => true,
             Applies::Conflict => k == ClassKind::Conflict,
             Applies::Follower => k == ClassKind::Follower,
+            Applies::PooledConflict => k == ClassKind::Conflict,
+            Applies::PooledSameGoal => k == ClassKind::SameGoal,
         }
+    }
+
+    /// `false` for the pooled rows, which only the `all` block shows.
+    #[must_use]
+    pub fn in_classes(self) -> bool {
+        !matches!(self, Applies::PooledConflict | Applies::PooledSameGoal)
     }
 }
 
@@ -379,6 +392,35 @@ pub fn catalogue() -> Vec<RowSpec> {
                 Some(ClassKind::SameGoal) => Some(Range::Below { max: 5.0 }),
                 _ => None,
             },
+            source: "paper (>5 N); bound",
+            compute: |ts, _| median_stat(&vals(ts, |t| t.stretch.peak)),
+        },
+        // The issue's own criteria are on the pooled classes: every
+        // different-goal conflict, every same-goal dyad.
+        RowSpec {
+            id: "stretch_peak_conflicts",
+            group: "stretch",
+            label: "peak stretch excursion, all different-goal conflicts (median)",
+            unit: "N",
+            truth: false,
+            applies: Applies::PooledConflict,
+            range: |_| {
+                Some(Range::Between {
+                    min: 8.0,
+                    max: 20.0,
+                })
+            },
+            source: "paper (>5 N); bound",
+            compute: |ts, _| median_stat(&vals(ts, |t| t.stretch.peak)),
+        },
+        RowSpec {
+            id: "stretch_peak_same_goal",
+            group: "stretch",
+            label: "peak stretch excursion, all same-goal dyads (median)",
+            unit: "N",
+            truth: false,
+            applies: Applies::PooledSameGoal,
+            range: |_| Some(Range::Below { max: 5.0 }),
             source: "paper (>5 N); bound",
             compute: |ts, _| median_stat(&vals(ts, |t| t.stretch.peak)),
         },

@@ -16,7 +16,11 @@
 //!   centred moving average of [`Definitions::power_smooth_s`]) is below
 //!   `-drag_power_w`: the partner is being pulled along against its force.
 //! - **Negotiation**: from the later of the beep and the first carried sample
-//!   to the first concession.
+//!   to the first concession. **Resolved in the first round**: a concession,
+//!   and no 5 N stretch pulse starting more than `pulse_merge_s` after it
+//!   except while both partners set the tray down at the goal (their
+//!   release phase: the dyad has arrived, and a squeeze or stretch as the
+//!   two stop is no second round).
 //! - **Follower commitment**: from the beep to a follower's first goal intent,
 //!   and how far the tray centre has moved horizontally by then.
 //! - **Stand-still with a goal label**: the longest run of samples where the
@@ -48,7 +52,8 @@ pub struct TruthMeasures {
     /// concession.
     pub pulses_low_before: Option<usize>,
     /// A concession happened and no low pulse starts more than
-    /// `pulse_merge_s` after it.
+    /// `pulse_merge_s` after it, before both partners are setting the tray
+    /// down at the goal (their release phase).
     pub first_round: bool,
     /// With a concession: no intent change of either partner starts more
     /// than `pulse_merge_s` after the first concession (the negotiation is
@@ -190,11 +195,21 @@ pub fn measure(
     let before = |ps: &[crate::stretch::Pulse]| {
         first_concession.map(|fc| ps.iter().filter(|p| p.start < fc).count())
     };
+    // A later round is a pulse before the dyad sets the tray down: a
+    // stretch that starts while both partners are in their release phase at
+    // the goal negotiates nothing.
+    let setting_down = |t: f64| {
+        let i = rec
+            .time
+            .partition_point(|&x| x < t)
+            .min(n.saturating_sub(1));
+        (0..2).all(|k| truth.phase[k].get(i) == Some(&Phase::Release))
+    };
     let first_round = first_concession.is_some_and(|fc| {
         !stretch
             .low
             .iter()
-            .any(|p| p.start > fc + defs.pulse_merge_s)
+            .any(|p| p.start > fc + defs.pulse_merge_s && !setting_down(p.start))
     });
 
     let decided_once = first_concession.map(|fc| {
@@ -415,6 +430,44 @@ mod tests {
         let mut c = conflict(2.6, 0.3);
         c.intents[1].push((2.7, 2));
         assert_eq!(run(&c).decided_once, Some(true));
+    }
+
+    #[test]
+    fn a_stretch_while_both_set_the_tray_down_is_no_later_round() {
+        // After the concession at 2.6 s the two pull apart with 10 N in all
+        // from 6 to 6.6 s: a later round.
+        let mut c = conflict(2.6, 0.3);
+        for (partner, sign) in [(0, -1.0), (1, 1.0)] {
+            c.pushes.push(Push {
+                partner,
+                from: 6.0,
+                to: 6.6,
+                force: [0.0, sign * 5.0],
+                ramp_s: 0.15,
+            });
+        }
+        let rec = c.recording();
+        let d = Definitions::default();
+        let k = Kinematics::of(&rec, &d);
+        let s = crate::stretch::measure(&rec.time, &k, &d);
+        assert!(s.low.iter().any(|p| p.start > 5.9), "{:?}", s.low);
+        let mut truth = c.truth();
+        let first_round =
+            |truth: &GroundTruth| measure(&rec, truth, &c.meta(true), &k, &s, &d).first_round;
+        assert!(!first_round(&truth));
+        // Only one of them setting the tray down: still a round.
+        let window = rec.index_at(5.5)..rec.len();
+        for i in window.clone() {
+            truth.phase[1][i] = Phase::Release;
+        }
+        assert!(!first_round(&truth));
+        // Both at the goal setting it down: nothing left to negotiate.
+        for i in window {
+            truth.phase[0][i] = Phase::Release;
+        }
+        assert!(first_round(&truth));
+        // Without the late stretch the conflict was resolved in one round.
+        assert!(run(&conflict(2.6, 0.3)).first_round);
     }
 
     #[test]

@@ -71,6 +71,20 @@ fn a_humanlike_synthetic_study_passes_its_rows() {
         status(&r, Block::Class(ConfigClass::SameHardHard), "stretch_peak"),
         Status::Pass
     );
+    // The pooled stretch rows: in the `all` block only, over the conflicts
+    // and over the same-goal dyads.
+    for id in ["stretch_peak_conflicts", "stretch_peak_same_goal"] {
+        assert_eq!(
+            status(&r, Block::All, id),
+            Status::Pass,
+            "{id}\n{}",
+            r.table()
+        );
+        assert!(r.row(CONFLICT, id).is_none(), "{id} in a class block");
+    }
+    let pooled = r.row(Block::All, "stretch_peak_conflicts").unwrap();
+    let class = r.row(CONFLICT, "stretch_peak").unwrap();
+    assert!(pooled.n >= class.n && pooled.n < r.row(Block::All, "stretch_peak").unwrap().n);
 }
 
 #[test]
