@@ -307,11 +307,12 @@ impl DecisionState {
     /// reaction time later) pulls the one behind along, and that one keeps
     /// its formation and catches up. Taken off rather than judged by the
     /// sign of the pull, so the push does not jump to zero when a sideways
-    /// push turns a little forward (it did, by 6 N in t0077). Counted from the settled grip,
-    /// not from zero, because a firm grip (`grasp_offset` 1 N, spread 2 N)
-    /// is felt as a steady squeeze along the tray that nobody takes for a
-    /// push: counted from zero, a hard leader stopped agreeing with its
-    /// follower before it took a step (t0085). Zero for everyone else.
+    /// push turns a little forward (it did, by 6 N in t0077). Counted from
+    /// the settled grip, not from zero, because a firm grip (`grasp_offset`
+    /// 1 N, spread 2 N) is felt as a steady squeeze along the tray that
+    /// nobody takes for a push: counted from zero, a hard leader stopped
+    /// agreeing with its follower before it took a step (t0085). Zero for
+    /// everyone else.
     pub(super) fn push(&self, goals: Goals, seen: &Percept) -> f64 {
         let (Some(g), None, Some(grip)) = (self.own_goal, self.conceded_at, self.grip) else {
             return 0.0;

@@ -62,7 +62,11 @@
 //!   keeps its stance along the tray axis (length keeping,
 //!   `length_keeping_gain`: it steps in or out to relieve the change of the
 //!   axial load since the lift, also at the goal, there by at most 4 cm).
-//!   In a conflict neither acts: the partner holds its ground.
+//!   In a conflict neither acts: the partner holds its ground. Nor while
+//!   the other pushes against its way beyond `opposition_deadband` (the felt
+//!   force beyond the grip balance, less what of it pulls toward the goal:
+//!   `DecisionState::push`): stepping aside for a sideways push is giving
+//!   way, not keeping formation.
 //!   *Follower*: `a_own = 0`, lower stiffness, follows the felt force; it infers the goal from the perceived direction
 //!   and, once confident, assists toward it (`follower_assist`).
 //!   Nothing in the policies names a winner or a time: who concedes and when
@@ -268,7 +272,7 @@ struct Now<'a> {
     /// Hands engaged (from the lift on).
     acting: bool,
     /// Time since the lift began, s.
-    pub(super) since: f64,
+    since: f64,
     /// Own walking and body compliance are on.
     moving: bool,
     /// What the partner senses now (undelayed: the impedance, the body's
