@@ -10,7 +10,8 @@
 //! maximal run of carried samples after the beep with an excursion above a
 //! threshold (the paper's perceivable-conflict 5 N, or 10 N), runs closer
 //! than [`Definitions::pulse_merge_s`] (the paper's δT = 0.25 s) being one
-//! pulse.
+//! pulse; a run that is already under way at the beep (the hold's squeeze)
+//! is none.
 
 use serde::{Deserialize, Serialize};
 
@@ -76,7 +77,12 @@ pub fn measure(time: &[f64], kin: &Kinematics, defs: &Definitions) -> StretchMea
     }
 }
 
-/// Pulses of excursion above `thr` after the beep while carried.
+/// Pulses of excursion above `thr` after the beep while carried. A run
+/// already above `thr` at the beep began before it, while the tray was held
+/// still for the beep: the grip squeeze of the hold departing from the
+/// carry's baseline (by 5.0-5.4 N in 22 of the 287 conflicts of the default
+/// study in session 22, t0029), not an exchange of actions, which cannot
+/// start before a reaction to the beep. It is skipped until it ends.
 fn pulses(time: &[f64], kin: &Kinematics, base: f64, thr: f64, merge_s: f64) -> Vec<Pulse> {
     let mut out: Vec<Pulse> = Vec::new();
     let mut cur: Option<Pulse> = None;
@@ -84,9 +90,15 @@ fn pulses(time: &[f64], kin: &Kinematics, base: f64, thr: f64, merge_s: f64) -> 
         .iter()
         .zip(kin.stretch.iter().zip(&kin.carried))
         .skip(kin.beep);
+    let mut from_before = true;
     for (&t, (&s, &carried)) in samples {
         let e = (s - base).abs();
-        if carried && e > thr {
+        let above = carried && e > thr;
+        from_before &= above;
+        if from_before {
+            continue;
+        }
+        if above {
             match &mut cur {
                 Some(p) => {
                     p.end = t;
@@ -174,6 +186,37 @@ mod tests {
         // Apart: the median stays near the squeeze baseline (-2 N).
         assert!(m.median.unwrap() < 0.0);
         assert!(m.peak.unwrap() > 11.0);
+    }
+
+    #[test]
+    fn a_squeeze_held_through_the_beep_is_no_pulse() {
+        // Each hand squeezes 3 N more than in the carry until 0.4 s after
+        // the beep (stretch 6 N below the carry's baseline): under way at
+        // the beep, it is the hold, not an exchange.
+        let squeeze = |from: f64, to: f64| {
+            [(0, 1.0), (1, -1.0)].map(|(partner, sign)| Push {
+                partner,
+                from,
+                to,
+                force: [0.0, sign * 3.0],
+                ramp_s: 0.05,
+            })
+        };
+        let c = Carry {
+            pushes: squeeze(1.0, 1.9).to_vec(),
+            ..Carry::default()
+        };
+        let m = measure_carry(&c);
+        assert!(m.peak.unwrap() > 5.5, "{m:?}");
+        assert!(m.low.is_empty(), "{:?}", m.low);
+        // The same squeeze begun 0.3 s after the beep is a pulse.
+        let c = Carry {
+            pushes: squeeze(1.8, 2.4).to_vec(),
+            ..Carry::default()
+        };
+        let m = measure_carry(&c);
+        assert_eq!(m.low.len(), 1, "{:?}", m.low);
+        assert!(m.low[0].start > 1.8, "{:?}", m.low);
     }
 
     #[test]
