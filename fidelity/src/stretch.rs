@@ -10,8 +10,8 @@
 //! maximal run of carried samples after the beep with an excursion above a
 //! threshold (the paper's perceivable-conflict 5 N, or 10 N), runs closer
 //! than [`Definitions::pulse_merge_s`] (the paper's δT = 0.25 s) being one
-//! pulse; a run that is already under way at the beep (the hold's squeeze)
-//! is none.
+//! pulse; a run that begins before a reaction to the beep is possible (the
+//! hold's squeeze) is none ([`pulses`]).
 
 use serde::{Deserialize, Serialize};
 
@@ -77,26 +77,53 @@ pub fn measure(time: &[f64], kin: &Kinematics, defs: &Definitions) -> StretchMea
     }
 }
 
-/// Pulses of excursion above `thr` after the beep while carried. A run
-/// already above `thr` at the beep began before it, while the tray was held
-/// still for the beep: the grip squeeze of the hold departing from the
-/// carry's baseline (by 5.0-5.4 N in 22 of the 287 conflicts of the default
-/// study in session 22, t0029), not an exchange of actions, which cannot
-/// start before a reaction to the beep. It is skipped until it ends.
+/// Pulses of excursion above `thr` after the beep while carried.
+///
+/// A run that begins before a reaction to the beep is possible (within
+/// `merge_s` of it, the paper's δT, "the fastest observed human reaction")
+/// is the hold: the grip squeeze of the tray held still for the beep
+/// departing from the carry's baseline (by 5.0-7.3 N in 22 of the 287
+/// conflicts of the default study in session 22, t0029), not an exchange
+/// of actions. It is passed over until the excursion has stayed below
+/// `thr` for `merge_s` (so a squeeze that wavers about the threshold is
+/// still the hold), or until it grows by `thr` beyond its level at the
+/// start of the run: an exchange that builds on the squeeze (a compressive
+/// conflict from a squeezed hold) starts a pulse there.
 fn pulses(time: &[f64], kin: &Kinematics, base: f64, thr: f64, merge_s: f64) -> Vec<Pulse> {
+    /// The hold's run: its excursion when it began, and the last sample
+    /// time it was above the threshold.
+    struct Hold {
+        level: f64,
+        last: f64,
+    }
     let mut out: Vec<Pulse> = Vec::new();
     let mut cur: Option<Pulse> = None;
+    let t_beep = time.get(kin.beep).copied().unwrap_or(f64::INFINITY);
+    let mut hold: Option<Hold> = None;
+    let mut may_hold = true;
     let samples = time
         .iter()
         .zip(kin.stretch.iter().zip(&kin.carried))
         .skip(kin.beep);
-    let mut from_before = true;
     for (&t, (&s, &carried)) in samples {
         let e = (s - base).abs();
         let above = carried && e > thr;
-        from_before &= above;
-        if from_before {
-            continue;
+        if may_hold && (above || t >= t_beep + merge_s) {
+            may_hold = false;
+            if above && t < t_beep + merge_s {
+                hold = Some(Hold { level: e, last: t });
+            }
+        }
+        if let Some(h) = &mut hold {
+            if above && e <= h.level + thr {
+                h.last = t;
+                continue;
+            }
+            if !above && t - h.last < merge_s {
+                continue;
+            }
+            // The hold is over, or an exchange grows on it.
+            hold = None;
         }
         if above {
             match &mut cur {
@@ -209,6 +236,19 @@ mod tests {
         let m = measure_carry(&c);
         assert!(m.peak.unwrap() > 5.5, "{m:?}");
         assert!(m.low.is_empty(), "{:?}", m.low);
+        // Begun just after the beep (before anyone could react to it), it
+        // is the hold too; so is one that wavers about the threshold as it
+        // ends (off for 0.1 s, then on again for 0.2 s).
+        for pushes in [
+            squeeze(1.55, 1.9).to_vec(),
+            [squeeze(1.0, 1.9), squeeze(2.0, 2.2)].concat(),
+        ] {
+            let m = measure_carry(&Carry {
+                pushes,
+                ..Carry::default()
+            });
+            assert!(m.low.is_empty(), "{:?}", m.low);
+        }
         // The same squeeze begun 0.3 s after the beep is a pulse.
         let c = Carry {
             pushes: squeeze(1.8, 2.4).to_vec(),
@@ -217,6 +257,22 @@ mod tests {
         let m = measure_carry(&c);
         assert_eq!(m.low.len(), 1, "{:?}", m.low);
         assert!(m.low[0].start > 1.8, "{:?}", m.low);
+        // A compressive exchange that builds on the hold's squeeze (8 N
+        // more per hand from 2.4 s) is a pulse, from where it has grown
+        // 5 N beyond the squeeze.
+        let mut pushes = squeeze(1.0, 3.4).to_vec();
+        pushes.extend(squeeze(2.4, 3.4).map(|p| Push {
+            force: [0.0, p.force[1] * 8.0 / 3.0],
+            ramp_s: 0.3,
+            ..p
+        }));
+        let m = measure_carry(&Carry {
+            pushes,
+            ..Carry::default()
+        });
+        assert_eq!(m.low.len(), 1, "{:?}", m.low);
+        assert!(m.low[0].start > 2.4 && m.low[0].start < 2.7, "{:?}", m.low);
+        assert!(m.low[0].peak > 20.0, "{:?}", m.low);
     }
 
     #[test]
