@@ -274,9 +274,9 @@ fn repeat_on_training_study(
 /// simulated), `prepared` their annotation with the default parameters
 /// (the cells', reused instead of annotated again; other trials or
 /// settings are refused by [`Prepared::resplit`]); the gaps are measured
-/// over `repeats` split seeds (at least one; see the module doc). Returns the experiment and the models of
-/// [`RECOGNIZERS`] trained on `trials` with the first classifier of
-/// [`MODELS`] and the run seed.
+/// over `repeats` split seeds (at least one; see the module doc). Returns
+/// the experiment and the models of [`RECOGNIZERS`] trained on `trials`
+/// with the first classifier of [`MODELS`] and the run seed.
 #[allow(clippy::too_many_arguments)]
 pub fn run_transfer(
     train_name: &str,

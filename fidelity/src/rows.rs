@@ -177,6 +177,12 @@ fn summary(v: &[f64], value: Option<f64>, detail: &[(&'static str, Option<f64>)]
 }
 
 /// Median with p90 and max in the detail.
+/// The median over trials of the peak stretch excursion (the class row and
+/// the two pooled rows).
+fn stretch_peak(ts: &[&TrialMeasures], _: &Definitions) -> Stat {
+    median_stat(&vals(ts, |t| t.stretch.peak))
+}
+
 fn median_stat(v: &[f64]) -> Stat {
     summary(
         v,
@@ -393,7 +399,7 @@ pub fn catalogue() -> Vec<RowSpec> {
                 _ => None,
             },
             source: "paper (>5 N); bound",
-            compute: |ts, _| median_stat(&vals(ts, |t| t.stretch.peak)),
+            compute: stretch_peak,
         },
         // The issue's own criteria are on the pooled classes: every
         // different-goal conflict, every same-goal dyad.
@@ -411,7 +417,7 @@ pub fn catalogue() -> Vec<RowSpec> {
                 })
             },
             source: "paper (>5 N); bound",
-            compute: |ts, _| median_stat(&vals(ts, |t| t.stretch.peak)),
+            compute: stretch_peak,
         },
         RowSpec {
             id: "stretch_peak_same_goal",
@@ -422,7 +428,7 @@ pub fn catalogue() -> Vec<RowSpec> {
             applies: Applies::PooledSameGoal,
             range: |_| Some(Range::Below { max: 5.0 }),
             source: "paper (>5 N); bound",
-            compute: |ts, _| median_stat(&vals(ts, |t| t.stretch.peak)),
+            compute: stretch_peak,
         },
         // ---- negotiation, from the signals ----
         RowSpec {

@@ -114,18 +114,25 @@ fn gives_way_toward(goals: Goals, g: usize, seen: &Percept) -> bool {
     side.abs() > SIDE_SHARE && seen.velocity.dot(&seen.axis) * side.signum() > COMING_SPEED
 }
 
-/// How much of the force `f` works against the way to goal `g`: while the
-/// tray makes progress toward `g` (faster than [`PROGRESS_SPEED`], within
-/// [`AGREE_COSINE`]) only its part across the goal direction, else all of it.
-fn against_way(goals: Goals, g: usize, seen: &Percept, f: Vector2<f64>) -> f64 {
+/// The way to goal `g` from the perceived tray centre: its direction, and
+/// whether the tray makes progress along it (faster than
+/// [`PROGRESS_SPEED`], within [`AGREE_COSINE`]). `None` at the goal.
+fn way(goals: Goals, g: usize, seen: &Percept) -> Option<(Vector2<f64>, bool)> {
     let to = goals.pos(g) - seen.centre;
-    if to.norm() <= 1e-6 {
-        return 0.0;
+    if to.norm() < 1e-6 {
+        return None;
     }
     let d = to.normalize();
-    if seen.velocity.dot(&d) > PROGRESS_SPEED
-        && goals.cosine_to(g, seen.velocity, seen.centre) > AGREE_COSINE
-    {
+    let progress = seen.velocity.dot(&d) > PROGRESS_SPEED
+        && goals.cosine_to(g, seen.velocity, seen.centre) > AGREE_COSINE;
+    Some((d, progress))
+}
+
+/// How much of the force `f` works against a way of direction `d`: while
+/// the tray makes progress along it only its part across `d`, else all of
+/// it.
+fn against(d: Vector2<f64>, progress: bool, f: Vector2<f64>) -> f64 {
+    if progress {
         (f - d * f.dot(&d)).norm()
     } else {
         f.norm()
@@ -317,13 +324,11 @@ impl DecisionState {
         let (Some(g), None, Some(grip)) = (self.own_goal, self.conceded_at, self.grip) else {
             return 0.0;
         };
-        let to = goals.pos(g) - seen.centre;
-        if to.norm() < 1e-6 {
+        let Some((d, progress)) = way(goals, g, seen) else {
             return 0.0;
-        }
+        };
         let felt = -seen.applied - seen.axis * grip;
-        let toward = felt.dot(&to.normalize()).max(0.0);
-        (against_way(goals, g, seen, felt) - toward).max(0.0)
+        (against(d, progress, felt) - felt.dot(&d).max(0.0)).max(0.0)
     }
 
     /// Disagreement effort. While the tray makes progress toward the own
@@ -334,7 +339,9 @@ impl DecisionState {
     /// effort counts (pushing toward the goal and getting nowhere).
     pub(super) fn effort(&self, goals: Goals, seen: &Percept) -> f64 {
         match self.own_goal {
-            Some(g) if self.conceded_at.is_none() => against_way(goals, g, seen, seen.applied),
+            Some(g) if self.conceded_at.is_none() => {
+                way(goals, g, seen).map_or(0.0, |(d, progress)| against(d, progress, seen.applied))
+            }
             _ => seen.applied.norm(),
         }
     }
@@ -485,9 +492,10 @@ impl DecisionState {
                     self.in_conflict = false;
                 }
             }
-            let yielding = self
-                .own_goal
-                .is_some_and(|g| gives_way_toward(env.goals, g, seen));
+            let yielding = || {
+                self.own_goal
+                    .is_some_and(|g| gives_way_toward(env.goals, g, seen))
+            };
             // A push under way ends when what it pushes against gives way:
             // the effort falls below the trigger or the tray gives way
             // toward the own side (a push against a load that is suddenly
@@ -497,7 +505,7 @@ impl DecisionState {
             // t0012 the winner's pulse began 0.15 s after the other had
             // given in (before it could feel it) and pushed on for 0.5 s
             // into a partner already going along.
-            if pulse.start.is_some() && (effort < t.pulse_trigger_force || yielding) {
+            if pulse.start.is_some() && (effort < t.pulse_trigger_force || yielding()) {
                 pulse.start = None;
                 pulse.next = time + t.pulse_pause;
             }
@@ -506,7 +514,7 @@ impl DecisionState {
                 if pulse.start.is_none()
                     && time >= pulse.next
                     && t.pulse_amplitude > 0.0
-                    && !yielding
+                    && !yielding()
                 {
                     pulse.start = Some(time);
                 }

@@ -70,8 +70,8 @@ pub struct PartnerState {
     pub seen_velocity: [f64; 2],
     /// Angle between that velocity and the way from the perceived tray
     /// centre to the goal the partner walks toward, degrees (none without
-    /// such a goal or below the stall speed, 0.05 m/s): the agreement needs it within
-    /// about 14 degrees.
+    /// such a goal or below the stall speed, 0.05 m/s): the agreement needs
+    /// it within about 14 degrees.
     pub walk_error_deg: Option<f64>,
 }
 
